@@ -1,0 +1,21 @@
+# One Google Benchmark program per bench/bench_<name>.cpp, optimized and without assertions.
+# SLICOT (Debian libslicot-dev), when found with LAPACK and BLAS, is linked as the Riccati peer
+# and announced to the sources as CTRL_HAVE_SLICOT.
+
+find_package(benchmark REQUIRED)
+find_library(CTRL_SLICOT_LIBRARY slicot)
+find_package(LAPACK QUIET)
+
+file(GLOB CTRL_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
+foreach(source IN LISTS CTRL_BENCH_SOURCES)
+  get_filename_component(name "${source}" NAME_WE)
+  add_executable(${name} "${source}")
+  target_link_libraries(${name} PRIVATE ctrl::ctrl benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE NDEBUG EIGEN_NO_DEBUG)
+  target_compile_options(${name} PRIVATE -O3 -march=native)
+  ctrl_set_warnings(${name})
+  if(CTRL_SLICOT_LIBRARY AND LAPACK_FOUND)
+    target_link_libraries(${name} PRIVATE "${CTRL_SLICOT_LIBRARY}" ${LAPACK_LIBRARIES} gfortran)
+    target_compile_definitions(${name} PRIVATE CTRL_HAVE_SLICOT)
+  endif()
+endforeach()

@@ -1,0 +1,83 @@
+#pragma once
+/// \file
+/// Input checks shared by every solver: finiteness, symmetry and (semi)definiteness. Every
+/// tolerance is relative to the scale of the matrix (its largest absolute entry), so the
+/// answer does not change when a problem is rescaled.
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ctrl {
+
+/// Relative tolerance of the symmetry and definiteness checks for scalar type T:
+/// 1e-10 for double, about 1e-4 for float.
+template <typename T>
+constexpr T default_check_tolerance() {
+  return std::numeric_limits<T>::epsilon() >= T(1e-10) ? T(1e-4) : T(1e-10);
+}
+
+/// True when every entry of m is finite (no NaN, no infinity).
+template <typename Derived>
+bool is_finite(const Eigen::DenseBase<Derived>& m) {
+  return m.allFinite();
+}
+
+/// Largest absolute entry of m, the scale every relative tolerance here refers to; 0 for an
+/// empty matrix.
+template <typename Derived>
+typename Derived::RealScalar scale_of(const Eigen::DenseBase<Derived>& m) {
+  using Real = typename Derived::RealScalar;
+  return m.size() == 0 ? Real(0) : m.derived().array().abs().maxCoeff();
+}
+
+/// True when m is square and max|m − mᵀ| ≤ rel_tol · max|m|.
+template <typename Derived>
+bool is_symmetric(const Eigen::MatrixBase<Derived>& m,
+                  typename Derived::RealScalar rel_tol =
+                      default_check_tolerance<typename Derived::RealScalar>()) {
+  if (m.rows() != m.cols()) return false;
+  if (!m.allFinite()) return false;
+  const auto s = scale_of(m);
+  if (s == 0) return true;
+  return (m - m.transpose()).cwiseAbs().maxCoeff() <= rel_tol * s;
+}
+
+/// Eigenvalues of the symmetric part ½(m + mᵀ) of a square, finite matrix, ascending.
+template <typename Derived>
+auto symmetric_eigenvalues(const Eigen::MatrixBase<Derived>& m) {
+  using Plain = typename Derived::PlainObject;
+  const Plain sym = (m + m.transpose()) / typename Derived::Scalar(2);
+  Eigen::SelfAdjointEigenSolver<Plain> solver(sym, Eigen::EigenvaluesOnly);
+  return typename Eigen::SelfAdjointEigenSolver<Plain>::RealVectorType(solver.eigenvalues());
+}
+
+/// True when m is symmetric (see `is_symmetric`) and its smallest eigenvalue is at least
+/// −rel_tol times its largest absolute eigenvalue. An empty matrix counts as semidefinite.
+template <typename Derived>
+bool is_positive_semidefinite(const Eigen::MatrixBase<Derived>& m,
+                              typename Derived::RealScalar rel_tol =
+                                  default_check_tolerance<typename Derived::RealScalar>()) {
+  if (!is_symmetric(m, rel_tol)) return false;
+  if (m.size() == 0) return true;
+  const auto ev = symmetric_eigenvalues(m);
+  const auto s = ev.cwiseAbs().maxCoeff();
+  return ev.minCoeff() >= -rel_tol * s;
+}
+
+/// True when m is symmetric and its smallest eigenvalue exceeds rel_tol times its largest
+/// absolute eigenvalue (so a matrix whose condition number passes 1/rel_tol is rejected).
+/// An empty matrix is not definite.
+template <typename Derived>
+bool is_positive_definite(const Eigen::MatrixBase<Derived>& m,
+                          typename Derived::RealScalar rel_tol =
+                              default_check_tolerance<typename Derived::RealScalar>()) {
+  if (m.size() == 0 || !is_symmetric(m, rel_tol)) return false;
+  const auto ev = symmetric_eigenvalues(m);
+  const auto s = ev.cwiseAbs().maxCoeff();
+  return s > 0 && ev.minCoeff() > rel_tol * s;
+}
+
+}  // namespace ctrl

@@ -1,0 +1,36 @@
+#pragma once
+/// \file
+/// Eigen aliases used throughout ctrl. Sizes are template parameters; `ctrl::Dynamic`
+/// selects run-time sizes.
+
+#include <Eigen/Core>
+
+namespace ctrl {
+
+/// Run-time size marker, the same value as `Eigen::Dynamic`.
+inline constexpr int Dynamic = Eigen::Dynamic;
+
+/// Index type of every Eigen container.
+using Index = Eigen::Index;
+
+/// Column vector of N scalars of type T.
+template <typename T, int N>
+using Vector = Eigen::Matrix<T, N, 1>;
+
+/// Row vector of N scalars of type T.
+template <typename T, int N>
+using RowVector = Eigen::Matrix<T, 1, N>;
+
+/// R-by-C matrix of scalars of type T (column-major, row-major only for a single row).
+template <typename T, int R, int C>
+using Matrix = Eigen::Matrix<T, R, C>;
+
+/// N-by-N matrix.
+template <typename T, int N>
+using SquareMatrix = Eigen::Matrix<T, N, N>;
+
+/// Double-precision shorthands for run-time sizes.
+using VectorXd = Eigen::VectorXd;
+using MatrixXd = Eigen::MatrixXd;
+
+}  // namespace ctrl

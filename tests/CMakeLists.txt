@@ -1,0 +1,21 @@
+# One executable per tests/test_<folder>_<header>[_<part>].cpp, all linked with a shared Catch2
+# main and the allocation counter. Heavy suites are split into parts so that -j2 builds them in
+# parallel.
+
+add_library(ctrl_test_support STATIC support/catch_main.cpp support/allocation_counter.cpp)
+target_link_libraries(ctrl_test_support PUBLIC ctrl::ctrl Catch2::Catch2)
+target_include_directories(ctrl_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_options(ctrl_test_support PUBLIC
+  -include "${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_test_config.hpp")
+target_compile_definitions(ctrl_test_support PUBLIC
+  CTRL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+ctrl_set_warnings(ctrl_test_support)
+
+file(GLOB CTRL_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+foreach(source IN LISTS CTRL_TEST_SOURCES)
+  get_filename_component(name "${source}" NAME_WE)
+  add_executable(${name} "${source}")
+  target_link_libraries(${name} PRIVATE ctrl_test_support)
+  ctrl_set_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name})
+endforeach()
