@@ -33,4 +33,14 @@ using SquareMatrix = Eigen::Matrix<T, N, N>;
 using VectorXd = Eigen::VectorXd;
 using MatrixXd = Eigen::MatrixXd;
 
+namespace detail {
+/// Blocks template argument deduction for a parameter, so that, for example, a double step
+/// size or an Eigen expression is accepted where the scalar or vector type is fixed by another
+/// argument.
+template <typename T>
+struct NonDeduced {
+  using type = T;
+};
+}  // namespace detail
+
 }  // namespace ctrl

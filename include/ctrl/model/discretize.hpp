@@ -1,0 +1,97 @@
+#pragma once
+/// \file
+/// From continuous to discrete time: a linear pair (A, B) by forward Euler or the exact
+/// zero-order hold, and a nonlinear model ẋ = f(x, u) into a map x⁺ = f_d(x, u) by Euler or RK4.
+
+#include <cmath>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/model/integrate.hpp"
+#include "ctrl/model/linear_model.hpp"
+
+namespace ctrl {
+
+namespace detail {
+constexpr int sum_or_dynamic(int a, int b) { return a == Dynamic || b == Dynamic ? Dynamic : a + b; }
+
+template <typename Scalar, int Nx, int Nu>
+const char* check_linear_pair(const Matrix<Scalar, Nx, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
+                              Scalar dt) {
+  if (A.rows() != A.cols() || B.rows() != A.rows()) return "A must be square and B have A's rows";
+  if (!A.allFinite() || !B.allFinite()) return "A or B has a non-finite entry";
+  if (!(dt > Scalar(0)) || !std::isfinite(dt)) return "dt must be positive and finite";
+  return nullptr;
+}
+}  // namespace detail
+
+/// Forward Euler: A_d = I + dt A, B_d = dt B. First-order accurate in dt.
+/// Fails with `InvalidInput` for non-finite data, wrong dynamic sizes or dt ≤ 0.
+template <typename Scalar, int Nx, int Nu>
+Result<LinearModel<Scalar, Nx, Nu>> discretize_euler(const Matrix<Scalar, Nx, Nx>& A,
+                                                     const Matrix<Scalar, Nx, Nu>& B, Scalar dt) {
+  if (const char* error = detail::check_linear_pair(A, B, dt))
+    return {Status::InvalidInput, error};
+  LinearModel<Scalar, Nx, Nu> d;
+  d.A = Matrix<Scalar, Nx, Nx>::Identity(A.rows(), A.cols()) + dt * A;
+  d.B = dt * B;
+  return Result<LinearModel<Scalar, Nx, Nu>>(d);
+}
+
+/// Exact discretization under a zero-order hold of u over each step:
+/// exp([[A, B], [0, 0]] dt) = [[A_d, B_d], [0, I]], so A_d = e^{A dt} and
+/// B_d = ∫₀^dt e^{A s} ds B. Uses Eigen's scaling-and-squaring Padé matrix exponential.
+/// Fails with `InvalidInput` for non-finite data, wrong dynamic sizes or dt ≤ 0, and with
+/// `NumericalFailure` when the exponential overflows.
+template <typename Scalar, int Nx, int Nu>
+Result<LinearModel<Scalar, Nx, Nu>> discretize_zoh(const Matrix<Scalar, Nx, Nx>& A,
+                                                   const Matrix<Scalar, Nx, Nu>& B, Scalar dt) {
+  if (const char* error = detail::check_linear_pair(A, B, dt))
+    return {Status::InvalidInput, error};
+  constexpr int Nz = detail::sum_or_dynamic(Nx, Nu);
+  const Index n = A.rows();
+  const Index m = B.cols();
+  Matrix<Scalar, Nz, Nz> M = Matrix<Scalar, Nz, Nz>::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = A * dt;
+  M.topRightCorner(n, m) = B * dt;
+  const Matrix<Scalar, Nz, Nz> E = M.exp();
+  if (!E.allFinite()) return {Status::NumericalFailure, "the matrix exponential overflowed"};
+  LinearModel<Scalar, Nx, Nu> d;
+  d.A = E.topLeftCorner(n, n);
+  d.B = E.topRightCorner(n, m);
+  return Result<LinearModel<Scalar, Nx, Nu>>(d);
+}
+
+/// How `DiscreteModel` integrates over one step.
+enum class Integrator {
+  Euler,  ///< x⁺ = x + dt f(x, u), as in exercises 2 and 3 (eq. 3.62)
+  RK4     ///< one classical Runge–Kutta step
+};
+
+/// The discrete-time map x⁺ = f_d(x, u) of a continuous model over a step dt with u held.
+/// It is itself a model functor templated on the scalar, so `linearize` differentiates it.
+template <class Model>
+struct DiscreteModel {
+  static constexpr int nx = Model::nx;
+  static constexpr int nu = Model::nu;
+
+  Model model;
+  double dt = 0.1;
+  Integrator method = Integrator::RK4;
+
+  template <class T>
+  Vector<T, nx> operator()(const Vector<T, nx>& x, const Vector<T, nu>& u) const {
+    return method == Integrator::Euler ? euler_step(model, x, u, T(dt))
+                                       : rk4_step(model, x, u, T(dt));
+  }
+};
+
+/// The discrete map of `model` with step dt (dt > 0) by the given integrator.
+template <class Model>
+DiscreteModel<Model> discretize(const Model& model, double dt,
+                                Integrator method = Integrator::RK4) {
+  return DiscreteModel<Model>{model, dt, method};
+}
+
+}  // namespace ctrl

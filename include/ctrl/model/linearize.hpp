@@ -1,0 +1,229 @@
+#pragma once
+/// \file
+/// First and second derivatives of models and costs: the Jacobians A = ∂f/∂x, B = ∂f/∂u of
+/// eq. 3.42, gradients and Hessians of scalar functions (costs), and the second derivatives of
+/// the dynamics that DDP contracts with the cost-to-go gradient (eq. 3.49).
+///
+/// Every function takes a functor templated on the scalar type, as ctrl's models are, and
+/// differentiates it either by forward-mode automatic differentiation (Eigen's AutoDiffScalar
+/// with a fixed-size derivative vector when the sizes are fixed, so nothing allocates) or by
+/// central finite differences with a step scaled to each coordinate.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unsupported/Eigen/AutoDiff>
+
+#include "ctrl/core/types.hpp"
+#include "ctrl/model/linear_model.hpp"
+
+namespace ctrl {
+
+/// How derivatives are computed.
+enum class Differentiation {
+  AutoDiff,          ///< forward-mode automatic differentiation: exact to rounding
+  CentralDifference  ///< central differences, error O(h²) with h ≈ ε^{1/3} (ε^{1/4} for Hessians)
+};
+
+namespace detail {
+
+constexpr int stacked_size(int a, int b) { return a == Dynamic || b == Dynamic ? Dynamic : a + b; }
+
+/// Step for central differences in coordinate value z: base · max(1, |z|), rounded so that
+/// z + h is exactly representable.
+template <typename T>
+T difference_step(T z, T base) {
+  using std::abs;
+  const T h = base * std::max(T(1), abs(z));
+  volatile T zp = z + h;  // the step actually taken, free of rounding in h
+  return zp - z;
+}
+
+template <typename T>
+T first_difference_base() {
+  return std::cbrt(std::numeric_limits<T>::epsilon());
+}
+
+template <typename T>
+T second_difference_base() {
+  return std::pow(std::numeric_limits<T>::epsilon(), T(0.25));
+}
+
+}  // namespace detail
+
+/// The Jacobians A = ∂f/∂x and B = ∂f/∂u of f(x, u) at (x, u) (eq. 3.42). f may be a
+/// continuous model (giving the continuous linearization) or a discrete map such as
+/// `DiscreteModel` (giving the discrete one). Works with fixed and dynamic sizes; with fixed
+/// sizes and AutoDiff nothing is allocated. Non-finite inputs give non-finite Jacobians.
+template <class F, typename T, int Nx, int Nu>
+LinearModel<T, Nx, Nu> linearize(const F& f, const Vector<T, Nx>& x, const Vector<T, Nu>& u,
+                                 Differentiation method = Differentiation::AutoDiff) {
+  const Index n = x.size();
+  const Index m = u.size();
+  LinearModel<T, Nx, Nu> J;
+  J.A.resize(n, n);
+  J.B.resize(n, m);
+  if (method == Differentiation::AutoDiff) {
+    constexpr int Nz = detail::stacked_size(Nx, Nu);
+    using Ad = Eigen::AutoDiffScalar<Vector<T, Nz>>;
+    Vector<Ad, Nx> xa(n);
+    Vector<Ad, Nu> ua(m);
+    for (Index i = 0; i < n; ++i) xa(i) = Ad(x(i), n + m, i);
+    for (Index j = 0; j < m; ++j) ua(j) = Ad(u(j), n + m, n + j);
+    const Vector<Ad, Nx> y = f(xa, ua);
+    for (Index i = 0; i < n; ++i) {
+      const auto& d = y(i).derivatives();
+      if (d.size() == 0) {  // a constant output: zero derivatives
+        J.A.row(i).setZero();
+        J.B.row(i).setZero();
+        continue;
+      }
+      J.A.row(i) = d.head(n).transpose();
+      J.B.row(i) = d.tail(m).transpose();
+    }
+    return J;
+  }
+  const T base = detail::first_difference_base<T>();
+  Vector<T, Nx> xp = x, xm = x;
+  for (Index j = 0; j < n; ++j) {
+    const T h = detail::difference_step(x(j), base);
+    xp(j) = x(j) + h;
+    xm(j) = x(j) - h;
+    J.A.col(j) = (f(xp, u) - f(xm, u)) / (T(2) * h);
+    xp(j) = xm(j) = x(j);
+  }
+  Vector<T, Nu> up = u, um = u;
+  for (Index j = 0; j < m; ++j) {
+    const T h = detail::difference_step(u(j), base);
+    up(j) = u(j) + h;
+    um(j) = u(j) - h;
+    J.B.col(j) = (f(x, up) - f(x, um)) / (T(2) * h);
+    up(j) = um(j) = u(j);
+  }
+  return J;
+}
+
+/// Gradient of a scalar function g(z) templated on the scalar (a cost, say).
+template <class G, typename T, int N>
+Vector<T, N> gradient(const G& g, const Vector<T, N>& z,
+                      Differentiation method = Differentiation::AutoDiff) {
+  const Index n = z.size();
+  Vector<T, N> grad(n);
+  if (method == Differentiation::AutoDiff) {
+    using Ad = Eigen::AutoDiffScalar<Vector<T, N>>;
+    Vector<Ad, N> za(n);
+    for (Index i = 0; i < n; ++i) za(i) = Ad(z(i), n, i);
+    const Ad y = g(za);
+    if (y.derivatives().size() == 0)
+      grad.setZero();
+    else
+      grad = y.derivatives();
+    return grad;
+  }
+  const T base = detail::first_difference_base<T>();
+  Vector<T, N> zp = z, zm = z;
+  for (Index j = 0; j < n; ++j) {
+    const T h = detail::difference_step(z(j), base);
+    zp(j) = z(j) + h;
+    zm(j) = z(j) - h;
+    grad(j) = (g(zp) - g(zm)) / (T(2) * h);
+    zp(j) = zm(j) = z(j);
+  }
+  return grad;
+}
+
+/// Hessian of a scalar function g(z) templated on the scalar: by nested forward-mode
+/// AutoDiff, or by the four-point central second difference. The result is symmetrized.
+template <class G, typename T, int N>
+Matrix<T, N, N> hessian(const G& g, const Vector<T, N>& z,
+                        Differentiation method = Differentiation::AutoDiff) {
+  const Index n = z.size();
+  Matrix<T, N, N> H(n, n);
+  if (method == Differentiation::AutoDiff) {
+    using Inner = Eigen::AutoDiffScalar<Vector<T, N>>;
+    using Outer = Eigen::AutoDiffScalar<Vector<Inner, N>>;
+    Vector<Outer, N> za(n);
+    for (Index i = 0; i < n; ++i) {
+      za(i).value() = Inner(z(i), n, i);
+      za(i).derivatives() = Vector<Inner, N>::Zero(n);
+      for (Index j = 0; j < n; ++j) za(i).derivatives()(j).derivatives() = Vector<T, N>::Zero(n);
+      za(i).derivatives()(i).value() = T(1);
+    }
+    const Outer y = g(za);
+    H.setZero();
+    if (y.derivatives().size() == n)
+      for (Index i = 0; i < n; ++i)
+        if (y.derivatives()(i).derivatives().size() == n)
+          H.row(i) = y.derivatives()(i).derivatives().transpose();
+  } else {
+    const T base = detail::second_difference_base<T>();
+    Vector<T, N> h(n);
+    for (Index i = 0; i < n; ++i) h(i) = detail::difference_step(z(i), base);
+    Vector<T, N> w = z;
+    auto at = [&](Index i, T si, Index j, T sj) {
+      w(i) += si * h(i);
+      w(j) += sj * h(j);
+      const T v = g(w);
+      w(i) = z(i);
+      w(j) = z(j);
+      return v;
+    };
+    for (Index i = 0; i < n; ++i) {
+      for (Index j = i; j < n; ++j) {
+        T v;
+        if (i == j) {
+          const T g0 = g(z);
+          w(i) = z(i) + T(2) * h(i);
+          const T gp = g(w);
+          w(i) = z(i) - T(2) * h(i);
+          const T gm = g(w);
+          w(i) = z(i);
+          v = (gp - T(2) * g0 + gm) / (T(4) * h(i) * h(i));
+        } else {
+          v = (at(i, 1, j, 1) - at(i, 1, j, -1) - at(i, -1, j, 1) + at(i, -1, j, -1)) /
+              (T(4) * h(i) * h(j));
+        }
+        H(i, j) = H(j, i) = v;
+      }
+    }
+  }
+  return (H + H.transpose()) / T(2);
+}
+
+/// Second derivatives of the dynamics contracted with a weight vector w:
+/// ∇²_{(x,u)} Σ_i w_i f_i(x, u), an (Nx+Nu)-square matrix with blocks [[f_xx, f_xu], [f_ux, f_uu]].
+/// With w = p_{t+1} (the cost-to-go gradient at the next state) this is the term DDP adds to
+/// H_xx, H_xu and H_uu (eq. 3.49).
+template <class F, typename T, int Nx, int Nu>
+Matrix<T, detail::stacked_size(Nx, Nu), detail::stacked_size(Nx, Nu)> weighted_hessian(
+    const F& f, const Vector<T, Nx>& x, const Vector<T, Nu>& u,
+    const typename detail::NonDeduced<Vector<T, Nx>>::type& w,
+    Differentiation method = Differentiation::AutoDiff) {
+  constexpr int Nz = detail::stacked_size(Nx, Nu);
+  const Index n = x.size();
+  const Index m = u.size();
+  Vector<T, Nz> z(n + m);
+  z << x, u;
+  auto contracted = [&](const auto& zs) {
+    using S = typename std::decay_t<decltype(zs)>::Scalar;
+    const Vector<S, Nx> xs = zs.head(n);
+    const Vector<S, Nu> us = zs.tail(m);
+    const Vector<S, Nx> fs = f(xs, us);
+    S sum = S(0);
+    for (Index i = 0; i < n; ++i) sum += S(w(i)) * fs(i);
+    return sum;
+  };
+  return hessian(contracted, z, method);
+}
+
+/// The Hessian ∇²_{(x,u)} f_i of one component i of the dynamics.
+template <class F, typename T, int Nx, int Nu>
+Matrix<T, detail::stacked_size(Nx, Nu), detail::stacked_size(Nx, Nu)> component_hessian(
+    const F& f, const Vector<T, Nx>& x, const Vector<T, Nu>& u, Index i,
+    Differentiation method = Differentiation::AutoDiff) {
+  Vector<T, Nx> w = Vector<T, Nx>::Zero(x.size());
+  w(i) = T(1);
+  return weighted_hessian(f, x, u, w, method);
+}
+
+}  // namespace ctrl

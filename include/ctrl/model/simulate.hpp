@@ -1,0 +1,89 @@
+#pragma once
+/// \file
+/// Closed-loop simulation of a continuous model under any policy u = policy(t, x): the input is
+/// computed at the controller rate and held between samples (zero-order hold), and the plant is
+/// integrated by RK4 sub-steps in between (the "simulate" box of DESIGN.md's data flow).
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/StdVector>
+
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/model/integrate.hpp"
+
+namespace ctrl {
+
+/// Times, states and applied inputs of a simulation. `x[k]` is the state at `t[k]`; `u[k]` is
+/// the input held over [t[k], t[k+1]), so `u` has one entry fewer than `t` and `x`.
+template <typename Scalar, int Nx, int Nu>
+struct Trajectory {
+  std::vector<Scalar> t;
+  std::vector<Vector<Scalar, Nx>, Eigen::aligned_allocator<Vector<Scalar, Nx>>> x;
+  std::vector<Vector<Scalar, Nu>, Eigen::aligned_allocator<Vector<Scalar, Nu>>> u;
+};
+
+/// A disturbance hook that does nothing.
+struct NoDisturbance {
+  template <typename Scalar, class X, class U>
+  void operator()(Index, Scalar, X&, U&, X&) const {}
+};
+
+/// Simulates ẋ = f(x, u) from x0 over [0, t_final] with the controller sampled every dt_control
+/// and `substeps` RK4 steps of the plant per sample.
+///
+/// At each sample k (time t_k = k·dt_control) the policy gives u = policy(t_k, x_k); then the
+/// disturbance hook `disturbance(k, t_k, x, u, w)` may change the state (a jump), the input as
+/// applied (actuator noise), and set w, a constant added to ẋ over the sample (a force); w
+/// starts at zero on every sample. The plant then integrates ẋ = f(x, u) + w.
+///
+/// Storage for all samples is reserved before the first step, so with fixed sizes a step does
+/// not allocate. Fails with `InvalidInput` when x0 is not finite, dt_control ≤ 0, t_final < 0
+/// or substeps < 1; with `NumericalFailure` when the policy returns a non-finite input or the
+/// state becomes non-finite, returning the trajectory up to the last finite state.
+template <class Model, class Policy, typename Scalar, int Nx, class Disturbance = NoDisturbance>
+auto simulate(const Model& model, Policy&& policy, const Vector<Scalar, Nx>& x0, Scalar t_final,
+              Scalar dt_control, int substeps = 10, Disturbance&& disturbance = Disturbance{}) {
+  using U = std::decay_t<decltype(policy(Scalar(0), x0))>;
+  using X = Vector<Scalar, Nx>;
+  using Traj = Trajectory<Scalar, Nx, U::RowsAtCompileTime>;
+  Traj traj;
+  if (!x0.allFinite()) return Result<Traj>(Status::InvalidInput, "x0 is not finite");
+  if (!(dt_control > Scalar(0)) || !std::isfinite(dt_control))
+    return Result<Traj>(Status::InvalidInput, "dt_control must be positive and finite");
+  if (!(t_final >= Scalar(0)) || !std::isfinite(t_final))
+    return Result<Traj>(Status::InvalidInput, "t_final must be non-negative and finite");
+  if (substeps < 1) return Result<Traj>(Status::InvalidInput, "substeps must be at least 1");
+
+  const auto samples = static_cast<std::size_t>(std::llround(t_final / dt_control));
+  traj.t.reserve(samples + 1);
+  traj.x.reserve(samples + 1);
+  traj.u.reserve(samples);
+  traj.t.push_back(Scalar(0));
+  traj.x.push_back(x0);
+
+  const Scalar h = dt_control / Scalar(substeps);
+  X x = x0;
+  X w = X::Zero(x0.size());
+  for (std::size_t k = 0; k < samples; ++k) {
+    const Scalar t = Scalar(k) * dt_control;
+    U u = policy(t, x);
+    w.setZero();
+    disturbance(static_cast<Index>(k), t, x, u, w);
+    if (!u.allFinite())
+      return Result<Traj>(Status::NumericalFailure, "the policy returned a non-finite input",
+                          std::move(traj));
+    const auto plant = [&](const X& xs, const U& us) -> X { return model(xs, us) + w; };
+    for (int s = 0; s < substeps; ++s) x = rk4_step(plant, x, u, h);
+    if (!x.allFinite())
+      return Result<Traj>(Status::NumericalFailure, "the state became non-finite",
+                          std::move(traj));
+    traj.u.push_back(u);
+    traj.t.push_back(Scalar(k + 1) * dt_control);
+    traj.x.push_back(x);
+  }
+  return Result<Traj>(std::move(traj));
+}
+
+}  // namespace ctrl

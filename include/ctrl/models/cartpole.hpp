@@ -1,0 +1,52 @@
+#pragma once
+/// \file
+/// Cart-pole of exercises 2 and 3.
+
+#include <cmath>
+
+#include "ctrl/core/types.hpp"
+
+namespace ctrl::models {
+
+/// A cart of mass mc on a rail with a pendulum of point mass mp on a rod of length l; a force u
+/// pushes the cart along +x. State s = (x, θ, ẋ, θ̇) with θ = 0 hanging straight down and θ = π
+/// upright (exercise 2):
+///
+///     ẍ = (mp sin θ (l θ̇² + g cos θ) + u) / (mc + mp sin² θ)
+///     θ̈ = −((mc + mp) g sin θ + mp l θ̇² sin θ cos θ + u cos θ) / (l (mc + mp sin² θ))
+struct CartPole {
+  static constexpr int nx = 4;
+  static constexpr int nu = 1;
+
+  /// Physical parameters in the order (mp, mc, l, g); the exercise's values are the defaults.
+  struct Params {
+    double mp = 2.0;  ///< pendulum mass [kg]
+    double mc = 10.0; ///< cart mass [kg]
+    double l = 1.0;   ///< pendulum length [m]
+    double g = 9.81;  ///< gravity [m/s²]
+  };
+
+  Params params;
+
+  CartPole() = default;
+  explicit CartPole(const Params& p) : params(p) {}
+
+  template <class T>
+  Vector<T, nx> operator()(const Vector<T, nx>& s, const Vector<T, nu>& u) const {
+    using std::cos;
+    using std::sin;
+    const T mp(params.mp), mc(params.mc), l(params.l), g(params.g);
+    const T st = sin(s(1));
+    const T ct = cos(s(1));
+    const T w2 = s(3) * s(3);
+    const T den = mc + mp * st * st;
+    Vector<T, nx> ds;
+    ds(0) = s(2);
+    ds(1) = s(3);
+    ds(2) = (mp * st * (l * w2 + g * ct) + u(0)) / den;
+    ds(3) = -((mc + mp) * g * st + mp * l * w2 * st * ct + u(0) * ct) / (l * den);
+    return ds;
+  }
+};
+
+}  // namespace ctrl::models

@@ -1,0 +1,42 @@
+#pragma once
+/// \file
+/// Inverted pendulum of Example 3.3.1.
+
+#include <cmath>
+
+#include "ctrl/core/types.hpp"
+
+namespace ctrl::models {
+
+/// Point mass m on a massless rod of length l, torque u at the pivot:
+/// m l² θ̈ = m g l sin θ + u, with θ measured from upright (Example 3.3.1).
+/// State (θ, θ̇), input u.
+struct Pendulum {
+  static constexpr int nx = 2;
+  static constexpr int nu = 1;
+
+  /// Physical parameters; the book's values are the defaults.
+  struct Params {
+    double m = 1.0;  ///< mass [kg]
+    double l = 1.0;  ///< rod length [m]
+    double g = 9.81; ///< gravity [m/s²]
+  };
+
+  Params params;
+
+  Pendulum() = default;
+  explicit Pendulum(const Params& p) : params(p) {}
+
+  /// ẋ = (θ̇, (g/l) sin θ + u/(m l²)).
+  template <class T>
+  Vector<T, nx> operator()(const Vector<T, nx>& x, const Vector<T, nu>& u) const {
+    using std::sin;
+    const T ml2 = T(params.m * params.l * params.l);
+    Vector<T, nx> dx;
+    dx(0) = x(1);
+    dx(1) = T(params.g / params.l) * sin(x(0)) + u(0) / ml2;
+    return dx;
+  }
+};
+
+}  // namespace ctrl::models
