@@ -9,5 +9,6 @@ namespace ctrl_test {
 void eigen_assert_failed(const char* expression, const char* file, int line);
 }  // namespace ctrl_test
 
-#define eigen_assert(x) \
-  (static_cast<bool>(x) ? static_cast<void>(0) : ::ctrl_test::eigen_assert_failed(#x, __FILE__, __LINE__))
+#define eigen_assert(x)                        \
+  (static_cast<bool>(x) ? static_cast<void>(0) \
+                        : ::ctrl_test::eigen_assert_failed(#x, __FILE__, __LINE__))

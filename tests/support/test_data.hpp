@@ -11,7 +11,9 @@
 namespace ctrl_test {
 
 /// Full path of a file in tests/data.
-inline std::string data_path(const std::string& name) { return std::string(CTRL_TEST_DATA_DIR) + "/" + name; }
+inline std::string data_path(const std::string& name) {
+  return std::string(CTRL_TEST_DATA_DIR) + "/" + name;
+}
 
 /// Every number of a data file, in reading order; empty when the file is missing.
 inline std::vector<double> read_numbers(const std::string& name) {
@@ -24,7 +26,8 @@ inline std::vector<double> read_numbers(const std::string& name) {
       if (c == ',') c = ' ';
     std::istringstream row(line);
     double v;
-    while (row >> v) values.push_back(v);
+    while (row >> v)
+      values.push_back(v);
   }
   return values;
 }
@@ -41,7 +44,8 @@ inline Eigen::MatrixXd read_matrix(const std::string& name) {
     std::istringstream row(line);
     std::vector<double> r;
     double v;
-    while (row >> v) r.push_back(v);
+    while (row >> v)
+      r.push_back(v);
     if (!r.empty()) rows.push_back(r);
   }
   Eigen::MatrixXd m(static_cast<Eigen::Index>(rows.size()),

@@ -24,15 +24,24 @@ enum class Status {
 /// Name of a status, e.g. "NotStabilizable". Never null.
 constexpr const char* to_string(Status s) noexcept {
   switch (s) {
-    case Status::Ok: return "Ok";
-    case Status::InvalidInput: return "InvalidInput";
-    case Status::NotStabilizable: return "NotStabilizable";
-    case Status::NotDetectable: return "NotDetectable";
-    case Status::NotConvex: return "NotConvex";
-    case Status::Infeasible: return "Infeasible";
-    case Status::MaxIterations: return "MaxIterations";
-    case Status::TimeLimit: return "TimeLimit";
-    case Status::NumericalFailure: return "NumericalFailure";
+    case Status::Ok:
+      return "Ok";
+    case Status::InvalidInput:
+      return "InvalidInput";
+    case Status::NotStabilizable:
+      return "NotStabilizable";
+    case Status::NotDetectable:
+      return "NotDetectable";
+    case Status::NotConvex:
+      return "NotConvex";
+    case Status::Infeasible:
+      return "Infeasible";
+    case Status::MaxIterations:
+      return "MaxIterations";
+    case Status::TimeLimit:
+      return "TimeLimit";
+    case Status::NumericalFailure:
+      return "NumericalFailure";
   }
   return "Unknown";
 }

@@ -14,7 +14,9 @@
 namespace ctrl {
 
 namespace detail {
-constexpr int sum_or_dynamic(int a, int b) { return a == Dynamic || b == Dynamic ? Dynamic : a + b; }
+constexpr int sum_or_dynamic(int a, int b) {
+  return a == Dynamic || b == Dynamic ? Dynamic : a + b;
+}
 
 template <typename Scalar, int Nx, int Nu>
 const char* check_linear_pair(const Matrix<Scalar, Nx, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
@@ -28,11 +30,16 @@ const char* check_linear_pair(const Matrix<Scalar, Nx, Nx>& A, const Matrix<Scal
 
 /// Forward Euler: A_d = I + dt A, B_d = dt B. First-order accurate in dt.
 /// Fails with `InvalidInput` for non-finite data, wrong dynamic sizes or dt ≤ 0.
-template <typename Scalar, int Nx, int Nu>
-Result<LinearModel<Scalar, Nx, Nu>> discretize_euler(const Matrix<Scalar, Nx, Nx>& A,
-                                                     const Matrix<Scalar, Nx, Nu>& B, Scalar dt) {
+template <class DerivedA, class DerivedB>
+auto discretize_euler(const Eigen::MatrixBase<DerivedA>& A_in,
+                      const Eigen::MatrixBase<DerivedB>& B_in, typename DerivedA::Scalar dt) {
+  using Scalar = typename DerivedA::Scalar;
+  constexpr int Nx = DerivedA::RowsAtCompileTime;
+  constexpr int Nu = DerivedB::ColsAtCompileTime;
+  const Matrix<Scalar, Nx, Nx> A = A_in;
+  const Matrix<Scalar, Nx, Nu> B = B_in;
   if (const char* error = detail::check_linear_pair(A, B, dt))
-    return {Status::InvalidInput, error};
+    return Result<LinearModel<Scalar, Nx, Nu>>(Status::InvalidInput, error);
   LinearModel<Scalar, Nx, Nu> d;
   d.A = Matrix<Scalar, Nx, Nx>::Identity(A.rows(), A.cols()) + dt * A;
   d.B = dt * B;
@@ -44,11 +51,16 @@ Result<LinearModel<Scalar, Nx, Nu>> discretize_euler(const Matrix<Scalar, Nx, Nx
 /// B_d = ∫₀^dt e^{A s} ds B. Uses Eigen's scaling-and-squaring Padé matrix exponential.
 /// Fails with `InvalidInput` for non-finite data, wrong dynamic sizes or dt ≤ 0, and with
 /// `NumericalFailure` when the exponential overflows.
-template <typename Scalar, int Nx, int Nu>
-Result<LinearModel<Scalar, Nx, Nu>> discretize_zoh(const Matrix<Scalar, Nx, Nx>& A,
-                                                   const Matrix<Scalar, Nx, Nu>& B, Scalar dt) {
+template <class DerivedA, class DerivedB>
+auto discretize_zoh(const Eigen::MatrixBase<DerivedA>& A_in,
+                    const Eigen::MatrixBase<DerivedB>& B_in, typename DerivedA::Scalar dt) {
+  using Scalar = typename DerivedA::Scalar;
+  constexpr int Nx = DerivedA::RowsAtCompileTime;
+  constexpr int Nu = DerivedB::ColsAtCompileTime;
+  const Matrix<Scalar, Nx, Nx> A = A_in;
+  const Matrix<Scalar, Nx, Nu> B = B_in;
   if (const char* error = detail::check_linear_pair(A, B, dt))
-    return {Status::InvalidInput, error};
+    return Result<LinearModel<Scalar, Nx, Nu>>(Status::InvalidInput, error);
   constexpr int Nz = detail::sum_or_dynamic(Nx, Nu);
   const Index n = A.rows();
   const Index m = B.cols();
@@ -56,7 +68,9 @@ Result<LinearModel<Scalar, Nx, Nu>> discretize_zoh(const Matrix<Scalar, Nx, Nx>&
   M.topLeftCorner(n, n) = A * dt;
   M.topRightCorner(n, m) = B * dt;
   const Matrix<Scalar, Nz, Nz> E = M.exp();
-  if (!E.allFinite()) return {Status::NumericalFailure, "the matrix exponential overflowed"};
+  if (!E.allFinite())
+    return Result<LinearModel<Scalar, Nx, Nu>>(Status::NumericalFailure,
+                                               "the matrix exponential overflowed");
   LinearModel<Scalar, Nx, Nu> d;
   d.A = E.topLeftCorner(n, n);
   d.B = E.topRightCorner(n, m);

@@ -27,7 +27,9 @@ enum class Differentiation {
 
 namespace detail {
 
-constexpr int stacked_size(int a, int b) { return a == Dynamic || b == Dynamic ? Dynamic : a + b; }
+constexpr int stacked_size(int a, int b) {
+  return a == Dynamic || b == Dynamic ? Dynamic : a + b;
+}
 
 /// Step for central differences in coordinate value z: base · max(1, |z|), rounded so that
 /// z + h is exactly representable.
@@ -55,9 +57,15 @@ T second_difference_base() {
 /// continuous model (giving the continuous linearization) or a discrete map such as
 /// `DiscreteModel` (giving the discrete one). Works with fixed and dynamic sizes; with fixed
 /// sizes and AutoDiff nothing is allocated. Non-finite inputs give non-finite Jacobians.
-template <class F, typename T, int Nx, int Nu>
-LinearModel<T, Nx, Nu> linearize(const F& f, const Vector<T, Nx>& x, const Vector<T, Nu>& u,
-                                 Differentiation method = Differentiation::AutoDiff) {
+template <class F, class DerivedX, class DerivedU>
+auto linearize(const F& f, const Eigen::MatrixBase<DerivedX>& x_in,
+               const Eigen::MatrixBase<DerivedU>& u_in,
+               Differentiation method = Differentiation::AutoDiff) {
+  using T = typename DerivedX::Scalar;
+  constexpr int Nx = DerivedX::RowsAtCompileTime;
+  constexpr int Nu = DerivedU::RowsAtCompileTime;
+  const Vector<T, Nx> x = x_in;
+  const Vector<T, Nu> u = u_in;
   const Index n = x.size();
   const Index m = u.size();
   LinearModel<T, Nx, Nu> J;
@@ -68,8 +76,10 @@ LinearModel<T, Nx, Nu> linearize(const F& f, const Vector<T, Nx>& x, const Vecto
     using Ad = Eigen::AutoDiffScalar<Vector<T, Nz>>;
     Vector<Ad, Nx> xa(n);
     Vector<Ad, Nu> ua(m);
-    for (Index i = 0; i < n; ++i) xa(i) = Ad(x(i), n + m, i);
-    for (Index j = 0; j < m; ++j) ua(j) = Ad(u(j), n + m, n + j);
+    for (Index i = 0; i < n; ++i)
+      xa(i) = Ad(x(i), n + m, i);
+    for (Index j = 0; j < m; ++j)
+      ua(j) = Ad(u(j), n + m, n + j);
     const Vector<Ad, Nx> y = f(xa, ua);
     for (Index i = 0; i < n; ++i) {
       const auto& d = y(i).derivatives();
@@ -104,15 +114,19 @@ LinearModel<T, Nx, Nu> linearize(const F& f, const Vector<T, Nx>& x, const Vecto
 }
 
 /// Gradient of a scalar function g(z) templated on the scalar (a cost, say).
-template <class G, typename T, int N>
-Vector<T, N> gradient(const G& g, const Vector<T, N>& z,
-                      Differentiation method = Differentiation::AutoDiff) {
+template <class G, class Derived>
+auto gradient(const G& g, const Eigen::MatrixBase<Derived>& z_in,
+              Differentiation method = Differentiation::AutoDiff) {
+  using T = typename Derived::Scalar;
+  constexpr int N = Derived::RowsAtCompileTime;
+  const Vector<T, N> z = z_in;
   const Index n = z.size();
   Vector<T, N> grad(n);
   if (method == Differentiation::AutoDiff) {
     using Ad = Eigen::AutoDiffScalar<Vector<T, N>>;
     Vector<Ad, N> za(n);
-    for (Index i = 0; i < n; ++i) za(i) = Ad(z(i), n, i);
+    for (Index i = 0; i < n; ++i)
+      za(i) = Ad(z(i), n, i);
     const Ad y = g(za);
     if (y.derivatives().size() == 0)
       grad.setZero();
@@ -134,9 +148,12 @@ Vector<T, N> gradient(const G& g, const Vector<T, N>& z,
 
 /// Hessian of a scalar function g(z) templated on the scalar: by nested forward-mode
 /// AutoDiff, or by the four-point central second difference. The result is symmetrized.
-template <class G, typename T, int N>
-Matrix<T, N, N> hessian(const G& g, const Vector<T, N>& z,
-                        Differentiation method = Differentiation::AutoDiff) {
+template <class G, class Derived>
+auto hessian(const G& g, const Eigen::MatrixBase<Derived>& z_in,
+             Differentiation method = Differentiation::AutoDiff) {
+  using T = typename Derived::Scalar;
+  constexpr int N = Derived::RowsAtCompileTime;
+  const Vector<T, N> z = z_in;
   const Index n = z.size();
   Matrix<T, N, N> H(n, n);
   if (method == Differentiation::AutoDiff) {
@@ -146,7 +163,8 @@ Matrix<T, N, N> hessian(const G& g, const Vector<T, N>& z,
     for (Index i = 0; i < n; ++i) {
       za(i).value() = Inner(z(i), n, i);
       za(i).derivatives() = Vector<Inner, N>::Zero(n);
-      for (Index j = 0; j < n; ++j) za(i).derivatives()(j).derivatives() = Vector<T, N>::Zero(n);
+      for (Index j = 0; j < n; ++j)
+        za(i).derivatives()(j).derivatives() = Vector<T, N>::Zero(n);
       za(i).derivatives()(i).value() = T(1);
     }
     const Outer y = g(za);
@@ -158,7 +176,8 @@ Matrix<T, N, N> hessian(const G& g, const Vector<T, N>& z,
   } else {
     const T base = detail::second_difference_base<T>();
     Vector<T, N> h(n);
-    for (Index i = 0; i < n; ++i) h(i) = detail::difference_step(z(i), base);
+    for (Index i = 0; i < n; ++i)
+      h(i) = detail::difference_step(z(i), base);
     Vector<T, N> w = z;
     auto at = [&](Index i, T si, Index j, T sj) {
       w(i) += si * h(i);
@@ -187,18 +206,24 @@ Matrix<T, N, N> hessian(const G& g, const Vector<T, N>& z,
       }
     }
   }
-  return (H + H.transpose()) / T(2);
+  return Matrix<T, N, N>((H + H.transpose()) / T(2));
 }
 
 /// Second derivatives of the dynamics contracted with a weight vector w:
 /// ∇²_{(x,u)} Σ_i w_i f_i(x, u), an (Nx+Nu)-square matrix with blocks [[f_xx, f_xu], [f_ux, f_uu]].
 /// With w = p_{t+1} (the cost-to-go gradient at the next state) this is the term DDP adds to
 /// H_xx, H_xu and H_uu (eq. 3.49).
-template <class F, typename T, int Nx, int Nu>
-Matrix<T, detail::stacked_size(Nx, Nu), detail::stacked_size(Nx, Nu)> weighted_hessian(
-    const F& f, const Vector<T, Nx>& x, const Vector<T, Nu>& u,
-    const typename detail::NonDeduced<Vector<T, Nx>>::type& w,
-    Differentiation method = Differentiation::AutoDiff) {
+template <class F, class DerivedX, class DerivedU, class DerivedW>
+auto weighted_hessian(const F& f, const Eigen::MatrixBase<DerivedX>& x_in,
+                      const Eigen::MatrixBase<DerivedU>& u_in,
+                      const Eigen::MatrixBase<DerivedW>& w_in,
+                      Differentiation method = Differentiation::AutoDiff) {
+  using T = typename DerivedX::Scalar;
+  constexpr int Nx = DerivedX::RowsAtCompileTime;
+  constexpr int Nu = DerivedU::RowsAtCompileTime;
+  const Vector<T, Nx> x = x_in;
+  const Vector<T, Nu> u = u_in;
+  const Vector<T, Nx> w = w_in;
   constexpr int Nz = detail::stacked_size(Nx, Nu);
   const Index n = x.size();
   const Index m = u.size();
@@ -210,18 +235,20 @@ Matrix<T, detail::stacked_size(Nx, Nu), detail::stacked_size(Nx, Nu)> weighted_h
     const Vector<S, Nu> us = zs.tail(m);
     const Vector<S, Nx> fs = f(xs, us);
     S sum = S(0);
-    for (Index i = 0; i < n; ++i) sum += S(w(i)) * fs(i);
+    for (Index i = 0; i < n; ++i)
+      sum += S(w(i)) * fs(i);
     return sum;
   };
   return hessian(contracted, z, method);
 }
 
 /// The Hessian ∇²_{(x,u)} f_i of one component i of the dynamics.
-template <class F, typename T, int Nx, int Nu>
-Matrix<T, detail::stacked_size(Nx, Nu), detail::stacked_size(Nx, Nu)> component_hessian(
-    const F& f, const Vector<T, Nx>& x, const Vector<T, Nu>& u, Index i,
-    Differentiation method = Differentiation::AutoDiff) {
-  Vector<T, Nx> w = Vector<T, Nx>::Zero(x.size());
+template <class F, class DerivedX, class DerivedU>
+auto component_hessian(const F& f, const Eigen::MatrixBase<DerivedX>& x,
+                       const Eigen::MatrixBase<DerivedU>& u, Index i,
+                       Differentiation method = Differentiation::AutoDiff) {
+  using T = typename DerivedX::Scalar;
+  Vector<T, DerivedX::RowsAtCompileTime> w = Vector<T, DerivedX::RowsAtCompileTime>::Zero(x.size());
   w(i) = T(1);
   return weighted_hessian(f, x, u, w, method);
 }

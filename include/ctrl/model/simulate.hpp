@@ -42,11 +42,15 @@ struct NoDisturbance {
 /// not allocate. Fails with `InvalidInput` when x0 is not finite, dt_control ≤ 0, t_final < 0
 /// or substeps < 1; with `NumericalFailure` when the policy returns a non-finite input or the
 /// state becomes non-finite, returning the trajectory up to the last finite state.
-template <class Model, class Policy, typename Scalar, int Nx, class Disturbance = NoDisturbance>
-auto simulate(const Model& model, Policy&& policy, const Vector<Scalar, Nx>& x0, Scalar t_final,
-              Scalar dt_control, int substeps = 10, Disturbance&& disturbance = Disturbance{}) {
-  using U = std::decay_t<decltype(policy(Scalar(0), x0))>;
+template <class Model, class Policy, class DerivedX, class Disturbance = NoDisturbance>
+auto simulate(const Model& model, Policy&& policy, const Eigen::MatrixBase<DerivedX>& x_initial,
+              typename DerivedX::Scalar t_final, typename DerivedX::Scalar dt_control,
+              int substeps = 10, Disturbance&& disturbance = Disturbance{}) {
+  using Scalar = typename DerivedX::Scalar;
+  constexpr int Nx = DerivedX::RowsAtCompileTime;
   using X = Vector<Scalar, Nx>;
+  const X x0 = x_initial;
+  using U = std::decay_t<decltype(policy(Scalar(0), x0))>;
   using Traj = Trajectory<Scalar, Nx, U::RowsAtCompileTime>;
   Traj traj;
   if (!x0.allFinite()) return Result<Traj>(Status::InvalidInput, "x0 is not finite");
@@ -75,10 +79,10 @@ auto simulate(const Model& model, Policy&& policy, const Vector<Scalar, Nx>& x0,
       return Result<Traj>(Status::NumericalFailure, "the policy returned a non-finite input",
                           std::move(traj));
     const auto plant = [&](const X& xs, const U& us) -> X { return model(xs, us) + w; };
-    for (int s = 0; s < substeps; ++s) x = rk4_step(plant, x, u, h);
+    for (int s = 0; s < substeps; ++s)
+      x = rk4_step(plant, x, u, h);
     if (!x.allFinite())
-      return Result<Traj>(Status::NumericalFailure, "the state became non-finite",
-                          std::move(traj));
+      return Result<Traj>(Status::NumericalFailure, "the state became non-finite", std::move(traj));
     traj.u.push_back(u);
     traj.t.push_back(Scalar(k + 1) * dt_control);
     traj.x.push_back(x);

@@ -20,10 +20,10 @@ struct CartPole {
 
   /// Physical parameters in the order (mp, mc, l, g); the exercise's values are the defaults.
   struct Params {
-    double mp = 2.0;  ///< pendulum mass [kg]
-    double mc = 10.0; ///< cart mass [kg]
-    double l = 1.0;   ///< pendulum length [m]
-    double g = 9.81;  ///< gravity [m/s²]
+    double mp = 2.0;   ///< pendulum mass [kg]
+    double mc = 10.0;  ///< cart mass [kg]
+    double l = 1.0;    ///< pendulum length [m]
+    double g = 9.81;   ///< gravity [m/s²]
   };
 
   Params params;

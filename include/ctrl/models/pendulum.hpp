@@ -17,9 +17,9 @@ struct Pendulum {
 
   /// Physical parameters; the book's values are the defaults.
   struct Params {
-    double m = 1.0;  ///< mass [kg]
-    double l = 1.0;  ///< rod length [m]
-    double g = 9.81; ///< gravity [m/s²]
+    double m = 1.0;   ///< mass [kg]
+    double l = 1.0;   ///< rod length [m]
+    double g = 9.81;  ///< gravity [m/s²]
   };
 
   Params params;
