@@ -1,0 +1,317 @@
+// Dense QP solver with run-time sizes: random problems against cvxopt (tests/data/qp_random.txt
+// from make_qp_reference.py), KKT residuals, infeasibility certificates, degenerate constraints,
+// warm starts and every failure status.
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <ctrl/mpc/dense_qp.hpp>
+#include <limits>
+#include <vector>
+
+#include "support/test_data.hpp"
+#include "test_mpc_kkt.hpp"
+
+using ctrl::DenseQpSolver;
+using ctrl::QpStart;
+using ctrl::Status;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using Solver = DenseQpSolver<double, ctrl::Dynamic, ctrl::Dynamic>;
+
+namespace {
+
+const double inf = std::numeric_limits<double>::infinity();
+
+struct Problem {
+  MatrixXd H, C;
+  VectorXd g, l, u, zl, zu, z_ref;
+};
+
+std::vector<Problem> load_problems() {
+  const std::vector<double> v = ctrl_test::read_numbers("qp_random.txt");
+  std::vector<Problem> out;
+  std::size_t at = 0;
+  auto take = [&](Eigen::Index rows, Eigen::Index cols) {
+    MatrixXd m(rows, cols);
+    for (Eigen::Index i = 0; i < rows; ++i)
+      for (Eigen::Index j = 0; j < cols; ++j) {
+        const double x = v.at(at++);
+        m(i, j) = x >= 1e300 ? inf : (x <= -1e300 ? -inf : x);
+      }
+    return m;
+  };
+  while (at < v.size()) {
+    const auto n = static_cast<Eigen::Index>(v.at(at++));
+    const auto m = static_cast<Eigen::Index>(v.at(at++));
+    Problem p;
+    p.H = take(n, n);
+    p.g = take(1, n).transpose();
+    p.C = take(m, n);
+    p.l = take(1, m).transpose();
+    p.u = take(1, m).transpose();
+    p.zl = take(1, n).transpose();
+    p.zu = take(1, n).transpose();
+    p.z_ref = take(1, n).transpose();
+    out.push_back(p);
+  }
+  return out;
+}
+
+ctrl_test::KktResiduals kkt(const Problem& p, const Solver& s) {
+  return ctrl_test::kkt_residuals(p.H, p.g, p.C, p.l, p.u, p.zl, p.zu, s.z(), s.y(), s.w());
+}
+
+// Objective value, for comparing with the reference where the minimizer is unique anyway.
+double objective(const Problem& p, const VectorXd& z) {
+  return 0.5 * z.dot(p.H * z) + p.g.dot(z);
+}
+
+}  // namespace
+
+TEST_CASE("random QPs match cvxopt and satisfy KKT to 1e-9") {
+  const std::vector<Problem> problems = load_problems();
+  REQUIRE(problems.size() == 40);
+  for (std::size_t k = 0; k < problems.size(); ++k) {
+    const Problem& p = problems[k];
+    INFO("problem " << k << " n=" << p.H.rows() << " m=" << p.C.rows());
+    Solver solver;
+    REQUIRE(solver.setup(p.H, p.C).ok());
+    const ctrl::Outcome out = solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Cold);
+    REQUIRE(out.ok());
+    CHECK((solver.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+    CHECK(kkt(p, solver).worst() <= 1e-9);
+    CHECK(solver.objective() == Approx(objective(p, p.z_ref)).epsilon(1e-9).margin(1e-9));
+    // A warm re-solve of the same problem starts at the answer: no working-set change.
+    REQUIRE(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Warm).ok());
+    CHECK(solver.iterations() == 0);
+    CHECK((solver.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+  }
+}
+
+TEST_CASE("the free function solve_qp returns the same minimizer") {
+  const Problem p = load_problems().at(3);
+  const auto r =
+      ctrl::solve_qp<double, ctrl::Dynamic, ctrl::Dynamic>(p.H, p.g, p.C, p.l, p.u, p.zl, p.zu);
+  REQUIRE(r.ok());
+  CHECK((r.value() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+}
+
+TEST_CASE("a solve does not overwrite the caller's data") {
+  const Problem p = load_problems().at(5);
+  const Problem copy = p;
+  Solver solver;
+  REQUIRE(solver.setup(p.H, p.C).ok());
+  REQUIRE(solver.solve(p.g, p.l, p.u, p.zl, p.zu).ok());
+  CHECK(p.H == copy.H);
+  CHECK(p.C == copy.C);
+  CHECK(p.g == copy.g);
+  CHECK(p.l == copy.l);
+  CHECK(p.u == copy.u);
+  CHECK(p.zl == copy.zl);
+  CHECK(p.zu == copy.zu);
+}
+
+TEST_CASE("warm starts from a perturbed problem's working set reach the cold answer") {
+  const std::vector<Problem> problems = load_problems();
+  for (std::size_t k = 0; k < problems.size(); ++k) {
+    const Problem& p = problems[k];
+    INFO("problem " << k);
+    Solver warm, cold;
+    REQUIRE(warm.setup(p.H, p.C).ok());
+    REQUIRE(cold.setup(p.H, p.C).ok());
+    REQUIRE(warm.solve(p.g, p.l, p.u, p.zl, p.zu).ok());
+    const VectorXd g2 = p.g + 2.0 * VectorXd::Ones(p.g.size());  // another linear term
+    REQUIRE(warm.solve(g2, p.l, p.u, p.zl, p.zu, QpStart::Warm).ok());
+    REQUIRE(cold.solve(g2, p.l, p.u, p.zl, p.zu, QpStart::Cold).ok());
+    CHECK((warm.z() - cold.z()).lpNorm<Eigen::Infinity>() <= 1e-9 * (1 + cold.z().norm()));
+    Problem q = p;
+    q.g = g2;
+    CHECK(kkt(q, warm).worst() <= 1e-9);
+  }
+}
+
+TEST_CASE("a given working set, even a wrong one, is only a starting guess") {
+  const Problem p = load_problems().at(7);
+  Solver solver;
+  REQUIRE(solver.setup(p.H, p.C).ok());
+  Solver::WorkingSet all_upper = Solver::WorkingSet::Ones(p.C.rows() + p.H.rows());
+  REQUIRE(solver.set_working_set(all_upper).ok());
+  REQUIRE(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Warm).ok());
+  CHECK((solver.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+  CHECK(kkt(p, solver).worst() <= 1e-9);
+  CHECK(solver.set_working_set(Solver::WorkingSet::Zero(3)).status() == Status::InvalidInput);
+}
+
+TEST_CASE("a closed-form box-constrained QP") {
+  // min ½‖z − c‖² over the box [0, 1]²: z is the projection of c and, from z − c + w = 0,
+  // w = c − z.
+  MatrixXd H = MatrixXd::Identity(2, 2), C(0, 2);
+  VectorXd g(2), l(0), u(0), zl = VectorXd::Zero(2), zu = VectorXd::Ones(2);
+  g << -2.0, 0.25;  // c = (2, −0.25) projects to (1, 0)
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(solver.solve(g, l, u, zl, zu).ok());
+  CHECK(solver.z()(0) == Approx(1.0).margin(1e-14));
+  CHECK(solver.z()(1) == Approx(0.0).margin(1e-14));
+  CHECK(solver.w()(0) == Approx(1.0).margin(1e-14));    // at the upper bound: positive
+  CHECK(solver.w()(1) == Approx(-0.25).margin(1e-14));  // at the lower bound: negative
+  CHECK(solver.objective() == Approx(0.5 - 2.0).margin(1e-14));
+  CHECK(solver.working_set()(0) == 1);
+  CHECK(solver.working_set()(1) == -1);
+}
+
+TEST_CASE("equal bounds act as equalities, also when dependent") {
+  // min ½‖z‖² s.t. z0 + z1 = 1 (twice, the second as 2z0 + 2z1 = 2): z = (½, ½).
+  MatrixXd H = MatrixXd::Identity(2, 2), C(3, 2);
+  C << 1, 1, 2, 2, 1, -1;
+  VectorXd g = VectorXd::Zero(2), l(3), u(3), zl = VectorXd::Constant(2, -inf),
+           zu = VectorXd::Constant(2, inf);
+  l << 1, 2, -inf;
+  u << 1, 2, inf;
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(solver.solve(g, l, u, zl, zu).ok());
+  CHECK(solver.z()(0) == Approx(0.5).margin(1e-14));
+  CHECK(solver.z()(1) == Approx(0.5).margin(1e-14));
+  CHECK(
+      ctrl_test::kkt_residuals(H, g, C, l, u, zl, zu, solver.z(), solver.y(), solver.w()).worst() <=
+      1e-12);
+  // Inconsistent copies of the same equality: infeasible, with a certificate.
+  l(1) = u(1) = 2.5;
+  REQUIRE(solver.solve(g, l, u, zl, zu).status() == Status::Infeasible);
+  const auto [residual, sigma] =
+      ctrl_test::farkas(C, l, u, zl, zu, solver.certificate_y(), solver.certificate_w());
+  CHECK(residual <= 1e-12);
+  CHECK(sigma < -1e-3);
+}
+
+TEST_CASE("infeasible problems are detected with a Farkas certificate") {
+  const std::vector<Problem> problems = load_problems();
+  int checked = 0;
+  for (std::size_t k = 0; k < problems.size(); ++k) {
+    Problem p = problems[k];
+    if (p.C.rows() < 2) continue;
+    INFO("problem " << k);
+    // Row 0 twice with disjoint intervals (the second row a positive multiple of the first).
+    MatrixXd C2(p.C.rows() + 1, p.C.cols());
+    C2 << p.C, 3.0 * p.C.row(0);
+    VectorXd l2(C2.rows()), u2(C2.rows());
+    const double top = (p.C.row(0) * p.z_ref)(0);
+    l2 << p.l, 3.0 * (top + 5.0);
+    u2 << p.u, 3.0 * (top + 6.0);
+    l2(0) = -inf;
+    u2(0) = top;
+    Solver solver;
+    REQUIRE(solver.setup(p.H, C2).ok());
+    // A feasible solve first, then the infeasible one warm: not reported as optimal.
+    REQUIRE(solver.solve(p.g, l2.head(p.C.rows()).eval(), u2.head(p.C.rows()).eval(), p.zl, p.zu)
+                .status() == Status::InvalidInput);  // sizes differ from setup
+    const ctrl::Outcome out = solver.solve(p.g, l2, u2, p.zl, p.zu, QpStart::Warm);
+    REQUIRE(out.status() == Status::Infeasible);
+    const auto [residual, sigma] =
+        ctrl_test::farkas(C2, l2, u2, p.zl, p.zu, solver.certificate_y(), solver.certificate_w());
+    CHECK(residual <= 1e-9);
+    CHECK(sigma < 0);
+    // Loosening the second interval makes the problem feasible again: the warm start recovers.
+    l2(l2.size() - 1) = -inf;
+    u2(u2.size() - 1) = inf;
+    l2(0) = p.l(0);
+    u2(0) = p.u(0);
+    const ctrl::Outcome again = solver.solve(p.g, l2, u2, p.zl, p.zu, QpStart::Warm);
+    REQUIRE(again.ok());
+    CHECK((solver.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+    ++checked;
+  }
+  CHECK(checked > 20);
+}
+
+TEST_CASE("infeasible simple bounds against a row give a certificate") {
+  // z0 + z1 ≥ 3 with 0 ≤ z ≤ 1: infeasible; a QP solver must not call it unbounded or optimal.
+  MatrixXd H = MatrixXd::Identity(2, 2), C(1, 2);
+  C << 1, 1;
+  VectorXd g = VectorXd::Zero(2), l(1), u(1), zl = VectorXd::Zero(2), zu = VectorXd::Ones(2);
+  l << 3;
+  u << inf;
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(solver.solve(g, l, u, zl, zu).status() == Status::Infeasible);
+  const auto [residual, sigma] =
+      ctrl_test::farkas(C, l, u, zl, zu, solver.certificate_y(), solver.certificate_w());
+  CHECK(residual <= 1e-12);
+  CHECK(sigma == Approx(-1.0).margin(1e-12));  // y = −1, w = (1, 1): σ = −3 + 2
+  // A zero row whose interval misses 0 is infeasible too.
+  MatrixXd Z = MatrixXd::Zero(1, 2);
+  REQUIRE(solver.setup(H, Z).ok());
+  l << 1;
+  CHECK(solver.solve(g, l, u, VectorXd::Constant(2, -inf), VectorXd::Constant(2, inf)).status() ==
+        Status::Infeasible);
+}
+
+TEST_CASE("degenerate vertices: many constraints active at one point") {
+  // min ½‖z − (2, 2, 2)‖² with z_i ≤ 1, Σ z ≤ 3, z0 + z1 ≤ 2, z1 + z2 ≤ 2: all active at
+  // (1, 1, 1), the projection; multipliers are not unique, the point is.
+  MatrixXd H = MatrixXd::Identity(3, 3), C(6, 3);
+  C << 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1, 1, 1, 0, 0, 1, 1;
+  VectorXd g = VectorXd::Constant(3, -2.0), l = VectorXd::Constant(6, -inf), u(6);
+  u << 1, 1, 1, 3, 2, 2;
+  VectorXd zl = VectorXd::Constant(3, -inf), zu = VectorXd::Ones(3);
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(solver.solve(g, l, u, zl, zu).ok());
+  CHECK((solver.z() - VectorXd::Ones(3)).norm() <= 1e-13);
+  CHECK(
+      ctrl_test::kkt_residuals(H, g, C, l, u, zl, zu, solver.z(), solver.y(), solver.w()).worst() <=
+      1e-12);
+}
+
+TEST_CASE("failure statuses") {
+  MatrixXd H = MatrixXd::Identity(2, 2), C = MatrixXd::Ones(1, 2);
+  VectorXd g = VectorXd::Zero(2), l = VectorXd::Zero(1), u = VectorXd::Ones(1),
+           zl = VectorXd::Constant(2, -1), zu = VectorXd::Constant(2, 1);
+  Solver solver;
+  CHECK(solver.solve(g, l, u, zl, zu).status() == Status::InvalidInput);  // no setup
+  MatrixXd indefinite(2, 2);
+  indefinite << 1, 2, 2, 1;
+  CHECK(solver.setup(indefinite, C).status() == Status::NotConvex);
+  CHECK(solver.setup(MatrixXd::Zero(2, 2), C).status() == Status::NotConvex);
+  MatrixXd nearly_singular(2, 2);
+  nearly_singular << 1, 1, 1, 1 + 1e-14;
+  CHECK(solver.setup(nearly_singular, C).status() == Status::NotConvex);
+  MatrixXd asym = H;
+  asym(0, 1) = 0.5;
+  CHECK(solver.setup(asym, C).status() == Status::InvalidInput);
+  MatrixXd bad = H;
+  bad(1, 1) = std::nan("");
+  CHECK(solver.setup(bad, C).status() == Status::InvalidInput);
+  CHECK(solver.setup(H, MatrixXd::Ones(1, 3)).status() == Status::InvalidInput);
+  CHECK(solver.solve(g, l, u, zl, zu).status() == Status::InvalidInput);  // failed setup
+  REQUIRE(solver.setup(H, C).ok());
+  VectorXd g_nan = g;
+  g_nan(0) = inf;
+  CHECK(solver.solve(g_nan, l, u, zl, zu).status() == Status::InvalidInput);
+  CHECK(solver.solve(g, u, l, zl, zu).status() == Status::InvalidInput);  // l > u
+  CHECK(solver.solve(g, l, u, zu, zl).status() == Status::InvalidInput);  // zl > zu
+  VectorXd l_plus_inf = VectorXd::Constant(1, inf), u_inf = VectorXd::Constant(1, inf);
+  CHECK(solver.solve(g, l_plus_inf, u_inf, zl, zu).status() == Status::InvalidInput);
+  VectorXd l_nan = VectorXd::Constant(1, std::nan(""));
+  CHECK(solver.solve(g, l_nan, u, zl, zu).status() == Status::InvalidInput);
+  CHECK(solver.solve(g, l, u, zl, zu).ok());
+}
+
+TEST_CASE("the iteration cap and the time budget stop a solve") {
+  const Problem p = load_problems().at(10);
+  Solver solver;
+  REQUIRE(solver.setup(p.H, p.C).ok());
+  REQUIRE(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Cold).ok());
+  const int needed = solver.iterations();
+  REQUIRE(needed >= 2);
+  solver.settings().max_iterations = needed - 1;
+  CHECK(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Cold).status() == Status::MaxIterations);
+  CHECK(solver.iterations() == needed - 1);
+  solver.settings().max_iterations = 1000;
+  solver.settings().time_limit = 1e-12;  // spent before the first step
+  CHECK(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Cold).status() == Status::TimeLimit);
+  solver.settings().time_limit = 0.0;
+  REQUIRE(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Warm).ok());
+  CHECK((solver.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+}
