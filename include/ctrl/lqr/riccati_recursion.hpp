@@ -1,0 +1,326 @@
+#pragma once
+/// \file
+/// The one affine-quadratic backward Riccati recursion of ctrl (eqs. 3.27–3.31). Finite-horizon
+/// LQR (3.19–3.20), time-varying LQR with cross terms (3.24–3.26), LQR tracking and the iLQR and
+/// DDP backward passes (3.49) all run it; they differ only in the stage data they hand in, in a
+/// hook that may add terms to the local quadratic model, and in the gain step.
+
+#include <Eigen/Cholesky>
+#include <Eigen/StdVector>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+
+namespace ctrl {
+
+/// Stage data of eqs. 3.27–3.28 at stage t: dynamics x_{t+1} = A x + B u + c and stage cost
+/// g(x, u) = ½xᵀQx + ½uᵀRu + xᵀSu + qᵀx + rᵀu + alpha. Only the symmetric parts of Q and R
+/// enter the recursion.
+template <typename Scalar, int Nx, int Nu>
+struct AffineQuadraticStage {
+  Matrix<Scalar, Nx, Nx> A;  ///< state matrix
+  Matrix<Scalar, Nx, Nu> B;  ///< input matrix
+  Vector<Scalar, Nx> c;      ///< affine term of the dynamics
+  Matrix<Scalar, Nx, Nx> Q;  ///< state weight
+  Matrix<Scalar, Nu, Nu> R;  ///< input weight
+  Matrix<Scalar, Nx, Nu> S;  ///< cross weight
+  Vector<Scalar, Nx> q;      ///< linear state cost
+  Vector<Scalar, Nu> r;      ///< linear input cost
+  Scalar alpha = 0;          ///< constant cost
+
+  /// A stage with every entry zero (sized nx, nu when the sizes are dynamic).
+  static AffineQuadraticStage zero(Index nx = Nx, Index nu = Nu) {
+    AffineQuadraticStage s;
+    s.A.setZero(nx, nx);
+    s.B.setZero(nx, nu);
+    s.c.setZero(nx);
+    s.Q.setZero(nx, nx);
+    s.R.setZero(nu, nu);
+    s.S.setZero(nx, nu);
+    s.q.setZero(nx);
+    s.r.setZero(nu);
+    s.alpha = Scalar(0);
+    return s;
+  }
+};
+
+/// The local quadratic model of eq. 3.29 at stage t, the stage cost plus the cost-to-go at the
+/// next state as a function of (x, u):
+/// ½xᵀHxx x + ½uᵀHuu u + xᵀHxu u + hxᵀx + huᵀu + eta, with
+/// Hxx = Q + AᵀP A, Hxu = S + AᵀP B, Huu = R + BᵀP B, hx = q + Aᵀ(p + P c),
+/// hu = r + Bᵀ(p + P c), eta = alpha + beta + pᵀc + ½cᵀP c (P, p, beta those of stage t+1).
+template <typename Scalar, int Nx, int Nu>
+struct StageHamiltonian {
+  Matrix<Scalar, Nx, Nx> Hxx;
+  Matrix<Scalar, Nx, Nu> Hxu;
+  Matrix<Scalar, Nu, Nu> Huu;
+  Vector<Scalar, Nx> hx;
+  Vector<Scalar, Nu> hu;
+  Scalar eta = 0;
+};
+
+/// The modification hook that changes nothing (plain LQR and iLQR).
+struct NoModification {
+  template <class H, class P, class V>
+  void operator()(Index, H&, const P&, const V&) const {}
+};
+
+/// The default gain step of eq. 3.31: K = Huu⁻¹ Hxuᵀ and k = Huu⁻¹ hu by a Cholesky
+/// factorization of Huu. Fails with `NotConvex` when Huu is not positive definite, that is when
+/// the factorization breaks down or a squared pivot is below n·ε·max|Huu| (so that a
+/// numerically singular Huu is not taken for a definite one).
+struct CholeskyGainStep {
+  template <typename Scalar, int Nx, int Nu>
+  Outcome operator()(Index, const StageHamiltonian<Scalar, Nx, Nu>& H, Matrix<Scalar, Nu, Nx>& K,
+                     Vector<Scalar, Nu>& k) const {
+    const Eigen::LLT<Matrix<Scalar, Nu, Nu>> llt(H.Huu);
+    if (llt.info() != Eigen::Success) return {Status::NotConvex, "Huu is not positive definite"};
+    const Index m = H.Huu.rows();
+    const Scalar scale = m == 0 ? Scalar(0) : H.Huu.cwiseAbs().maxCoeff();
+    const Scalar floor = Scalar(m) * std::numeric_limits<Scalar>::epsilon() * scale;
+    for (Index i = 0; i < m; ++i) {
+      const Scalar pivot = llt.matrixLLT()(i, i);
+      if (!(pivot * pivot > floor)) return {Status::NotConvex, "Huu is not positive definite"};
+    }
+    K = llt.solve(H.Hxu.transpose());
+    k = llt.solve(H.hu);
+    return {};
+  }
+};
+
+/// Storage and the backward pass of the affine-quadratic recursion of eqs. 3.29–3.31 over a
+/// horizon of N stages. All storage (gains, cost-to-go and a workspace) is allocated at
+/// construction, so with fixed sizes `solve` allocates nothing and the object can be reused for
+/// any number of solves.
+///
+/// After a successful solve the optimal policy is u_t = −K_t x_t − k_t (eq. 3.30) and the
+/// optimal cost-to-go from state x at stage t is ½xᵀP_t x + p_tᵀx + beta_t, so the optimal cost
+/// of the whole problem from x0 is ½x0ᵀP_0 x0 + p_0ᵀx0 + beta_0 (`cost_to_go(0, x0)`).
+template <typename Scalar, int Nx, int Nu>
+class RiccatiRecursion {
+ public:
+  using StateMatrix = Matrix<Scalar, Nx, Nx>;
+  using GainMatrix = Matrix<Scalar, Nu, Nx>;
+  using StateVector = Vector<Scalar, Nx>;
+  using InputVector = Vector<Scalar, Nu>;
+  using Stage = AffineQuadraticStage<Scalar, Nx, Nu>;
+  using Hamiltonian = StageHamiltonian<Scalar, Nx, Nu>;
+
+  /// Storage for `horizon` stages with state size nx and input size nu (the defaults are the
+  /// fixed sizes). A negative horizon or size, or a size that contradicts a fixed one, makes
+  /// every `solve` fail with `InvalidInput`.
+  explicit RiccatiRecursion(Index horizon, Index nx = Nx, Index nu = Nu)
+      : valid_(horizon >= 0 && nx >= 0 && nu >= 0 && (Nx == Dynamic || nx == Nx) &&
+               (Nu == Dynamic || nu == Nu)),
+        horizon_(valid_ ? horizon : 0),
+        nx_(valid_ ? nx : (Nx == Dynamic ? 0 : Nx)),
+        nu_(valid_ ? nu : (Nu == Dynamic ? 0 : Nu)),
+        K_(static_cast<std::size_t>(horizon_), GainMatrix::Zero(nu_, nx_)),
+        k_(static_cast<std::size_t>(horizon_), InputVector::Zero(nu_)),
+        P_(static_cast<std::size_t>(horizon_ + 1), StateMatrix::Zero(nx_, nx_)),
+        p_(static_cast<std::size_t>(horizon_ + 1), StateVector::Zero(nx_)),
+        beta_(static_cast<std::size_t>(horizon_ + 1), Scalar(0)) {
+    H_.Hxx.setZero(nx_, nx_);
+    H_.Hxu.setZero(nx_, nu_);
+    H_.Huu.setZero(nu_, nu_);
+    H_.hx.setZero(nx_);
+    H_.hu.setZero(nu_);
+    AtP_.setZero(nx_, nx_);
+    BtP_.setZero(nu_, nx_);
+    W_.setZero(nx_, nx_);
+    HuuK_.setZero(nu_, nx_);
+    U_.setZero(nu_, nu_);
+    pc_.setZero(nx_);
+    Huuk_.setZero(nu_);
+  }
+
+  /// Runs eqs. 3.29–3.31 backward from P_N = Qf, p_N = qf, beta_N = alpha_f.
+  ///
+  /// `stage(t)` returns (a const reference to) the `AffineQuadraticStage` of stage t, so a
+  /// time-invariant problem returns one stage for every t. `modify(t, H, P_next, p_next)` is
+  /// called after H is formed and before the gain step (DDP adds its second-order dynamics
+  /// terms Σ_i p_{t+1,i} ∇²f_i there, eq. 3.49); it returns void. `gain_step(t, H, K, k)` fills
+  /// the gains from H and returns an `Outcome`; the default `CholeskyGainStep` is eq. 3.31.
+  ///
+  /// After the gain step the cost-to-go follows from applying u = −Kx − k to the quadratic
+  /// model H, a formula valid for any gains:
+  ///   P = Hxx − Hxu K − KᵀHxuᵀ + KᵀHuu K,  p = hx − Hxu k + KᵀHuu k − Kᵀhu,
+  ///   beta = eta + ½kᵀHuu k − huᵀk,
+  /// which reduces to the book's P = Hxx − Hxu K, p = hx − Hxu k, beta = eta − ½huᵀk for the
+  /// default gains. P is kept exactly symmetric.
+  ///
+  /// Fails with `InvalidInput` for a badly constructed recursion, a stage or terminal term of
+  /// the wrong size (dynamic sizes) or with a non-finite entry; with `NotConvex` when the
+  /// default gain step finds Huu not positive definite (or whatever the custom gain step
+  /// reports); with `NumericalFailure` when H, the gains or the cost-to-go become non-finite.
+  /// On failure `failed_stage()` is the stage at fault (N for the terminal data).
+  template <class StageFn, class Modify = NoModification, class GainStep = CholeskyGainStep>
+  Outcome solve(StageFn&& stage, const StateMatrix& Qf, const StateVector& qf, Scalar alpha_f,
+                Modify&& modify = {}, GainStep&& gain_step = {}) {
+    expected_linear_ = Scalar(0);
+    expected_quadratic_ = Scalar(0);
+    failed_stage_ = horizon_;
+    if (!valid_) return {Status::InvalidInput, "the recursion was built with invalid sizes"};
+    if (Qf.rows() != nx_ || Qf.cols() != nx_ || qf.size() != nx_)
+      return {Status::InvalidInput, "Qf or qf has the wrong size"};
+    if (!Qf.allFinite() || !qf.allFinite() || !std::isfinite(alpha_f))
+      return {Status::InvalidInput, "the terminal cost has a non-finite entry"};
+    P_.back() = Scalar(0.5) * (Qf + Qf.transpose());
+    p_.back() = qf;
+    beta_.back() = alpha_f;
+
+    for (Index t = horizon_ - 1; t >= 0; --t) {
+      failed_stage_ = t;
+      const auto& s = stage(t);
+      if (!sizes_match(s)) return {Status::InvalidInput, "stage data has the wrong size"};
+      if (!finite(s)) return {Status::InvalidInput, "stage data has a non-finite entry"};
+      const auto i = static_cast<std::size_t>(t);
+      const StateMatrix& Pn = P_[i + 1];
+      const StateVector& pn = p_[i + 1];
+      form_hamiltonian(s, Pn, pn, beta_[i + 1]);
+      modify(t, H_, Pn, pn);
+      if (!H_.Hxx.allFinite() || !H_.Hxu.allFinite() || !H_.Huu.allFinite() || !H_.hx.allFinite() ||
+          !H_.hu.allFinite() || !std::isfinite(H_.eta))
+        return {Status::NumericalFailure, "the local quadratic model H is not finite"};
+      const Hamiltonian& H = H_;
+      const Outcome gains = gain_step(t, H, K_[i], k_[i]);
+      if (!gains.ok()) return gains;
+      if (!K_[i].allFinite() || !k_[i].allFinite())
+        return {Status::NumericalFailure, "the gain step returned non-finite gains"};
+      update_cost_to_go(i);
+      if (!P_[i].allFinite() || !p_[i].allFinite() || !std::isfinite(beta_[i]))
+        return {Status::NumericalFailure, "the cost-to-go became non-finite"};
+    }
+    failed_stage_ = -1;
+    return {};
+  }
+
+  /// Number of stages N.
+  Index horizon() const { return horizon_; }
+  /// State size.
+  Index nx() const { return nx_; }
+  /// Input size.
+  Index nu() const { return nu_; }
+  /// Feedback gain K_t, t = 0..N−1, of the policy u_t = −K_t x_t − k_t (eq. 3.30).
+  const GainMatrix& K(Index t) const { return K_[static_cast<std::size_t>(t)]; }
+  /// Feedforward term k_t, t = 0..N−1.
+  const InputVector& k(Index t) const { return k_[static_cast<std::size_t>(t)]; }
+  /// Quadratic cost-to-go matrix P_t, t = 0..N (symmetric).
+  const StateMatrix& P(Index t) const { return P_[static_cast<std::size_t>(t)]; }
+  /// Linear cost-to-go term p_t, t = 0..N.
+  const StateVector& p(Index t) const { return p_[static_cast<std::size_t>(t)]; }
+  /// Constant cost-to-go term beta_t, t = 0..N.
+  Scalar beta(Index t) const { return beta_[static_cast<std::size_t>(t)]; }
+  /// Σ_t huᵀk over the last solve (for iLQR's expected reduction
+  /// ΔJ(α) = −α Σ huᵀk + ½α² Σ kᵀHuu k).
+  Scalar expected_linear() const { return expected_linear_; }
+  /// Σ_t kᵀHuu k over the last solve.
+  Scalar expected_quadratic() const { return expected_quadratic_; }
+  /// The stage at which the last solve failed (N for the terminal data), −1 after a success.
+  Index failed_stage() const { return failed_stage_; }
+
+  /// The policy of eq. 3.30 at stage t (0 ≤ t < N): u = −K_t x − k_t.
+  InputVector control(Index t, const StateVector& x) const {
+    const auto i = static_cast<std::size_t>(t);
+    return -(K_[i] * x) - k_[i];
+  }
+
+  /// The cost-to-go ½xᵀP_t x + p_tᵀx + beta_t from state x at stage t (0 ≤ t ≤ N); at t = 0
+  /// after a successful solve it is the optimal cost of the whole problem.
+  Scalar cost_to_go(Index t, const StateVector& x) const {
+    const auto i = static_cast<std::size_t>(t);
+    return Scalar(0.5) * x.dot(P_[i] * x) + p_[i].dot(x) + beta_[i];
+  }
+
+ private:
+  template <class S>
+  bool sizes_match(const S& s) const {
+    return s.A.rows() == nx_ && s.A.cols() == nx_ && s.B.rows() == nx_ && s.B.cols() == nu_ &&
+           s.c.size() == nx_ && s.Q.rows() == nx_ && s.Q.cols() == nx_ && s.R.rows() == nu_ &&
+           s.R.cols() == nu_ && s.S.rows() == nx_ && s.S.cols() == nu_ && s.q.size() == nx_ &&
+           s.r.size() == nu_;
+  }
+
+  template <class S>
+  static bool finite(const S& s) {
+    return s.A.allFinite() && s.B.allFinite() && s.c.allFinite() && s.Q.allFinite() &&
+           s.R.allFinite() && s.S.allFinite() && s.q.allFinite() && s.r.allFinite() &&
+           std::isfinite(s.alpha);
+  }
+
+  // Eq. 3.29 with P, p, beta of the next stage; products go into preallocated workspace.
+  template <class S>
+  void form_hamiltonian(const S& s, const StateMatrix& Pn, const StateVector& pn, Scalar bn) {
+    AtP_.noalias() = s.A.transpose() * Pn;
+    BtP_.noalias() = s.B.transpose() * Pn;
+    W_.noalias() = AtP_ * s.A;
+    W_ += s.Q;
+    H_.Hxx = Scalar(0.5) * (W_ + W_.transpose());
+    H_.Hxu = s.S;
+    H_.Hxu.noalias() += AtP_ * s.B;
+    U_.noalias() = BtP_ * s.B;
+    U_ += s.R;
+    H_.Huu = Scalar(0.5) * (U_ + U_.transpose());
+    pc_.noalias() = Pn * s.c;
+    const Scalar cPc = s.c.dot(pc_);
+    pc_ += pn;
+    H_.hx = s.q;
+    H_.hx.noalias() += s.A.transpose() * pc_;
+    H_.hu = s.r;
+    H_.hu.noalias() += s.B.transpose() * pc_;
+    H_.eta = s.alpha + bn + pn.dot(s.c) + Scalar(0.5) * cPc;
+  }
+
+  // P, p, beta of stage i from H and the gains (valid for any gains, see solve()).
+  void update_cost_to_go(std::size_t i) {
+    const GainMatrix& K = K_[i];
+    const InputVector& k = k_[i];
+    StateMatrix& P = P_[i];
+    W_.noalias() = H_.Hxu * K;
+    HuuK_.noalias() = H_.Huu * K;
+    P = H_.Hxx - W_ - W_.transpose();
+    P.noalias() += K.transpose() * HuuK_;
+    W_ = Scalar(0.5) * (P + P.transpose());
+    P = W_;
+    Huuk_.noalias() = H_.Huu * k;
+    StateVector& p = p_[i];
+    p = H_.hx;
+    p.noalias() -= H_.Hxu * k;
+    p.noalias() += K.transpose() * Huuk_;
+    p.noalias() -= K.transpose() * H_.hu;
+    const Scalar lin = H_.hu.dot(k);
+    const Scalar quad = k.dot(Huuk_);
+    beta_[i] = H_.eta + Scalar(0.5) * quad - lin;
+    expected_linear_ += lin;
+    expected_quadratic_ += quad;
+  }
+
+  template <class T>
+  using AlignedVector = std::vector<T, Eigen::aligned_allocator<T>>;
+
+  bool valid_;
+  Index horizon_;
+  Index nx_;
+  Index nu_;
+  AlignedVector<GainMatrix> K_;
+  AlignedVector<InputVector> k_;
+  AlignedVector<StateMatrix> P_;
+  AlignedVector<StateVector> p_;
+  std::vector<Scalar> beta_;
+  Scalar expected_linear_ = 0;
+  Scalar expected_quadratic_ = 0;
+  Index failed_stage_ = -1;
+  Hamiltonian H_;
+  StateMatrix AtP_;
+  Matrix<Scalar, Nu, Nx> BtP_;
+  StateMatrix W_;
+  GainMatrix HuuK_;
+  Matrix<Scalar, Nu, Nu> U_;
+  StateVector pc_;
+  InputVector Huuk_;
+};
+
+}  // namespace ctrl

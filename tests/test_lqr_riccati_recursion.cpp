@@ -1,0 +1,366 @@
+// The affine-quadratic Riccati recursion (eqs. 3.27–3.31) against the same problem stacked as one
+// equality-constrained QP and solved through its KKT system, against rolling its policy forward,
+// and its hooks, failure statuses and allocation behaviour.
+
+#include <Eigen/LU>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "ctrl/lqr/riccati_recursion.hpp"
+#include "support/allocation_counter.hpp"
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+template <int Nx, int Nu>
+using Stage = ctrl::AffineQuadraticStage<double, Nx, Nu>;
+template <int Nx, int Nu>
+using Stages = std::vector<Stage<Nx, Nu>, Eigen::aligned_allocator<Stage<Nx, Nu>>>;
+
+template <int Nx, int Nu>
+struct Problem {
+  Stages<Nx, Nu> stages;
+  ctrl::Matrix<double, Nx, Nx> Qf;
+  ctrl::Vector<double, Nx> qf;
+  double alpha_f = 0;
+};
+
+// A random convex problem: the joint stage weight [[Q, S], [Sᵀ, R]] is LLᵀ plus a margin on u.
+template <int Nx, int Nu>
+Problem<Nx, Nu> random_problem(std::mt19937& rng, int horizon, int nx = Nx, int nu = Nu) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  auto rnd = [&](Eigen::Index r, Eigen::Index c) {
+    MatrixXd m(r, c);
+    for (Eigen::Index i = 0; i < r; ++i)
+      for (Eigen::Index j = 0; j < c; ++j)
+        m(i, j) = normal(rng);
+    return m;
+  };
+  Problem<Nx, Nu> pb;
+  for (int t = 0; t < horizon; ++t) {
+    Stage<Nx, Nu> s;
+    s.A = 0.5 * rnd(nx, nx);
+    s.B = rnd(nx, nu);
+    s.c = rnd(nx, 1);
+    const MatrixXd L = rnd(nx + nu, nx + nu);
+    MatrixXd W = L * L.transpose() / double(nx + nu);
+    W.bottomRightCorner(nu, nu) += MatrixXd::Identity(nu, nu);
+    s.Q = W.topLeftCorner(nx, nx);
+    s.S = W.topRightCorner(nx, nu);
+    s.R = W.bottomRightCorner(nu, nu);
+    s.q = rnd(nx, 1);
+    s.r = rnd(nu, 1);
+    s.alpha = normal(rng);
+    pb.stages.push_back(s);
+  }
+  const MatrixXd L = rnd(nx, nx);
+  pb.Qf = L * L.transpose();
+  pb.qf = rnd(nx, 1);
+  pb.alpha_f = normal(rng);
+  return pb;
+}
+
+// The problem as one QP in w = (x_0, …, x_N, u_0, …, u_{N−1}) with constraints x_0 = x0 and
+// x_{t+1} − A_t x_t − B_t u_t = c_t, solved through its KKT system. Returns the optimal cost and
+// the optimal w.
+template <int Nx, int Nu>
+std::pair<double, VectorXd> solve_kkt(const Problem<Nx, Nu>& pb, const VectorXd& x0) {
+  const Eigen::Index N = static_cast<Eigen::Index>(pb.stages.size());
+  const Eigen::Index n = pb.Qf.rows(), m = pb.stages[0].R.rows();
+  const Eigen::Index nw = (N + 1) * n + N * m, nc = (N + 1) * n;
+  MatrixXd H = MatrixXd::Zero(nw, nw);
+  VectorXd g = VectorXd::Zero(nw);
+  MatrixXd E = MatrixXd::Zero(nc, nw);
+  VectorXd d = VectorXd::Zero(nc);
+  double constant = pb.alpha_f;
+  auto xi = [&](Eigen::Index t) { return t * n; };
+  auto ui = [&](Eigen::Index t) { return (N + 1) * n + t * m; };
+  E.block(0, 0, n, n).setIdentity();
+  d.head(n) = x0;
+  for (Eigen::Index t = 0; t < N; ++t) {
+    const auto& s = pb.stages[static_cast<std::size_t>(t)];
+    H.block(xi(t), xi(t), n, n) = s.Q;
+    H.block(ui(t), ui(t), m, m) = s.R;
+    H.block(xi(t), ui(t), n, m) = s.S;
+    H.block(ui(t), xi(t), m, n) = s.S.transpose();
+    g.segment(xi(t), n) = s.q;
+    g.segment(ui(t), m) = s.r;
+    constant += s.alpha;
+    const Eigen::Index row = (t + 1) * n;
+    E.block(row, xi(t + 1), n, n).setIdentity();
+    E.block(row, xi(t), n, n) = -s.A;
+    E.block(row, ui(t), n, m) = -s.B;
+    d.segment(row, n) = s.c;
+  }
+  H.block(xi(N), xi(N), n, n) = pb.Qf;
+  g.segment(xi(N), n) = pb.qf;
+  MatrixXd kkt = MatrixXd::Zero(nw + nc, nw + nc);
+  kkt.topLeftCorner(nw, nw) = H;
+  kkt.topRightCorner(nw, nc) = E.transpose();
+  kkt.bottomLeftCorner(nc, nw) = E;
+  VectorXd rhs(nw + nc);
+  rhs << -g, d;
+  const VectorXd sol = kkt.fullPivLu().solve(rhs);
+  const VectorXd w = sol.head(nw);
+  return {0.5 * w.dot(H * w) + g.dot(w) + constant, w};
+}
+
+// Applies u_t = −K_t x_t − k_t from x0 and sums the stage and terminal costs (eq. 3.27).
+template <int Nx, int Nu, class Rec>
+double rollout_cost(const Problem<Nx, Nu>& pb, const Rec& rec, const ctrl::Vector<double, Nx>& x0) {
+  ctrl::Vector<double, Nx> x = x0;
+  double J = 0;
+  for (Eigen::Index t = 0; t < rec.horizon(); ++t) {
+    const auto& s = pb.stages[static_cast<std::size_t>(t)];
+    const ctrl::Vector<double, Nu> u = rec.control(t, x);
+    J += 0.5 * x.dot(s.Q * x) + 0.5 * u.dot(s.R * u) + x.dot(s.S * u) + s.q.dot(x) + s.r.dot(u) +
+         s.alpha;
+    x = s.A * x + s.B * u + s.c;
+  }
+  return J + 0.5 * x.dot(pb.Qf * x) + pb.qf.dot(x) + pb.alpha_f;
+}
+
+double rel_err(double a, double b) {
+  return std::abs(a - b) / std::max(1.0, std::abs(b));
+}
+
+}  // namespace
+
+TEST_CASE("recursion cost equals the stacked KKT optimum on random problems", "[riccati]") {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int N = 1 + trial % 8;
+    const auto pb = random_problem<3, 2>(rng, N);
+    ctrl::RiccatiRecursion<double, 3, 2> rec(N);
+    const auto stage = [&](Eigen::Index t) -> const Stage<3, 2>& {
+      return pb.stages[static_cast<std::size_t>(t)];
+    };
+    const auto out = rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f);
+    REQUIRE(out.ok());
+    CHECK(rec.failed_stage() == -1);
+    const ctrl::Vector<double, 3> x0 = ctrl::Vector<double, 3>::Random();
+    const auto [J_kkt, w] = solve_kkt(pb, x0);
+    CHECK(rel_err(rec.cost_to_go(0, x0), J_kkt) < 1e-9);
+    // The first input of the QP's optimum is the policy's first input.
+    const ctrl::Vector<double, 2> u0 = rec.control(0, x0);
+    CHECK((u0 - w.segment(3 * (N + 1), 2)).norm() < 1e-8 * std::max(1.0, u0.norm()));
+    // beta_0 plus the quadratic and linear terms is the cost of rolling the policy forward.
+    CHECK(rel_err(rec.cost_to_go(0, x0), rollout_cost(pb, rec, x0)) < 1e-10);
+    CHECK(rec.P(0).isApprox(rec.P(0).transpose(), 0));
+  }
+}
+
+TEST_CASE("the cost-to-go update holds for any gains", "[riccati]") {
+  // A gain step that ignores H and sets fixed, non-optimal gains: the recursion must then give
+  // the cost of that (suboptimal) policy, which rolling it forward measures independently.
+  std::mt19937 rng(11);
+  const int N = 5;
+  const auto pb = random_problem<3, 2>(rng, N);
+  const ctrl::Matrix<double, 2, 3> Kfix = ctrl::Matrix<double, 2, 3>::Random();
+  const ctrl::Vector<double, 2> kfix = ctrl::Vector<double, 2>::Random();
+  auto fixed_gains = [&](Eigen::Index, const ctrl::StageHamiltonian<double, 3, 2>&,
+                         ctrl::Matrix<double, 2, 3>& K, ctrl::Vector<double, 2>& k) {
+    K = Kfix;
+    k = kfix;
+    return ctrl::Outcome{};
+  };
+  ctrl::RiccatiRecursion<double, 3, 2> rec(N);
+  const auto stage = [&](Eigen::Index t) -> const Stage<3, 2>& {
+    return pb.stages[static_cast<std::size_t>(t)];
+  };
+  REQUIRE(rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f, ctrl::NoModification{}, fixed_gains).ok());
+  const ctrl::Vector<double, 3> x0(0.3, -1.0, 2.0);
+  CHECK(rel_err(rec.cost_to_go(0, x0), rollout_cost(pb, rec, x0)) < 1e-10);
+  // And the optimal policy costs less than this one.
+  ctrl::RiccatiRecursion<double, 3, 2> opt(N);
+  REQUIRE(opt.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());
+  CHECK(opt.cost_to_go(0, x0) < rec.cost_to_go(0, x0));
+}
+
+TEST_CASE("the modification hook acts on H before the gain step", "[riccati]") {
+  // Adding D to Huu in the hook is the same as solving with R + D in every stage.
+  std::mt19937 rng(3);
+  const int N = 4;
+  auto pb = random_problem<3, 2>(rng, N);
+  const ctrl::Matrix<double, 2, 2> D =
+      (ctrl::Matrix<double, 2, 2>() << 2.0, 0.5, 0.5, 1.0).finished();
+  ctrl::RiccatiRecursion<double, 3, 2> hooked(N), direct(N);
+  const auto stage = [&](Eigen::Index t) -> const Stage<3, 2>& {
+    return pb.stages[static_cast<std::size_t>(t)];
+  };
+  int calls = 0;
+  auto add_d = [&](Eigen::Index, ctrl::StageHamiltonian<double, 3, 2>& H,
+                   const ctrl::Matrix<double, 3, 3>&, const ctrl::Vector<double, 3>&) {
+    H.Huu += D;
+    ++calls;
+  };
+  REQUIRE(hooked.solve(stage, pb.Qf, pb.qf, pb.alpha_f, add_d).ok());
+  CHECK(calls == N);
+  for (auto& s : pb.stages)
+    s.R += D;
+  REQUIRE(direct.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());
+  for (Eigen::Index t = 0; t < N; ++t) {
+    CHECK(hooked.K(t).isApprox(direct.K(t), 1e-12));
+    CHECK(hooked.k(t).isApprox(direct.k(t), 1e-12));
+  }
+  CHECK(hooked.P(0).isApprox(direct.P(0), 1e-12));
+  CHECK(std::abs(hooked.beta(0) - direct.beta(0)) <
+        1e-10 * std::max(1.0, std::abs(direct.beta(0))));
+}
+
+TEST_CASE("expected reduction terms are the sums of hu'k and k'Huu k", "[riccati]") {
+  // With c = 0, eta_t = alpha_t + beta_{t+1} (eq. 3.29), so beta_t = eta_t − ½hu_tᵀk_t telescopes
+  // to beta_0 = Σ alpha_t + alpha_f − ½ Σ huᵀk.
+  std::mt19937 rng(5);
+  const int N = 6;
+  auto pb = random_problem<3, 2>(rng, N);
+  double alphas = pb.alpha_f;
+  for (auto& s : pb.stages) {
+    s.c.setZero();
+    alphas += s.alpha;
+  }
+  ctrl::RiccatiRecursion<double, 3, 2> rec(N);
+  const auto stage = [&](Eigen::Index t) -> const Stage<3, 2>& {
+    return pb.stages[static_cast<std::size_t>(t)];
+  };
+  REQUIRE(rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());
+  CHECK(std::abs(rec.beta(0) - (alphas - 0.5 * rec.expected_linear())) < 1e-10);
+  // For the default gains k = Huu⁻¹hu, so Σ kᵀHuu k = Σ huᵀk.
+  CHECK(std::abs(rec.expected_quadratic() - rec.expected_linear()) <
+        1e-10 * std::max(1.0, std::abs(rec.expected_linear())));
+  CHECK(rec.expected_linear() > 0);
+}
+
+TEST_CASE("fixed-size solve allocates nothing", "[riccati][alloc]") {
+  std::mt19937 rng(13);
+  const int N = 50;
+  const auto pb = random_problem<4, 2>(rng, N);
+  ctrl::RiccatiRecursion<double, 4, 2> rec(N);
+  const auto stage = [&](Eigen::Index t) -> const Stage<4, 2>& {
+    return pb.stages[static_cast<std::size_t>(t)];
+  };
+  ctrl::Outcome out;
+  const long allocations =
+      ctrl_test::count_allocations([&] { out = rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f); });
+  CHECK(allocations == 0);
+  CHECK(out.ok());
+}
+
+TEST_CASE("dynamic sizes give the fixed-size answer", "[riccati][dynamic]") {
+  std::mt19937 rng(17);
+  const int N = 7;
+  const auto pb = random_problem<3, 2>(rng, N);
+  Problem<ctrl::Dynamic, ctrl::Dynamic> dyn;
+  for (const auto& s : pb.stages) {
+    Stage<ctrl::Dynamic, ctrl::Dynamic> d;
+    d.A = s.A, d.B = s.B, d.c = s.c, d.Q = s.Q, d.R = s.R, d.S = s.S, d.q = s.q, d.r = s.r;
+    d.alpha = s.alpha;
+    dyn.stages.push_back(d);
+  }
+  dyn.Qf = pb.Qf, dyn.qf = pb.qf, dyn.alpha_f = pb.alpha_f;
+  ctrl::RiccatiRecursion<double, 3, 2> fixed(N);
+  ctrl::RiccatiRecursion<double, ctrl::Dynamic, ctrl::Dynamic> dynamic(N, 3, 2);
+  REQUIRE(fixed
+              .solve([&](Eigen::Index t) -> const Stage<3, 2>& { return pb.stages[size_t(t)]; },
+                     pb.Qf, pb.qf, pb.alpha_f)
+              .ok());
+  const auto dstage = [&](Eigen::Index t) -> const Stage<ctrl::Dynamic, ctrl::Dynamic>& {
+    return dyn.stages[static_cast<std::size_t>(t)];
+  };
+  REQUIRE(dynamic.solve(dstage, dyn.Qf, dyn.qf, dyn.alpha_f).ok());
+  for (Eigen::Index t = 0; t < N; ++t) {
+    CHECK(MatrixXd(fixed.K(t)).isApprox(dynamic.K(t), 1e-13));
+    CHECK(VectorXd(fixed.k(t)).isApprox(dynamic.k(t), 1e-13));
+  }
+  CHECK(MatrixXd(fixed.P(0)).isApprox(dynamic.P(0), 1e-13));
+
+  SECTION("a stage of the wrong size is InvalidInput") {
+    dyn.stages[2].B = MatrixXd::Zero(3, 3);
+    const auto out = dynamic.solve(dstage, dyn.Qf, dyn.qf, dyn.alpha_f);
+    CHECK(out.status() == ctrl::Status::InvalidInput);
+    CHECK(dynamic.failed_stage() == 2);
+  }
+  SECTION("a terminal weight of the wrong size is InvalidInput") {
+    const auto out = dynamic.solve(dstage, MatrixXd::Zero(2, 2), dyn.qf, dyn.alpha_f);
+    CHECK(out.status() == ctrl::Status::InvalidInput);
+    CHECK(dynamic.failed_stage() == N);
+  }
+  SECTION("a recursion built with a negative horizon refuses to solve") {
+    ctrl::RiccatiRecursion<double, ctrl::Dynamic, ctrl::Dynamic> bad(-1, 3, 2);
+    CHECK(bad.solve(dstage, dyn.Qf, dyn.qf, dyn.alpha_f).status() == ctrl::Status::InvalidInput);
+  }
+}
+
+TEST_CASE("failure statuses of the recursion", "[riccati][failure]") {
+  std::mt19937 rng(19);
+  const int N = 5;
+  auto pb = random_problem<2, 1>(rng, N);
+  ctrl::RiccatiRecursion<double, 2, 1> rec(N);
+  const auto stage = [&](Eigen::Index t) -> const Stage<2, 1>& {
+    return pb.stages[static_cast<std::size_t>(t)];
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+
+  SECTION("non-finite stage data") {
+    pb.stages[3].q(1) = nan;
+    const auto out = rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f);
+    CHECK(out.status() == ctrl::Status::InvalidInput);
+    CHECK(std::string(out.message()).find("non-finite") != std::string::npos);
+    CHECK(rec.failed_stage() == 3);
+  }
+  SECTION("non-finite terminal cost") {
+    const auto out = rec.solve(stage, pb.Qf, pb.qf, std::numeric_limits<double>::infinity());
+    CHECK(out.status() == ctrl::Status::InvalidInput);
+    CHECK(rec.failed_stage() == N);
+  }
+  SECTION("Huu not positive definite") {
+    // At stage 1, R = −(BᵀP_2B) − 1 makes Huu = −1 exactly.
+    ctrl::RiccatiRecursion<double, 2, 1> probe(N);
+    REQUIRE(probe.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());
+    const auto& s1 = pb.stages[1];
+    pb.stages[1].R(0, 0) = -(s1.B.transpose() * probe.P(2) * s1.B)(0, 0) - 1.0;
+    const auto out = rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f);
+    CHECK(out.status() == ctrl::Status::NotConvex);
+    CHECK(rec.failed_stage() == 1);
+  }
+  SECTION("a numerically singular Huu is not taken for definite") {
+    ctrl::RiccatiRecursion<double, 2, 1> probe(N);
+    REQUIRE(probe.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());
+    const auto& s4 = pb.stages[4];
+    pb.stages[4].R(0, 0) = -(s4.B.transpose() * probe.P(5) * s4.B)(0, 0);
+    CHECK(rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f).status() == ctrl::Status::NotConvex);
+    CHECK(rec.failed_stage() == 4);
+  }
+  SECTION("a hook that makes H non-finite") {
+    auto poison = [&](Eigen::Index t, ctrl::StageHamiltonian<double, 2, 1>& H,
+                      const ctrl::Matrix<double, 2, 2>&, const ctrl::Vector<double, 2>&) {
+      if (t == 2) H.hx(0) = nan;
+    };
+    CHECK(rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f, poison).status() ==
+          ctrl::Status::NumericalFailure);
+    CHECK(rec.failed_stage() == 2);
+  }
+  SECTION("a gain step's failure is passed on") {
+    auto refuse = [](Eigen::Index, const ctrl::StageHamiltonian<double, 2, 1>&,
+                     ctrl::Matrix<double, 1, 2>&, ctrl::Vector<double, 1>&) {
+      return ctrl::Outcome{ctrl::Status::NotConvex, "refused"};
+    };
+    const auto out = rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f, ctrl::NoModification{}, refuse);
+    CHECK(out.status() == ctrl::Status::NotConvex);
+    CHECK(std::string(out.message()) == "refused");
+    CHECK(rec.failed_stage() == N - 1);
+  }
+  SECTION("a failed solve followed by a good one succeeds") {
+    pb.stages[0].A(0, 0) = nan;
+    CHECK_FALSE(rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());
+    pb.stages[0].A(0, 0) = 0.1;
+    CHECK(rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());
+    CHECK(rec.failed_stage() == -1);
+  }
+}
