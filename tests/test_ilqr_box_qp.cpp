@@ -1,0 +1,155 @@
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <ctrl/ilqr/box_qp.hpp>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "support/allocation_counter.hpp"
+
+using namespace ctrl;
+
+namespace {
+
+// Reference minimizer by enumerating every assignment of each coordinate to {free, at lower,
+// at upper} (3^n KKT systems) and keeping the best feasible point: independent of the
+// projected Newton iteration.
+template <int N>
+Vector<double, N> enumerate_box_qp(const Matrix<double, N, N>& H, const Vector<double, N>& g,
+                                   const Vector<double, N>& lo, const Vector<double, N>& hi) {
+  Vector<double, N> best = Vector<double, N>::Zero();
+  double best_value = std::numeric_limits<double>::infinity();
+  int total = 1;
+  for (int i = 0; i < N; ++i)
+    total *= 3;
+  for (int code = 0; code < total; ++code) {
+    Vector<double, N> x = Vector<double, N>::Zero();
+    std::vector<int> free;
+    for (int i = 0, c = code; i < N; ++i, c /= 3) {
+      const int where = c % 3;
+      if (where == 0) free.push_back(i);
+      x.coeffRef(Index(i)) = where == 1   ? lo.coeff(Index(i))
+                             : where == 2 ? hi.coeff(Index(i))
+                                          : 0.0;
+    }
+    const int nf = static_cast<int>(free.size());
+    if (nf > 0) {
+      Eigen::MatrixXd Hf(nf, nf);
+      Eigen::VectorXd rhs(nf);
+      for (int a = 0; a < nf; ++a) {
+        rhs(a) = -g(free[a]);
+        for (int j = 0; j < N; ++j)
+          if (std::find(free.begin(), free.end(), j) == free.end()) rhs(a) -= H(free[a], j) * x(j);
+        for (int b = 0; b < nf; ++b)
+          Hf(a, b) = H(free[a], free[b]);
+      }
+      const Eigen::VectorXd y = Hf.ldlt().solve(rhs);
+      for (int a = 0; a < nf; ++a)
+        x(free[a]) = y(a);
+    }
+    if ((x.array() < lo.array() - 1e-12).any() || (x.array() > hi.array() + 1e-12).any()) continue;
+    const double v = 0.5 * x.dot(H * x) + g.dot(x);
+    if (v < best_value) {
+      best_value = v;
+      best = x;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("Box QP matches enumeration of active sets on random problems") {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  BoxQp<double, 4> qp;
+  for (int trial = 0; trial < 40; ++trial) {
+    Matrix<double, 4, 4> M;
+    for (int i = 0; i < 16; ++i)
+      M(i) = normal(rng);
+    const Matrix<double, 4, 4> H = M * M.transpose() + 0.1 * Matrix<double, 4, 4>::Identity();
+    Vector<double, 4> g, lo, hi;
+    for (int i = 0; i < 4; ++i) {
+      g(i) = 3 * normal(rng);
+      lo(i) = -std::abs(normal(rng));
+      hi(i) = std::abs(normal(rng));
+    }
+    REQUIRE(qp.solve(H, g, lo, hi, Vector<double, 4>::Zero()).ok());
+    const Vector<double, 4> ref = enumerate_box_qp<4>(H, g, lo, hi);
+    CHECK((qp.solution() - ref).norm() < 1e-6 * (1 + ref.norm()));
+    CHECK((qp.solution().array() >= lo.array()).all());
+    CHECK((qp.solution().array() <= hi.array()).all());
+    // KKT: zero gradient on the free set, outward gradient on the clamped set.
+    const Vector<double, 4> grad = H * qp.solution() + g;
+    for (int i = 0; i < 4; ++i) {
+      if (qp.free_mask()(i) == 1.0)
+        CHECK(std::abs(grad(i)) < 1e-6);
+      else
+        CHECK(((qp.solution()(i) == lo(i) && grad(i) >= 0) ||
+               (qp.solution()(i) == hi(i) && grad(i) <= 0)));
+    }
+  }
+}
+
+TEST_CASE("Box QP with an inactive box is the Newton step; free-set solve zeroes clamped rows") {
+  Matrix<double, 2, 2> H;
+  H << 2, 0.5, 0.5, 1;
+  const Vector<double, 2> g(1, -1);
+  const Vector<double, 2> inf =
+      Vector<double, 2>::Constant(std::numeric_limits<double>::infinity());
+  BoxQp<double, 2> qp;
+  REQUIRE(qp.solve(H, g, -inf, inf, Vector<double, 2>::Zero()).ok());
+  CHECK((qp.solution() - H.ldlt().solve(-g)).norm() < 1e-12);
+
+  // Clamp coordinate 0 at 0.1 (its unconstrained optimum is below); coordinate 1 stays free.
+  REQUIRE(qp.solve(H, g, Vector<double, 2>(0.1, -10), Vector<double, 2>(10, 10),
+                   Vector<double, 2>::Zero())
+              .ok());
+  CHECK(qp.solution()(0) == 0.1);
+  CHECK(qp.free_mask()(0) == 0.0);
+  CHECK(qp.solution()(1) == Approx((1 - 0.5 * 0.1) / 1.0).epsilon(1e-12));
+  Matrix<double, 2, 3> B;
+  B << 1, 2, 3, 4, 5, 6;
+  qp.solve_free(B);
+  CHECK(B.row(0).norm() == 0.0);
+  CHECK((B.row(1) - Matrix<double, 1, 3>(4, 5, 6)).norm() < 1e-14);  // H_ff = 1
+}
+
+TEST_CASE("Box QP failure paths") {
+  Matrix<double, 2, 2> H = Matrix<double, 2, 2>::Identity();
+  const Vector<double, 2> g(1, 1);
+  BoxQp<double, 2> qp;
+  const Vector<double, 2> lo(-1, -1), hi(1, 1);
+  CHECK(qp.solve(H, g, hi, lo, Vector<double, 2>::Zero()).status() == Status::InvalidInput);
+  CHECK(qp.solve(H, Vector<double, 2>(NAN, 0), lo, hi, Vector<double, 2>::Zero()).status() ==
+        Status::InvalidInput);
+  H(1, 1) = -1;  // indefinite on the free set
+  CHECK(qp.solve(H, Vector<double, 2>(0.5, 0.01), lo, hi, Vector<double, 2>::Zero()).status() ==
+        Status::NotConvex);
+  BoxQp<double, Dynamic> dyn(3);
+  CHECK(dyn.solve(Eigen::MatrixXd::Identity(2, 2), Eigen::VectorXd::Zero(2),
+                  Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2))
+            .status() == Status::InvalidInput);
+  BoxQpOptions<double> one;
+  one.max_iterations = 1;
+  Matrix<double, 2, 2> Hc;
+  Hc << 1, 0.9, 0.9, 1;
+  CHECK(qp.solve(Hc, Vector<double, 2>(-5, 4), lo, hi, Vector<double, 2>::Zero(), one).status() ==
+        Status::MaxIterations);
+}
+
+TEST_CASE("Box QP allocates nothing with fixed sizes") {
+  Matrix<double, 3, 3> H;
+  H << 3, 1, 0, 1, 2, 0.5, 0, 0.5, 1;
+  const Vector<double, 3> g(4, -3, 1), lo(-0.5, -0.5, -0.5), hi(0.5, 0.5, 0.5);
+  BoxQp<double, 3> qp;
+  Matrix<double, 3, 2> B = Matrix<double, 3, 2>::Ones();
+  bool ok = false;
+  const long allocations = ctrl_test::count_allocations([&] {
+    ok = qp.solve(H, g, lo, hi, Vector<double, 3>::Zero()).ok();
+    qp.solve_free(B);
+  });
+  CHECK(ok);
+  CHECK(allocations == 0);
+}

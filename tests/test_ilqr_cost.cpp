@@ -1,0 +1,178 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <ctrl/ilqr/cost.hpp>
+
+#include "support/allocation_counter.hpp"
+
+using namespace ctrl;
+using X = Vector<double, 3>;
+using U = Vector<double, 2>;
+
+namespace {
+
+// g(x, u) = sin(x0) u0² + exp(x1 u1) + x2³, h(x) = x0² x1 + cos(x2): derivatives by hand.
+struct Smooth {
+  template <class T>
+  T operator()(Index, const Vector<T, 3>& x, const Vector<T, 2>& u) const {
+    using std::exp;
+    using std::sin;
+    return sin(x(0)) * u(0) * u(0) + exp(x(1) * u(1)) + x(2) * x(2) * x(2);
+  }
+};
+struct SmoothTerminal {
+  template <class T>
+  T operator()(const Vector<T, 3>& x) const {
+    using std::cos;
+    return x(0) * x(0) * x(1) + cos(x(2));
+  }
+};
+
+Matrix<double, 3, 3> spd3() {
+  Matrix<double, 3, 3> M;
+  M << 4, 1, 0.5, 1, 3, 0.2, 0.5, 0.2, 2;
+  return M;
+}
+
+}  // namespace
+
+TEST_CASE("QuadraticCost toward a goal: values and exact expansion") {
+  const Matrix<double, 3, 3> Q = spd3();
+  Matrix<double, 2, 2> R;
+  R << 0.5, 0.1, 0.1, 0.3;
+  const Matrix<double, 3, 3> Qf = 10 * Q;
+  const X goal(1, -2, 0.5);
+  QuadraticCost<double, 3, 2> cost(Q, R, Qf, goal);
+  REQUIRE(cost.validate(5).ok());
+  const X x(0.3, 0.4, -1);
+  const U u(2, -1);
+  const X dx = x - goal;
+  CHECK(cost.stage(0, x, u) == Approx(0.5 * dx.dot(Q * dx) + 0.5 * u.dot(R * u)).epsilon(1e-14));
+  CHECK(cost.terminal(x) == Approx(0.5 * dx.dot(Qf * dx)).epsilon(1e-14));
+
+  // Cross-check against AutoDiff of the same expression.
+  auto same = make_autodiff_cost<double, 3, 2>(
+      [&](Index, const auto& xs, const auto& us) {
+        using T = typename std::decay_t<decltype(xs)>::Scalar;
+        const Vector<T, 3> d = xs - goal.cast<T>();
+        return T(0.5) * d.dot(Q.cast<T>() * d) + T(0.5) * us.dot(R.cast<T>() * us);
+      },
+      [&](const auto& xs) {
+        using T = typename std::decay_t<decltype(xs)>::Scalar;
+        const Vector<T, 3> d = xs - goal.cast<T>();
+        return T(0.5) * d.dot(Qf.cast<T>() * d);
+      });
+  StageCostExpansion<double, 3, 2> e, ea;
+  cost.stage_expansion(0, x, u, e);
+  same.stage_expansion(0, x, u, ea);
+  CHECK(e.value == Approx(ea.value).epsilon(1e-14));
+  CHECK((e.q - ea.q).norm() < 1e-12);
+  CHECK((e.r - ea.r).norm() < 1e-12);
+  CHECK((e.Q - ea.Q).norm() < 1e-12);
+  CHECK((e.R - ea.R).norm() < 1e-12);
+  CHECK((e.S - ea.S).norm() < 1e-12);
+  TerminalCostExpansion<double, 3> te, tea;
+  cost.terminal_expansion(x, te);
+  same.terminal_expansion(x, tea);
+  CHECK(te.value == Approx(tea.value).epsilon(1e-14));
+  CHECK((te.q - tea.q).norm() < 1e-10);
+  CHECK((te.Q - tea.Q).norm() < 1e-10);
+}
+
+TEST_CASE("QuadraticCost along a reference uses the stage's reference") {
+  const Matrix<double, 3, 3> Q = spd3();
+  const Matrix<double, 2, 2> R = Matrix<double, 2, 2>::Identity();
+  QuadraticCost<double, 3, 2>::States xr{X(1, 0, 0), X(0, 1, 0), X(0, 0, 1)};
+  QuadraticCost<double, 3, 2>::Inputs ur{U(1, 1), U(-1, 2)};
+  QuadraticCost<double, 3, 2> cost(Q, R, Q, xr, ur);
+  REQUIRE(cost.validate(2).ok());
+  CHECK(cost.validate(3).status() == Status::InvalidInput);
+  const X x(0, 1, 0);
+  const U u(-1, 2);
+  CHECK(cost.stage(1, x, u) == 0.0);
+  CHECK(cost.stage(0, x, u) == Approx(0.5 * (X(-1, 1, 0).dot(Q * X(-1, 1, 0)) + 4 + 1)));
+  CHECK(cost.terminal(X(0, 0, 1)) == 0.0);
+  StageCostExpansion<double, 3, 2> e;
+  cost.stage_expansion(0, x, u, e);
+  CHECK((e.q - Q * X(-1, 1, 0)).norm() < 1e-14);
+  CHECK((e.r - U(-2, 1)).norm() < 1e-14);
+}
+
+TEST_CASE("QuadraticCost::validate rejects bad weights and references") {
+  const Matrix<double, 3, 3> Q = spd3();
+  const Matrix<double, 2, 2> R = Matrix<double, 2, 2>::Identity();
+  Matrix<double, 3, 3> asym = Q;
+  asym(0, 1) += 1;
+  CHECK(QuadraticCost<double, 3, 2>(asym, R, Q, X::Zero()).validate(3).status() ==
+        Status::InvalidInput);
+  Matrix<double, 2, 2> Rnan = R;
+  Rnan(1, 1) = std::nan("");
+  CHECK(QuadraticCost<double, 3, 2>(Q, Rnan, Q, X::Zero()).validate(3).status() ==
+        Status::InvalidInput);
+  CHECK(QuadraticCost<double, 3, 2>(Q, R, Q, X(0, INFINITY, 0)).validate(3).status() ==
+        Status::InvalidInput);
+  QuadraticCost<double, 3, 2>::States xr{X::Zero(), X(NAN, 0, 0)};
+  QuadraticCost<double, 3, 2>::Inputs ur{U::Zero()};
+  CHECK(QuadraticCost<double, 3, 2>(Q, R, Q, xr, ur).validate(1).status() == Status::InvalidInput);
+  using Dyn = QuadraticCost<double, Dynamic, Dynamic>;
+  CHECK(Dyn(MatrixXd::Identity(3, 3), MatrixXd::Identity(2, 2), MatrixXd::Identity(2, 2),
+            VectorXd::Zero(3))
+            .validate(3)
+            .status() == Status::InvalidInput);
+}
+
+TEST_CASE("AutoDiffCost matches hand derivatives of a non-quadratic cost") {
+  const auto cost = make_autodiff_cost<double, 3, 2>(Smooth{}, SmoothTerminal{});
+  const X x(0.7, -0.3, 1.1);
+  const U u(0.4, 1.5);
+  StageCostExpansion<double, 3, 2> e;
+  cost.stage_expansion(0, x, u, e);
+  const double s = std::sin(x(0)), c = std::cos(x(0)), ex = std::exp(x(1) * u(1));
+  CHECK(e.value == Approx(s * u(0) * u(0) + ex + std::pow(x(2), 3)).epsilon(1e-14));
+  CHECK((e.q - X(c * u(0) * u(0), u(1) * ex, 3 * x(2) * x(2))).norm() < 1e-12);
+  CHECK((e.r - U(2 * s * u(0), x(1) * ex)).norm() < 1e-12);
+  Matrix<double, 3, 3> Qx;
+  Qx << -s * u(0) * u(0), 0, 0, 0, u(1) * u(1) * ex, 0, 0, 0, 6 * x(2);
+  Matrix<double, 2, 2> Ru;
+  Ru << 2 * s, 0, 0, x(1) * x(1) * ex;
+  Matrix<double, 3, 2> Sxu;
+  Sxu << 2 * c * u(0), 0, 0, ex * (1 + x(1) * u(1)), 0, 0;
+  CHECK((e.Q - Qx).norm() < 1e-12);
+  CHECK((e.R - Ru).norm() < 1e-12);
+  CHECK((e.S - Sxu).norm() < 1e-12);
+
+  TerminalCostExpansion<double, 3> te;
+  cost.terminal_expansion(x, te);
+  CHECK((te.q - X(2 * x(0) * x(1), x(0) * x(0), -std::sin(x(2)))).norm() < 1e-12);
+  Matrix<double, 3, 3> Hh;
+  Hh << 2 * x(1), 2 * x(0), 0, 2 * x(0), 0, 0, 0, 0, -std::cos(x(2));
+  CHECK((te.Q - Hh).norm() < 1e-12);
+
+  // Central differences agree to their truncation error.
+  const auto fd = make_autodiff_cost<double, 3, 2>(Smooth{}, SmoothTerminal{},
+                                                   Differentiation::CentralDifference);
+  StageCostExpansion<double, 3, 2> ef;
+  fd.stage_expansion(0, x, u, ef);
+  CHECK((ef.q - e.q).norm() < 1e-8);
+  CHECK((ef.Q - e.Q).norm() < 1e-5);
+  CHECK((ef.S - e.S).norm() < 1e-5);
+}
+
+TEST_CASE("Cost expansions allocate nothing with fixed sizes") {
+  const auto ad = make_autodiff_cost<double, 3, 2>(Smooth{}, SmoothTerminal{});
+  QuadraticCost<double, 3, 2> quad(spd3(), Matrix<double, 2, 2>::Identity(), spd3(), X::Ones());
+  const X x(0.7, -0.3, 1.1);
+  const U u(0.4, 1.5);
+  StageCostExpansion<double, 3, 2> e;
+  TerminalCostExpansion<double, 3> te;
+  double sink = 0;
+  const long allocations = ctrl_test::count_allocations([&] {
+    ad.stage_expansion(0, x, u, e);
+    ad.terminal_expansion(x, te);
+    sink += e.value + te.value;
+    quad.stage_expansion(0, x, u, e);
+    quad.terminal_expansion(x, te);
+    sink += e.value + te.value + quad.stage(0, x, u) + quad.terminal(x);
+  });
+  CHECK(allocations == 0);
+  CHECK(std::isfinite(sink));
+}
