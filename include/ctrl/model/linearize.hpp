@@ -12,10 +12,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unsupported/Eigen/AutoDiff>
 
 #include "ctrl/core/types.hpp"
 #include "ctrl/model/linear_model.hpp"
+
+// AutoDiff needs Eigen/Core first (it does not include it); types.hpp above brings it.
+#include <unsupported/Eigen/AutoDiff>
 
 namespace ctrl {
 

@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""Turns the examples' CSV into PNG pictures.
+
+Usage: python3 examples/plot.py CSV_DIR [PNG_DIR]
+
+Every module examples/plots/<example>.py defines plot(csv_dir, png_dir) for the CSV files of
+that example; CSV files no module claims get a generic plot of every column against the first.
+The default PNG_DIR is CSV_DIR."""
+import csv
+import importlib.util
+import pathlib
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+HERE = pathlib.Path(__file__).resolve().parent
+
+
+def read_csv(path):
+    """Columns of a CSV file with a header row, as a dict of name -> list of floats."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], rows[1:]
+    return {name: [float(r[i]) for r in data] for i, name in enumerate(header)}
+
+
+def generic_plot(path, png_dir):
+    cols = read_csv(path)
+    names = list(cols)
+    x = names[0]
+    fig, axes = plt.subplots(len(names) - 1, 1, sharex=True, figsize=(7, 1.8 * (len(names) - 1)))
+    if len(names) == 2:
+        axes = [axes]
+    for ax, name in zip(axes, names[1:]):
+        ax.plot(cols[x], cols[name])
+        ax.set_ylabel(name)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel(x)
+    fig.suptitle(path.stem)
+    fig.tight_layout()
+    out = png_dir / f"{path.stem}.png"
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def main():
+    if len(sys.argv) < 2:
+        print(__doc__)
+        return 2
+    csv_dir = pathlib.Path(sys.argv[1])
+    png_dir = pathlib.Path(sys.argv[2]) if len(sys.argv) > 2 else csv_dir
+    png_dir.mkdir(parents=True, exist_ok=True)
+    claimed = set()
+    for module_path in sorted((HERE / "plots").glob("*.py")):
+        spec = importlib.util.spec_from_file_location(module_path.stem, module_path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        before = set(p.name for p in png_dir.glob("*.png"))
+        module.plot(str(csv_dir), str(png_dir))
+        after = set(p.name for p in png_dir.glob("*.png"))
+        claimed.update(p.name for p in csv_dir.glob(f"{module_path.stem}*.csv"))
+        for name in sorted(after - before):
+            print(f"wrote {png_dir / name}")
+    for path in sorted(csv_dir.glob("*.csv")):
+        if path.name not in claimed:
+            print(f"wrote {generic_plot(path, png_dir)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
