@@ -43,6 +43,9 @@ TEST_CASE("wind shifts cell by cell and stops at obstacles", "[dp][gridworld]") 
   CHECK(grid.blow({3, 2}, {3, 0}) == Cell{2, 3});  // diagonal, then blocked by (2, 4)
   CHECK(grid.blow({3, 1}, {0, 0}) == Cell{3, 1});  // no wind there
   CHECK(grid.wind_probability({3, 0}) == 0.25);
+  CHECK(grid.wind_shift({3, 0}) == Cell{-1, 2});
+  CHECK(grid.wind_shift({0, 0}) == Cell{0, 0});
+  CHECK(grid.wind_shift({9, 0}) == Cell{0, 0});
   CHECK(grid.wind_probability({0, 0}) == 0.0);
 }
 

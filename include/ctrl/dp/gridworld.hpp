@@ -127,6 +127,12 @@ class Gridworld {
     return c;
   }
 
+  /// The wind shift (dx, dy) of cell c, (0, 0) where there is none or outside the grid.
+  Cell wind_shift(Cell c) const {
+    if (!contains(c)) return {0, 0};
+    return {wind_[at(c)].dx, wind_[at(c)].dy};
+  }
+
   /// Probability that the wind of cell c blows (0 where there is no wind).
   double wind_probability(Cell c) const {
     if (!contains(c)) return 0.0;
