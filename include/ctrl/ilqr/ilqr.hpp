@@ -1,0 +1,494 @@
+#pragma once
+/// \file
+/// Iterative LQR and differential dynamic programming (section 3.3.3) for
+///
+///     minimize h(x_N) + Σ_{t<N} g_t(x_t, u_t)  subject to  x_{t+1} = f(x_t, u_t)   (eq. 3.45)
+///
+/// over a discrete-time map f (a continuous model discretized by `ctrl::discretize`, or any
+/// functor templated on the scalar), optionally with box bounds on u.
+///
+/// Each iteration linearizes f and expands the cost about the nominal (x̄, ū) (eq. 3.46), runs
+/// the one Riccati recursion of `lqr/riccati_recursion.hpp` on the deviations (eq. 3.47) — with
+/// DDP's second-order dynamics terms Σ_i p_{t+1,i} ∇²f_i added to H (eq. 3.49) when
+/// `second_order` is set — and rolls the nonlinear map forward under
+/// u_t = ū_t − α k_t − K_t (x_t − x̄_t) (eq. 3.48). Globalization follows Tassa, Erez and
+/// Todorov (2012): a regularization μ on Huu or on the cost-to-go Hessian with a multiplicative
+/// increase/decrease schedule, and a line search over α accepted by the ratio of actual to
+/// expected reduction. Control limits use the box QP of control-limited DDP (Tassa, Mansard
+/// and Todorov 2014), whose clamped directions are removed from K.
+
+#include <Eigen/Cholesky>
+#include <Eigen/StdVector>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/ilqr/box_qp.hpp"
+#include "ctrl/ilqr/cost.hpp"
+#include "ctrl/ilqr/policy.hpp"
+#include "ctrl/lqr/riccati_recursion.hpp"
+#include "ctrl/model/linearize.hpp"
+
+namespace ctrl {
+
+/// Where the regularization μ enters the backward pass (Tassa, Erez and Todorov 2012).
+enum class Regularization {
+  Control,  ///< Huu + μI (the book's "Huu + μI")
+  State  ///< P_{t+1} + μI inside Huu and Hxu: Huu + μBᵀB, Hxu + μAᵀB (penalizes state change)
+};
+
+/// Why a solve stopped.
+enum class StopReason {
+  ExpectedReduction,  ///< the backward pass predicts a reduction below cost_tolerance
+  CostChange,         ///< an accepted step changed the cost by less than cost_tolerance
+  ControlChange,      ///< a full step changed every control by less than control_tolerance
+  IterationCap,       ///< max_iterations reached
+  Failure             ///< bad input, a backward pass that stayed indefinite, or no acceptable step
+};
+
+/// Settings of `Ilqr::solve`.
+template <typename Scalar>
+struct IlqrOptions {
+  bool second_order = false;  ///< DDP: add Σ_i p_{t+1,i} ∇²f_i to H (eq. 3.49)
+  int max_iterations = 200;   ///< iterations (backward pass + line search) before MaxIterations
+  /// Stop when the expected reduction of a full step (with μ ≤ mu_min), or the actual
+  /// reduction of an accepted step, is below cost_tolerance · max(1, |J|).
+  Scalar cost_tolerance = Scalar(1e-10);
+  /// Stop when a full step (α = 1) moves every control by less than
+  /// control_tolerance · max(1, max|u|).
+  Scalar control_tolerance = Scalar(1e-9);
+  Regularization regularization = Regularization::Control;
+  Scalar mu_initial = Scalar(0);   ///< μ of the first backward pass
+  Scalar mu_min = Scalar(1e-6);    ///< smallest nonzero μ; below it μ drops to 0
+  Scalar mu_max = Scalar(1e10);    ///< beyond it the solve gives up
+  Scalar mu_factor = Scalar(1.6);  ///< base factor Δ₀ of the schedule
+  int line_search_steps = 12;      ///< step sizes α = 1, ½, ¼, … tried per iteration
+  /// A step is accepted when (J_new − J) / ΔJ_expected(α) exceeds this ratio.
+  Scalar acceptance_ratio = Scalar(1e-4);
+  Differentiation differentiation = Differentiation::AutoDiff;  ///< for Jacobians and ∇²f
+  BoxQpOptions<Scalar> box_qp;  ///< settings of the control-limited gain step
+};
+
+/// One entry of the per-iteration log.
+template <typename Scalar>
+struct IlqrIteration {
+  int iteration = 0;              ///< 1-based iteration number
+  Scalar cost = 0;                ///< cost after the iteration (unchanged when rejected)
+  Scalar step = 0;                ///< accepted α, 0 when no step was accepted
+  Scalar regularization = 0;      ///< μ used by this iteration's backward pass
+  Scalar expected_reduction = 0;  ///< −ΔJ_expected(α) of the accepted α (of α = 1 otherwise)
+  bool accepted = false;          ///< whether the nominal trajectory moved
+};
+
+/// Summary of a solve.
+template <typename Scalar>
+struct IlqrSummary {
+  int iterations = 0;         ///< accepted steps (nominal updates)
+  Scalar cost = 0;            ///< J of the returned nominal trajectory
+  Scalar regularization = 0;  ///< μ at the end
+  StopReason reason = StopReason::Failure;
+};
+
+/// iLQR / DDP solver with storage for a horizon of N stages (fixed sizes Nx, Nu).
+///
+/// All storage — nominal and trial trajectories, stage expansions, the Riccati recursion, the
+/// box QP and the log (capacity max_iterations) — is allocated at construction, so a solve
+/// allocates nothing. After a solve, `x_bar`, `u_bar`, `K`, `k` give the nominal trajectory and
+/// the gains of the last backward pass, and `policy` the tracking policy of eq. 3.48. A later
+/// solve without a guess starts from the stored ū (warm start); `shift` moves it one step
+/// for receding-horizon use.
+template <typename Scalar, int Nx, int Nu>
+class Ilqr {
+  static_assert(Nx != Dynamic && Nu != Dynamic, "Ilqr works with fixed sizes");
+
+ public:
+  using StateVector = Vector<Scalar, Nx>;
+  using InputVector = Vector<Scalar, Nu>;
+  using GainMatrix = Matrix<Scalar, Nu, Nx>;
+  using Stage = AffineQuadraticStage<Scalar, Nx, Nu>;
+  using Hamiltonian = StageHamiltonian<Scalar, Nx, Nu>;
+  using States = std::vector<StateVector, Eigen::aligned_allocator<StateVector>>;
+  using Inputs = std::vector<InputVector, Eigen::aligned_allocator<InputVector>>;
+  using Policy = AffineTrajectoryPolicy<Scalar, Nx, Nu>;
+
+  /// Storage for `horizon` ≥ 1 stages (a smaller horizon makes every solve fail with
+  /// `InvalidInput`). The initial guess is ū ≡ 0 and there are no input bounds.
+  explicit Ilqr(Index horizon, const IlqrOptions<Scalar>& options = {})
+      : horizon_(std::max<Index>(horizon, 0)),
+        valid_(horizon >= 1),
+        options_(options),
+        riccati_(horizon_),
+        x_bar_(size(horizon_ + 1), StateVector::Zero()),
+        u_bar_(size(horizon_), InputVector::Zero()),
+        x_new_(x_bar_),
+        u_new_(u_bar_),
+        stages_(size(horizon_), Stage::zero()),
+        lower_(InputVector::Constant(-std::numeric_limits<Scalar>::infinity())),
+        upper_(InputVector::Constant(std::numeric_limits<Scalar>::infinity())) {
+    log_.reserve(size(std::max(options.max_iterations, 0)));
+  }
+
+  /// Replaces the options; the log keeps room for options.max_iterations entries (this
+  /// allocates when the cap grows).
+  void set_options(const IlqrOptions<Scalar>& options) {
+    options_ = options;
+    log_.reserve(size(std::max(options.max_iterations, 0)));
+  }
+  const IlqrOptions<Scalar>& options() const { return options_; }
+
+  /// Box bounds lower ≤ u_t ≤ upper at every stage (±∞ entries for unbounded inputs). Solves
+  /// fail with `InvalidInput` when an entry is NaN or lower > upper.
+  void set_input_bounds(const InputVector& lower, const InputVector& upper) {
+    lower_ = lower;
+    upper_ = upper;
+    bounded_ = lower.array().isFinite().any() || upper.array().isFinite().any() ||
+               lower.array().isNaN().any() || upper.array().isNaN().any();
+  }
+
+  /// Solves from x0 starting from the initial guess u_guess (N inputs, projected into the
+  /// bounds). Statuses: `Ok` (converged; `reason` says how), `MaxIterations` (the last good
+  /// trajectory is kept), `InvalidInput` (non-finite x0 or guess, a guess of the wrong length,
+  /// bad bounds or an invalid cost), `NumericalFailure` (the guess rolls out to a non-finite
+  /// trajectory, or no step size gave a finite, decreasing cost even at the largest μ),
+  /// `NotConvex` (the backward pass stayed indefinite up to mu_max). On every failure after
+  /// the first rollout the stored trajectory is the last accepted one, never NaN.
+  template <class Dynamics, class Cost>
+  Result<IlqrSummary<Scalar>> solve(const Dynamics& f, const Cost& cost, const StateVector& x0,
+                                    const Inputs& u_guess) {
+    if (static_cast<Index>(u_guess.size()) != horizon_)
+      return fail(Status::InvalidInput, "the initial guess must hold N inputs");
+    for (const auto& u : u_guess)
+      if (!u.allFinite()) return fail(Status::InvalidInput, "the initial guess is not finite");
+    std::copy(u_guess.begin(), u_guess.end(), u_bar_.begin());
+    return solve(f, cost, x0);
+  }
+
+  /// Solves from x0 starting from the stored ū (zeros, or the previous solution: warm start).
+  template <class Dynamics, class Cost>
+  Result<IlqrSummary<Scalar>> solve(const Dynamics& f, const Cost& cost, const StateVector& x0) {
+    log_.clear();
+    summary_ = IlqrSummary<Scalar>{};
+    if (!valid_) return fail(Status::InvalidInput, "the horizon must be at least 1");
+    if (!x0.allFinite()) return fail(Status::InvalidInput, "the initial state is not finite");
+    if ((lower_.array() > upper_.array()).any() || lower_.array().isNaN().any() ||
+        upper_.array().isNaN().any())
+      return fail(Status::InvalidInput, "the input bounds are NaN or lower > upper");
+    if (const Outcome valid = cost.validate(horizon_); !valid.ok())
+      return fail(valid.status(), valid.message());
+    for (auto& u : u_bar_) {
+      if (!u.allFinite()) return fail(Status::InvalidInput, "the initial guess is not finite");
+      u = u.cwiseMax(lower_).cwiseMin(upper_);
+    }
+    x0_ = x0;
+    // Initial rollout of the guess: x̄ and J.
+    {
+      Scalar J = 0;
+      StateVector x = x0;
+      bool finite = true;
+      for (Index t = 0; t < horizon_ && finite; ++t) {
+        x_bar_[size(t)] = x;
+        J += cost.stage(t, x, u_bar_[size(t)]);
+        x = f(x, u_bar_[size(t)]);
+        finite = x.allFinite() && std::isfinite(J);
+      }
+      if (finite) {
+        x_bar_.back() = x;
+        J += cost.terminal(x);
+      }
+      if (!finite || !std::isfinite(J))
+        return fail(Status::NumericalFailure, "the initial guess rolls out to a non-finite cost");
+      summary_.cost = J;
+    }
+
+    mu_ = options_.mu_initial;
+    delta_ = Scalar(1);
+    for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
+      if (!expand(f, cost))
+        return fail(Status::NumericalFailure, "the expansion about the nominal is not finite");
+      if (const Outcome back = backward(f); !back.ok()) return fail(back.status(), back.message());
+      IlqrIteration<Scalar> entry;
+      entry.iteration = iteration;
+      entry.regularization = mu_;
+      entry.cost = summary_.cost;
+      const Scalar scale = std::max(Scalar(1), std::abs(summary_.cost));
+      const Scalar full = expected_reduction(Scalar(1));
+      entry.expected_reduction = full;
+      if (mu_ <= options_.mu_min && full <= options_.cost_tolerance * scale) {
+        log_.push_back(entry);
+        return finish(Status::Ok, "expected reduction below tolerance",
+                      StopReason::ExpectedReduction);
+      }
+      Scalar alpha = Scalar(1);
+      bool accepted = false;
+      Scalar J_new = 0;
+      for (int s = 0; s < options_.line_search_steps; ++s, alpha *= Scalar(0.5)) {
+        const Scalar expected = expected_reduction(alpha);
+        if (!(expected > Scalar(0))) continue;
+        if (!forward(f, cost, alpha, J_new)) continue;  // NaN or Inf: reject this step
+        if ((summary_.cost - J_new) / expected > options_.acceptance_ratio) {
+          accepted = true;
+          entry.expected_reduction = expected;
+          break;
+        }
+      }
+      if (!accepted) {
+        log_.push_back(entry);
+        increase_mu();
+        if (mu_ > options_.mu_max)
+          return fail(Status::NumericalFailure,
+                      "no step decreased the cost up to the largest regularization");
+        continue;
+      }
+      Scalar control_change = 0;
+      Scalar control_size = 0;
+      for (Index t = 0; t < horizon_; ++t) {
+        control_change =
+            std::max(control_change, (u_new_[size(t)] - u_bar_[size(t)]).cwiseAbs().maxCoeff());
+        control_size = std::max(control_size, u_new_[size(t)].cwiseAbs().maxCoeff());
+      }
+      const Scalar reduction = summary_.cost - J_new;
+      std::swap(x_bar_, x_new_);
+      std::swap(u_bar_, u_new_);
+      summary_.cost = J_new;
+      ++summary_.iterations;
+      decrease_mu();
+      entry.cost = J_new;
+      entry.step = alpha;
+      entry.accepted = true;
+      log_.push_back(entry);
+      if (reduction <= options_.cost_tolerance * scale)
+        return finalize(f, cost, "cost change below tolerance", StopReason::CostChange);
+      if (alpha == Scalar(1) &&
+          control_change <= options_.control_tolerance * std::max(Scalar(1), control_size))
+        return finalize(f, cost, "control change below tolerance", StopReason::ControlChange);
+    }
+    return finish(Status::MaxIterations, "iteration limit reached", StopReason::IterationCap);
+  }
+
+  /// Shifts the stored nominal one stage earlier for receding-horizon use: ū_t ← ū_{t+1},
+  /// x̄_t ← x̄_{t+1}, the last entries repeated. The next solve without a guess starts there.
+  void shift() {
+    if (!valid_) return;
+    std::rotate(u_bar_.begin(), u_bar_.begin() + 1, u_bar_.end());
+    if (u_bar_.size() >= 2) u_bar_.back() = u_bar_[u_bar_.size() - 2];
+    std::rotate(x_bar_.begin(), x_bar_.begin() + 1, x_bar_.end());
+    x_bar_.back() = x_bar_[x_bar_.size() - 2];
+  }
+
+  /// The tracking policy u = ū_t − K_t (x − x̄_t) of eq. 3.48 (clamped to the bounds), for
+  /// `simulate` with sample time dt (the step of the discrete map). Copies the trajectory.
+  Policy policy(Scalar dt) const {
+    typename Policy::Gains gains(size(horizon_));
+    for (Index t = 0; t < horizon_; ++t)
+      gains[size(t)] = riccati_.K(t);
+    return Policy(x_bar_, u_bar_, std::move(gains), dt, lower_, upper_);
+  }
+
+  Index horizon() const { return horizon_; }
+  /// Nominal state x̄_t, t = 0..N.
+  const StateVector& x_bar(Index t) const { return x_bar_[size(t)]; }
+  /// Nominal input ū_t, t = 0..N−1.
+  const InputVector& u_bar(Index t) const { return u_bar_[size(t)]; }
+  const States& states() const { return x_bar_; }
+  const Inputs& inputs() const { return u_bar_; }
+  /// Feedback gain K_t of the last backward pass (δu = −K δx − k, eq. 3.47).
+  const GainMatrix& K(Index t) const { return riccati_.K(t); }
+  /// Feedforward k_t of the last backward pass.
+  const InputVector& k(Index t) const { return riccati_.k(t); }
+  /// One entry per iteration of the last solve.
+  const std::vector<IlqrIteration<Scalar>>& log() const { return log_; }
+  /// Summary of the last solve.
+  const IlqrSummary<Scalar>& summary() const { return summary_; }
+
+  /// Prints the log as a table (iteration, cost, step, μ, expected reduction).
+  void print_log(std::FILE* out) const {
+    std::fprintf(out, "%5s %16s %10s %10s %12s\n", "iter", "cost", "step", "mu", "expected");
+    for (const auto& e : log_)
+      std::fprintf(out, "%5d %16.9g %10.3g %10.3g %12.4g%s\n", e.iteration,
+                   static_cast<double>(e.cost), static_cast<double>(e.step),
+                   static_cast<double>(e.regularization), static_cast<double>(e.expected_reduction),
+                   e.accepted ? "" : "  rejected");
+  }
+
+ private:
+  static std::size_t size(Index i) { return static_cast<std::size_t>(i); }
+
+  Result<IlqrSummary<Scalar>> fail(Status status, const char* message) {
+    summary_.reason = StopReason::Failure;
+    summary_.regularization = mu_;
+    return Result<IlqrSummary<Scalar>>(status, message, summary_);
+  }
+
+  Result<IlqrSummary<Scalar>> finish(Status status, const char* message, StopReason reason) {
+    summary_.reason = reason;
+    summary_.regularization = mu_;
+    return Result<IlqrSummary<Scalar>>(status, message, summary_);
+  }
+
+  // After a converged step: one more expansion and backward pass so that K and k belong to
+  // the returned nominal.
+  template <class Dynamics, class Cost>
+  Result<IlqrSummary<Scalar>> finalize(const Dynamics& f, const Cost& cost, const char* message,
+                                       StopReason reason) {
+    if (!expand(f, cost))
+      return fail(Status::NumericalFailure, "the expansion about the nominal is not finite");
+    if (const Outcome back = backward(f); !back.ok()) return fail(back.status(), back.message());
+    return finish(Status::Ok, message, reason);
+  }
+
+  // Eq. 3.46 about the nominal: A_t, B_t by differentiation of f, cost expansion; c_t = 0.
+  template <class Dynamics, class Cost>
+  bool expand(const Dynamics& f, const Cost& cost) {
+    for (Index t = 0; t < horizon_; ++t) {
+      Stage& s = stages_[size(t)];
+      const LinearModel<Scalar, Nx, Nu> J =
+          linearize(f, x_bar_[size(t)], u_bar_[size(t)], options_.differentiation);
+      s.A = J.A;
+      s.B = J.B;
+      cost.stage_expansion(t, x_bar_[size(t)], u_bar_[size(t)], stage_cost_);
+      s.Q = stage_cost_.Q;
+      s.R = stage_cost_.R;
+      s.S = stage_cost_.S;
+      s.q = stage_cost_.q;
+      s.r = stage_cost_.r;
+      s.alpha = stage_cost_.value;
+      if (!s.A.allFinite() || !s.B.allFinite()) return false;
+    }
+    cost.terminal_expansion(x_bar_.back(), terminal_cost_);
+    return terminal_cost_.Q.allFinite() && terminal_cost_.q.allFinite() &&
+           std::isfinite(terminal_cost_.value);
+  }
+
+  // Eq. 3.47 through the Riccati recursion, raising μ until the gain step succeeds.
+  template <class Dynamics>
+  Outcome backward(const Dynamics& f) {
+    const auto stage = [this](Index t) -> const Stage& { return stages_[size(t)]; };
+    const auto second_order = [this, &f](Index t, Hamiltonian& H, const auto&, const auto& p) {
+      if (!options_.second_order) return;
+      ddp_hessian_ =
+          weighted_hessian(f, x_bar_[size(t)], u_bar_[size(t)], p, options_.differentiation);
+      H.Hxx += ddp_hessian_.template topLeftCorner<Nx, Nx>();
+      H.Hxu += ddp_hessian_.template topRightCorner<Nx, Nu>();
+      H.Huu += ddp_hessian_.template bottomRightCorner<Nu, Nu>();
+    };
+    const auto gains = [this](Index t, const Hamiltonian& H, GainMatrix& K, InputVector& k) {
+      return gain_step(t, H, K, k);
+    };
+    for (;;) {
+      const Outcome out = riccati_.solve(stage, terminal_cost_.Q, terminal_cost_.q,
+                                         terminal_cost_.value, second_order, gains);
+      if (out.ok()) return out;
+      if (out.status() != Status::NotConvex && out.status() != Status::NumericalFailure) return out;
+      increase_mu();
+      if (mu_ > options_.mu_max)
+        return {Status::NotConvex,
+                "the backward pass stayed indefinite up to the largest "
+                "regularization"};
+    }
+  }
+
+  // The regularized gain step: K = H̃uu⁻¹ H̃xuᵀ, k = H̃uu⁻¹ hu (unbounded), or the box QP of
+  // control-limited DDP with the clamped rows of K zeroed (bounded).
+  Outcome gain_step(Index t, const Hamiltonian& H, GainMatrix& K, InputVector& k) {
+    const Stage& s = stages_[size(t)];
+    Huu_reg_ = H.Huu;
+    Hux_reg_ = H.Hxu.transpose();
+    if (options_.regularization == Regularization::Control) {
+      Huu_reg_.diagonal().array() += mu_;
+    } else if (mu_ > Scalar(0)) {
+      Huu_reg_.noalias() += mu_ * (s.B.transpose() * s.B);
+      Hux_reg_.noalias() += mu_ * (s.B.transpose() * s.A);
+    }
+    if (!bounded_) {
+      llt_.compute(Huu_reg_);
+      if (llt_.info() != Eigen::Success) return {Status::NotConvex, "Huu is not definite"};
+      const Scalar floor =
+          Scalar(Nu) * std::numeric_limits<Scalar>::epsilon() * Huu_reg_.cwiseAbs().maxCoeff();
+      for (Index i = 0; i < Nu; ++i) {
+        const Scalar pivot = llt_.matrixLLT()(i, i);
+        if (!(pivot * pivot > floor)) return {Status::NotConvex, "Huu is not definite"};
+      }
+      K = llt_.solve(Hux_reg_);
+      k = llt_.solve(H.hu);
+      return {};
+    }
+    const InputVector& u = u_bar_[size(t)];
+    const Outcome qp =
+        box_qp_.solve(Huu_reg_, H.hu, lower_ - u, upper_ - u, InputVector(-k), options_.box_qp);
+    if (qp.status() == Status::NotConvex || qp.status() == Status::InvalidInput) return qp;
+    k = -box_qp_.solution();
+    K = Hux_reg_;
+    box_qp_.solve_free(K);
+    return {};
+  }
+
+  // −ΔJ_expected(α) = α Σ huᵀk − ½α² Σ kᵀHuu k (positive for a descent step).
+  Scalar expected_reduction(Scalar alpha) const {
+    return alpha * riccati_.expected_linear() -
+           Scalar(0.5) * alpha * alpha * riccati_.expected_quadratic();
+  }
+
+  // Rollout of eq. 3.48 with step α into the trial trajectory; false on a non-finite value.
+  template <class Dynamics, class Cost>
+  bool forward(const Dynamics& f, const Cost& cost, Scalar alpha, Scalar& J) {
+    J = 0;
+    StateVector x = x0_;
+    for (Index t = 0; t < horizon_; ++t) {
+      const auto i = size(t);
+      x_new_[i] = x;
+      InputVector u = u_bar_[i] - alpha * riccati_.k(t);
+      u.noalias() -= riccati_.K(t) * (x - x_bar_[i]);
+      u = u.cwiseMax(lower_).cwiseMin(upper_);
+      u_new_[i] = u;
+      J += cost.stage(t, x, u);
+      x = f(x, u);
+      if (!x.allFinite() || !std::isfinite(J)) return false;
+    }
+    x_new_.back() = x;
+    J += cost.terminal(x);
+    return std::isfinite(J);
+  }
+
+  // Schedule of Tassa, Erez and Todorov (2012): Δ ← max(Δ₀, Δ·Δ₀), μ ← max(μ_min, μΔ).
+  void increase_mu() {
+    delta_ = std::max(options_.mu_factor, delta_ * options_.mu_factor);
+    mu_ = std::max(options_.mu_min, mu_ * delta_);
+  }
+  // Δ ← min(1/Δ₀, Δ/Δ₀), μ ← μΔ, or 0 below μ_min.
+  void decrease_mu() {
+    delta_ = std::min(Scalar(1) / options_.mu_factor, delta_ / options_.mu_factor);
+    mu_ = mu_ * delta_ >= options_.mu_min ? mu_ * delta_ : Scalar(0);
+  }
+
+  Index horizon_;
+  bool valid_;
+  IlqrOptions<Scalar> options_;
+  RiccatiRecursion<Scalar, Nx, Nu> riccati_;
+  States x_bar_;
+  Inputs u_bar_;
+  States x_new_;
+  Inputs u_new_;
+  std::vector<Stage, Eigen::aligned_allocator<Stage>> stages_;
+  StageCostExpansion<Scalar, Nx, Nu> stage_cost_;
+  TerminalCostExpansion<Scalar, Nx> terminal_cost_;
+  Matrix<Scalar, Nx + Nu, Nx + Nu> ddp_hessian_;
+  Matrix<Scalar, Nu, Nu> Huu_reg_;
+  Matrix<Scalar, Nu, Nx> Hux_reg_;
+  Eigen::LLT<Matrix<Scalar, Nu, Nu>> llt_;
+  BoxQp<Scalar, Nu> box_qp_;
+  InputVector lower_;
+  InputVector upper_;
+  bool bounded_ = false;
+  StateVector x0_ = StateVector::Zero();
+  Scalar mu_ = 0;
+  Scalar delta_ = 1;
+  std::vector<IlqrIteration<Scalar>> log_;
+  IlqrSummary<Scalar> summary_;
+};
+
+}  // namespace ctrl

@@ -1,0 +1,103 @@
+#include <Eigen/Cholesky>
+#include <catch2/catch.hpp>
+#include <ctrl/ilqr/ilqr.hpp>
+
+#include "support/allocation_counter.hpp"
+
+using namespace ctrl;
+
+namespace {
+
+// x⁺ = A x + B u: a lightly unstable 3-state, 2-input system.
+struct LinearMap {
+  Matrix<double, 3, 3> A;
+  Matrix<double, 3, 2> B;
+  template <class T>
+  Vector<T, 3> operator()(const Vector<T, 3>& x, const Vector<T, 2>& u) const {
+    return A.cast<T>() * x + B.cast<T>() * u;
+  }
+};
+
+LinearMap make_map() {
+  LinearMap f;
+  f.A << 1.02, 0.1, 0, -0.05, 0.98, 0.1, 0.01, 0, 1.01;
+  f.B << 0, 0.1, 0.1, 0, 0.05, 0.02;
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("On a linear model with a quadratic cost iLQR converges in one iteration to LQR") {
+  constexpr int N = 30;
+  const LinearMap f = make_map();
+  Matrix<double, 3, 3> Q;
+  Q << 2, 0.3, 0, 0.3, 1, 0.1, 0, 0.1, 0.5;
+  Matrix<double, 2, 2> R;
+  R << 0.2, 0.05, 0.05, 0.1;
+  const Matrix<double, 3, 3> Qf = 20 * Matrix<double, 3, 3>::Identity();
+  const Vector<double, 3> goal(1, -0.5, 0.25);
+  const QuadraticCost<double, 3, 2> cost(Q, R, Qf, goal);
+  const Vector<double, 3> x0(-1, 2, 0.5);
+
+  // Independent reference: the same problem condensed into one QP in U = (u_0..u_{N−1}),
+  // X = Φ x0 + Γ U, minimized by one Eigen solve of its normal equations.
+  Eigen::MatrixXd Phi(3 * (N + 1), 3), Gamma = Eigen::MatrixXd::Zero(3 * (N + 1), 2 * N);
+  Phi.topRows(3).setIdentity();
+  for (int t = 0; t < N; ++t) {
+    Phi.middleRows(3 * (t + 1), 3) = f.A * Phi.middleRows(3 * t, 3);
+    Gamma.middleRows(3 * (t + 1), 3) = f.A * Gamma.middleRows(3 * t, 3);
+    Gamma.block(3 * (t + 1), 2 * t, 3, 2) = f.B;
+  }
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(3 * (N + 1), 3 * (N + 1));
+  Eigen::VectorXd ref(3 * (N + 1));
+  for (int t = 0; t <= N; ++t) {
+    W.block(3 * t, 3 * t, 3, 3) = t < N ? Q : Qf;
+    ref.segment(3 * t, 3) = goal;
+  }
+  Eigen::MatrixXd Rbar = Eigen::MatrixXd::Zero(2 * N, 2 * N);
+  for (int t = 0; t < N; ++t)
+    Rbar.block(2 * t, 2 * t, 2, 2) = R;
+  const Eigen::MatrixXd H = Gamma.transpose() * W * Gamma + Rbar;
+  const Eigen::VectorXd g = Gamma.transpose() * W * (Phi * x0 - ref);
+  const Eigen::LLT<Eigen::MatrixXd> llt(H);
+  const Eigen::VectorXd U = llt.solve(-g);
+  const Eigen::VectorXd Xs = Phi * x0 + Gamma * U;
+  const double J_ref = 0.5 * (Xs - ref).dot(W * (Xs - ref)) + 0.5 * U.dot(Rbar * U);
+  // The optimal U is affine in x0, U = −H⁻¹(ΓᵀWΦ x0 + …): its first block row is −K_0.
+  const Eigen::MatrixXd dU_dx0 = llt.solve(-(Gamma.transpose() * W * Phi));
+
+  for (const bool ddp : {false, true}) {
+    IlqrOptions<double> options;
+    options.second_order = ddp;
+    Ilqr<double, 3, 2> solver(N, options);
+    const auto result = solver.solve(f, cost, x0);
+    REQUIRE(result.ok());
+    CHECK(result->iterations == 1);
+    CHECK(result->reason == StopReason::ExpectedReduction);
+    CHECK(result->cost == Approx(J_ref).epsilon(1e-12));
+    double du = 0;
+    for (int t = 0; t < N; ++t)
+      du = std::max(du, (solver.u_bar(t) - U.segment(2 * t, 2)).norm());
+    CHECK(du < 1e-10);
+    CHECK((solver.x_bar(N) - Xs.tail(3)).norm() < 1e-10);
+    CHECK((solver.K(0) + dU_dx0.topRows(2)).norm() < 1e-10);
+    CHECK(solver.k(0).norm() < 1e-10);  // at the optimum no feedforward correction is left
+  }
+}
+
+TEST_CASE("A solve with fixed sizes allocates nothing") {
+  constexpr int N = 20;
+  const LinearMap f = make_map();
+  const QuadraticCost<double, 3, 2> cost(
+      Matrix<double, 3, 3>::Identity(), Matrix<double, 2, 2>::Identity(),
+      Matrix<double, 3, 3>::Identity(), Vector<double, 3>::Ones());
+  Ilqr<double, 3, 2> solver(N);
+  solver.set_input_bounds(Vector<double, 2>(-0.5, -0.5), Vector<double, 2>(0.5, 0.5));
+  const Ilqr<double, 3, 2>::Inputs guess(N, Vector<double, 2>::Zero());
+  const Vector<double, 3> x0(0, 0, 0);
+  bool ok = false;
+  const long allocations =
+      ctrl_test::count_allocations([&] { ok = solver.solve(f, cost, x0, guess).ok(); });
+  CHECK(ok);
+  CHECK(allocations == 0);
+}
