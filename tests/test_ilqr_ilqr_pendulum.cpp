@@ -1,0 +1,153 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <ctrl/ilqr/ilqr.hpp>
+#include <ctrl/model/discretize.hpp>
+#include <ctrl/models/pendulum.hpp>
+
+#include "support/allocation_counter.hpp"
+
+using namespace ctrl;
+
+namespace {
+
+constexpr int N = 60;
+using Solver = Ilqr<double, 2, 1>;
+using X = Vector<double, 2>;
+using U = Vector<double, 1>;
+
+// Swing-up of the pendulum of Example 3.3.1 from near hanging (θ = 2.8 rad from upright) to
+// upright, RK4 over 0.05 s steps.
+const auto pendulum = discretize(models::Pendulum{}, 0.05, Integrator::RK4);
+const X x0(2.8, 0.0);
+
+QuadraticCost<double, 2, 1> swing_up_cost() {
+  return QuadraticCost<double, 2, 1>(X(1.0, 0.1).asDiagonal().toDenseMatrix(),
+                                     Matrix<double, 1, 1>::Constant(0.05),
+                                     100 * Matrix<double, 2, 2>::Identity(), X::Zero());
+}
+
+// J(U) by rolling out the discrete map.
+double rollout_cost(const QuadraticCost<double, 2, 1>& cost, const Solver::Inputs& u) {
+  X x = x0;
+  double J = 0;
+  for (int t = 0; t < N; ++t) {
+    J += cost.stage(t, x, u[t]);
+    x = pendulum(x, u[t]);
+  }
+  return J + cost.terminal(x);
+}
+
+}  // namespace
+
+TEST_CASE("iLQR and DDP reach the same optimum of the pendulum swing-up") {
+  const auto cost = swing_up_cost();
+  IlqrOptions<double> options;
+  options.cost_tolerance = 1e-13;
+  Solver ilqr(N, options);
+  options.second_order = true;
+  Solver ddp(N, options);
+  const auto a = ilqr.solve(pendulum, cost, x0);
+  const auto b = ddp.solve(pendulum, cost, x0);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  INFO("iLQR " << a->iterations << " iterations, DDP " << b->iterations);
+  CHECK(a->cost == Approx(b->cost).epsilon(1e-9));
+  double du = 0;
+  for (int t = 0; t < N; ++t)
+    du = std::max(du, std::abs(ilqr.u_bar(t)(0) - ddp.u_bar(t)(0)));
+  CHECK(du < 1e-4);
+  CHECK(std::abs(ilqr.x_bar(N)(0)) < 0.05);  // upright at the end
+
+  // The cost never increases between accepted iterations.
+  for (const Solver* s : {&ilqr, &ddp}) {
+    double last = std::numeric_limits<double>::infinity();
+    for (const auto& e : s->log()) {
+      if (!e.accepted) continue;
+      CHECK(e.cost <= last);
+      last = e.cost;
+    }
+  }
+
+  // The returned cost is the rollout's, and its gradient with respect to every control (central
+  // differences through the rollout) vanishes at the optimum.
+  const Solver::Inputs u = ilqr.inputs();
+  CHECK(rollout_cost(cost, u) == Approx(a->cost).epsilon(1e-14));
+  const Solver::Inputs zero(N, U::Zero());
+  double grad_max = 0, grad0_max = 0;
+  for (int t = 0; t < N; ++t) {
+    const double h = 1e-6;
+    Solver::Inputs up = u, um = u, zp = zero, zm = zero;
+    up[t](0) += h;
+    um[t](0) -= h;
+    zp[t](0) += h;
+    zm[t](0) -= h;
+    grad_max =
+        std::max(grad_max, std::abs(rollout_cost(cost, up) - rollout_cost(cost, um)) / (2 * h));
+    grad0_max =
+        std::max(grad0_max, std::abs(rollout_cost(cost, zp) - rollout_cost(cost, zm)) / (2 * h));
+  }
+  INFO("gradient at the optimum " << grad_max << ", at the guess " << grad0_max);
+  CHECK(grad_max < 1e-5);
+  CHECK(grad_max < 1e-6 * grad0_max);
+
+  // Both regularization placements find the same optimum.
+  options.second_order = false;
+  options.regularization = Regularization::State;
+  options.mu_initial = 1.0;
+  Solver state_reg(N, options);
+  const auto c = state_reg.solve(pendulum, cost, x0);
+  REQUIRE(c.ok());
+  CHECK(c->cost == Approx(a->cost).epsilon(1e-9));
+}
+
+TEST_CASE("Box limits hold at every step and cost at least the unlimited optimum") {
+  const auto cost = swing_up_cost();
+  Solver free_solver(N);
+  const auto unlimited = free_solver.solve(pendulum, cost, x0);
+  REQUIRE(unlimited.ok());
+  double peak = 0;
+  for (const auto& u : free_solver.inputs())
+    peak = std::max(peak, std::abs(u(0)));
+  REQUIRE(peak > 4.0);  // the limit below is active
+
+  for (const bool ddp : {false, true}) {
+    IlqrOptions<double> options;
+    options.second_order = ddp;
+    Solver limited(N, options);
+    limited.set_input_bounds(U(-4.0), U(4.0));
+    const auto r = limited.solve(pendulum, cost, x0);
+    REQUIRE(r.ok());
+    int at_bound = 0;
+    for (int t = 0; t < N; ++t) {
+      CHECK(std::abs(limited.u_bar(t)(0)) <= 4.0);
+      if (std::abs(limited.u_bar(t)(0)) == 4.0) {
+        ++at_bound;
+        CHECK(limited.K(t).norm() == 0.0);  // clamped direction removed from the feedback
+      }
+    }
+    CHECK(at_bound > 0);
+    CHECK(r->cost >= unlimited->cost);
+    CHECK(rollout_cost(cost, limited.inputs()) == Approx(r->cost).epsilon(1e-14));
+    // The policy respects the limits away from the nominal too.
+    const auto policy = limited.policy(0.05);
+    for (int t = 0; t < N; ++t) {
+      const X off = limited.x_bar(t) + X(0.5, -2.0);
+      CHECK(std::abs(policy(0.05 * t, off)(0)) <= 4.0);
+      CHECK((policy(0.05 * t, limited.x_bar(t)) - limited.u_bar(t)).norm() == 0.0);
+    }
+  }
+}
+
+TEST_CASE("DDP and bounded solves allocate nothing with fixed sizes") {
+  const auto cost = swing_up_cost();
+  IlqrOptions<double> options;
+  options.second_order = true;
+  Solver solver(N, options);
+  solver.set_input_bounds(U(-4.0), U(4.0));
+  const Solver::Inputs guess(N, U::Zero());
+  bool ok = false;
+  const long allocations =
+      ctrl_test::count_allocations([&] { ok = solver.solve(pendulum, cost, x0, guess).ok(); });
+  CHECK(ok);
+  CHECK(allocations == 0);
+}
