@@ -29,11 +29,14 @@ constexpr Cell kGoal{11, 2};
 
 Gridworld make_grid() {
   Gridworld grid(kWidth, kHeight);
-  for (Index y = 0; y <= 1; ++y) grid.set_obstacle({2, y});  // a low wall near the start
-  for (Index y = 5; y <= 7; ++y) grid.set_obstacle({9, y});  // a wall hanging from the top
+  for (Index y = 0; y <= 1; ++y)
+    grid.set_obstacle({2, y});  // a low wall near the start
+  for (Index y = 5; y <= 7; ++y)
+    grid.set_obstacle({9, y});  // a wall hanging from the top
   grid.set_obstacle({10, 5});
   for (Index x = 3; x <= 6; ++x)
-    for (Index y = 0; y < kHeight; ++y) grid.set_wind({x, y}, 0, 1);  // one cell up, always
+    for (Index y = 0; y < kHeight; ++y)
+      grid.set_wind({x, y}, 0, 1);  // one cell up, always
   grid.set_goal(kGoal);
   return grid;
 }
@@ -66,9 +69,11 @@ void draw(const Gridworld& grid, const Run runs[4]) {
   std::printf("  %-*s   %s\n", static_cast<int>(2 * kWidth), "no wind", "upward wind (^)");
   for (Index y = kHeight - 1; y >= 0; --y) {
     std::printf("  ");
-    for (Index x = 0; x < kWidth; ++x) std::printf("%c ", panel_char({x, y}, runs[0], runs[1], false));
+    for (Index x = 0; x < kWidth; ++x)
+      std::printf("%c ", panel_char({x, y}, runs[0], runs[1], false));
     std::printf("   ");
-    for (Index x = 0; x < kWidth; ++x) std::printf("%c ", panel_char({x, y}, runs[2], runs[3], true));
+    for (Index x = 0; x < kWidth; ++x)
+      std::printf("%c ", panel_char({x, y}, runs[2], runs[3], true));
     std::printf("\n");
   }
 }
@@ -113,12 +118,13 @@ int main(int argc, char** argv) {
   runs[2].path = ctrl::rollout(*windy, open_loop, start, open_loop.size(), no_draw).value();
   runs[3].path = ctrl::rollout(*windy, plan->policy, start, closed_loop_limit, no_draw).value();
 
-  std::printf("Gridworld %lldx%lld, start (%lld,%lld), goal (%lld,%lld); plan: value iteration on "
-              "the calm grid, %lld sweeps, shortest path %lld steps\n",
-              static_cast<long long>(kWidth), static_cast<long long>(kHeight),
-              static_cast<long long>(kStart.x), static_cast<long long>(kStart.y),
-              static_cast<long long>(kGoal.x), static_cast<long long>(kGoal.y),
-              static_cast<long long>(plan->iterations), static_cast<long long>(nominal->steps()));
+  std::printf(
+      "Gridworld %lldx%lld, start (%lld,%lld), goal (%lld,%lld); plan: value iteration on "
+      "the calm grid, %lld sweeps, shortest path %lld steps\n",
+      static_cast<long long>(kWidth), static_cast<long long>(kHeight),
+      static_cast<long long>(kStart.x), static_cast<long long>(kStart.y),
+      static_cast<long long>(kGoal.x), static_cast<long long>(kGoal.y),
+      static_cast<long long>(plan->iterations), static_cast<long long>(nominal->steps()));
   for (const Run& r : runs) {
     const Cell end = grid.cell_of(r.path.states.back());
     std::printf("  %s: %-12s after %2lld steps, ends at (%lld,%lld)\n", r.label,

@@ -1,5 +1,5 @@
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -30,10 +30,12 @@ FiniteMdp<double> tiny_stochastic() {
   mdp.set_successor(3, 1, 1, 3, 0.7);
   const double g[4][2] = {{1.0, 0.2}, {2.0, 0.5}, {0.0, 0.0}, {4.0, 0.1}};
   for (Index x = 0; x < 4; ++x)
-    for (Index u = 0; u < 2; ++u) mdp.set_cost(x, u, g[x][u]);
+    for (Index u = 0; u < 2; ++u)
+      mdp.set_cost(x, u, g[x][u]);
   mdp.set_terminal(2);
   const double h[4] = {3.0, 6.0, 5.0, 9.0};
-  for (Index x = 0; x < 4; ++x) mdp.set_terminal_cost(x, h[x]);
+  for (Index x = 0; x < 4; ++x)
+    mdp.set_terminal_cost(x, h[x]);
   return mdp;
 }
 
@@ -63,7 +65,8 @@ double forward_cost(const FiniteMdp<double>& mdp, const std::vector<std::vector<
     d = next;
     discount *= mdp.discount();
   }
-  for (Index x = 0; x < n; ++x) total += discount * d[static_cast<std::size_t>(x)] * mdp.terminal_cost(x);
+  for (Index x = 0; x < n; ++x)
+    total += discount * d[static_cast<std::size_t>(x)] * mdp.terminal_cost(x);
   return total;
 }
 
@@ -91,7 +94,8 @@ TEST_CASE("backward induction equals brute-force enumeration of all Markov polic
     REQUIRE(solved.ok());
     REQUIRE(solved->cost_to_go.cols() == horizon + 1);
     long combinations = 1;
-    for (Index i = 0; i < horizon * n; ++i) combinations *= 2;
+    for (Index i = 0; i < horizon * n; ++i)
+      combinations *= 2;
     for (Index x0 = 0; x0 < n; ++x0) {
       double best = std::numeric_limits<double>::infinity();
       for (long code = 0; code < combinations; ++code)
@@ -100,7 +104,8 @@ TEST_CASE("backward induction equals brute-force enumeration of all Markov polic
       // The returned policy attains it.
       std::vector<std::vector<Index>> tables(static_cast<std::size_t>(horizon));
       for (Index t = 0; t < horizon; ++t)
-        for (Index x = 0; x < n; ++x) tables[static_cast<std::size_t>(t)].push_back(solved->policy(t, x));
+        for (Index x = 0; x < n; ++x)
+          tables[static_cast<std::size_t>(t)].push_back(solved->policy(t, x));
       CHECK(forward_cost(mdp, tables, x0) == Approx(best).epsilon(1e-13));
     }
     // Terminal state and last column.

@@ -28,7 +28,8 @@ TEST_CASE("moves are blocked by walls and obstacles", "[dp][gridworld]") {
   CHECK(grid.move({0, 0}, 4) == Cell{0, 0});  // up-right, into the obstacle
   CHECK(grid.move({2, 2}, 5) == Cell{3, 1});  // down-right
   CHECK(grid.move({3, 2}, 1) == Cell{3, 2});
-  for (Index s = 0; s < grid.num_states(); ++s) CHECK(grid.state_of(grid.cell_of(s)) == s);
+  for (Index s = 0; s < grid.num_states(); ++s)
+    CHECK(grid.state_of(grid.cell_of(s)) == s);
 }
 
 TEST_CASE("wind shifts cell by cell and stops at obstacles", "[dp][gridworld]") {
@@ -97,8 +98,10 @@ TEST_CASE("gridworld setters and to_mdp report bad input", "[dp][gridworld]") {
 TEST_CASE("rollouts run a policy u = policy(t, x) on the grid", "[dp][gridworld][rollout]") {
   Gridworld grid(6, 5);
   grid.set_goal({5, 2});
-  for (Index y = 0; y < 5; ++y) grid.set_wind({2, y}, 0, 1);
-  for (Index y = 0; y < 5; ++y) grid.set_wind({3, y}, 0, 1);
+  for (Index y = 0; y < 5; ++y)
+    grid.set_wind({2, y}, 0, 1);
+  for (Index y = 0; y < 5; ++y)
+    grid.set_wind({3, y}, 0, 1);
   const auto calm = grid.to_mdp(false);
   const auto windy = grid.to_mdp(true);
   const auto plan = ctrl::value_iteration(*calm);
@@ -170,7 +173,8 @@ TEST_CASE("evaluating the discrete policies allocates nothing", "[dp][policy][al
   Index sum = 0;
   const long n = ctrl_test::count_allocations([&] {
     for (Index t = 0; t < 5; ++t)
-      for (Index x = 0; x < 10; ++x) sum += pi(t, x) + tv(t, x) + seq(t, x);
+      for (Index x = 0; x < 10; ++x)
+        sum += pi(t, x) + tv(t, x) + seq(t, x);
   });
   CHECK(n == 0);
   CHECK(sum == 5 * 45 + 0 + 5 * 10 * 2);

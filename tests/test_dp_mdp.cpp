@@ -78,8 +78,12 @@ TEST_CASE("validate reports every kind of bad problem", "[dp][mdp]") {
     CHECK(r.status() == Status::InvalidInput);
     CHECK(std::string(r.message()).size() > 0);
   };
-  SECTION("no states") { expect_invalid(FiniteMdp<double>()); }
-  SECTION("zero actions make an empty problem") { expect_invalid(FiniteMdp<double>(3, 0, 1)); }
+  SECTION("no states") {
+    expect_invalid(FiniteMdp<double>());
+  }
+  SECTION("zero actions make an empty problem") {
+    expect_invalid(FiniteMdp<double>(3, 0, 1));
+  }
   SECTION("row does not sum to one") {
     FiniteMdp<double> mdp = two_state_problem();
     mdp.set_successor(0, 0, 1, 1, 0.7);
@@ -130,8 +134,7 @@ TEST_CASE("validate reports every kind of bad problem", "[dp][mdp]") {
   }
 }
 
-TEST_CASE("the Bellman residual is zero at a fixed point and NaN for NaN values",
-          "[dp][mdp]") {
+TEST_CASE("the Bellman residual is zero at a fixed point and NaN for NaN values", "[dp][mdp]") {
   // One action, γ = 0.5, state 0 → state 1 (cost 1), state 1 terminal with h = 4:
   // V = (1 + 0.5·4, 4) = (3, 4) exactly.
   FiniteMdp<double> mdp(2, 1, 1);
@@ -142,6 +145,6 @@ TEST_CASE("the Bellman residual is zero at a fixed point and NaN for NaN values"
   mdp.set_terminal_cost(1, 4.0);
   CHECK(ctrl::bellman_residual(mdp, Eigen::Vector2d(3.0, 4.0)) == 0.0);
   CHECK(ctrl::bellman_residual(mdp, Eigen::Vector2d(2.0, 4.0)) == Approx(1.0));
-  CHECK(std::isnan(ctrl::bellman_residual(
-      mdp, Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 4.0))));
+  CHECK(std::isnan(
+      ctrl::bellman_residual(mdp, Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 4.0))));
 }

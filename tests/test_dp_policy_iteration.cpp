@@ -19,10 +19,12 @@ namespace {
 // p: a stochastic shortest-path problem.
 Gridworld windy_grid(Moves moves, double p) {
   Gridworld grid(10, 7, moves);
-  for (Index y = 0; y <= 4; ++y) grid.set_obstacle({5, y});
+  for (Index y = 0; y <= 4; ++y)
+    grid.set_obstacle({5, y});
   grid.set_goal({8, 1});
   for (Index x = 1; x <= 4; ++x)
-    for (Index y = 0; y < 7; ++y) grid.set_wind({x, y}, 0, -1, p);
+    for (Index y = 0; y < 7; ++y)
+      grid.set_wind({x, y}, 0, -1, p);
   return grid;
 }
 
@@ -30,7 +32,8 @@ Gridworld windy_grid(Moves moves, double p) {
 // policy under γ = 1 that never reaches the goal.
 ctrl::StationaryPolicy stay_put(const Gridworld& grid) {
   ctrl::StationaryPolicy pi(grid.num_states());
-  for (Index s = 0; s < grid.num_states(); ++s) pi.actions()(s) = 2;  // down, into the floor
+  for (Index s = 0; s < grid.num_states(); ++s)
+    pi.actions()(s) = 2;  // down, into the floor
   return pi;
 }
 

@@ -1,6 +1,6 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <algorithm>
 #include <deque>
 #include <string>
 #include <vector>
@@ -21,8 +21,10 @@ namespace {
 // A 9 × 6 grid with an L-shaped wall, so shortest paths bend around it.
 Gridworld walled_grid(Moves moves) {
   Gridworld grid(9, 6, moves);
-  for (Index y = 0; y <= 4; ++y) grid.set_obstacle({4, y});
-  for (Index x = 5; x <= 6; ++x) grid.set_obstacle({x, 4});
+  for (Index y = 0; y <= 4; ++y)
+    grid.set_obstacle({4, y});
+  for (Index x = 5; x <= 6; ++x)
+    grid.set_obstacle({x, 4});
   grid.set_obstacle({1, 2});
   grid.set_goal({6, 1});
   return grid;
@@ -84,7 +86,8 @@ TEST_CASE("value iteration gives the breadth-first-search distances on a determi
     // Bellman-Ford on unit costs settles after (longest distance + 1) sweeps, plus the sweep
     // that sees no change.
     Index longest = 0;
-    for (Index d : dist) longest = std::max(longest, d);
+    for (Index d : dist)
+      longest = std::max(longest, d);
     CHECK(solved->iterations == longest + 1);
   }
 }
@@ -112,7 +115,8 @@ TEST_CASE("the Bellman residual of the returned values is below the tolerance",
   // Random wind with probability 0.4 over three columns: a stochastic problem.
   Gridworld grid = walled_grid(Moves::Eight);
   for (Index x = 0; x <= 3; ++x)
-    for (Index y = 0; y < 6; ++y) grid.set_wind({x, y}, 0, -1, 0.4);
+    for (Index y = 0; y < 6; ++y)
+      grid.set_wind({x, y}, 0, -1, 0.4);
   for (const double gamma : {0.95, 1.0}) {
     const auto mdp = grid.to_mdp(true, gamma);
     REQUIRE(mdp.ok());
@@ -123,7 +127,7 @@ TEST_CASE("the Bellman residual of the returned values is below the tolerance",
       const auto solved = ctrl::value_iteration(*mdp, options);
       REQUIRE(solved.ok());
       const double residual = ctrl::bellman_residual(*mdp, solved->value);
-      CHECK(residual <= tol);
+      CHECK(residual <= gamma * tol);
       CHECK(residual >= 0.0);
     }
   }
@@ -180,7 +184,8 @@ TEST_CASE("value iteration reports MaxIterations and its failures", "[dp][value_
 TEST_CASE("a value-iteration sweep allocates nothing", "[dp][value_iteration][alloc]") {
   Gridworld grid = walled_grid(Moves::Eight);
   for (Index x = 0; x <= 3; ++x)
-    for (Index y = 0; y < 6; ++y) grid.set_wind({x, y}, 0, -2, 0.5);
+    for (Index y = 0; y < 6; ++y)
+      grid.set_wind({x, y}, 0, -2, 0.5);
   const auto mdp = grid.to_mdp(true, 0.97);
   REQUIRE(mdp.ok());
   Eigen::VectorXd v = Eigen::VectorXd::Zero(mdp->num_states());

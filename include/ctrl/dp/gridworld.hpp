@@ -21,8 +21,12 @@ struct Cell {
   Index y = 0;
 };
 
-inline bool operator==(Cell a, Cell b) { return a.x == b.x && a.y == b.y; }
-inline bool operator!=(Cell a, Cell b) { return !(a == b); }
+inline bool operator==(Cell a, Cell b) {
+  return a.x == b.x && a.y == b.y;
+}
+inline bool operator!=(Cell a, Cell b) {
+  return !(a == b);
+}
 
 /// Move sets: the four axis directions, or those plus the four diagonals.
 enum class Moves { Four = 4, Eight = 8 };

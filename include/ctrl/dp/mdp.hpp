@@ -124,7 +124,8 @@ class FiniteMdp {
   Scalar q_value(Index x, Index u, const Eigen::DenseBase<DerivedV>& V) const {
     const Index j = pair(x, u);
     Scalar expected(0);
-    for (Index k = 0; k < slots_; ++k) expected += prob_(k, j) * V(next_(k, j));
+    for (Index k = 0; k < slots_; ++k)
+      expected += prob_(k, j) * V(next_(k, j));
     return cost_(u, x) + discount_ * expected;
   }
 
@@ -162,10 +163,10 @@ class FiniteMdp {
   Index states_ = 0;
   Index actions_ = 0;
   Index slots_ = 0;
-  IndexMatrix next_;           // K × (S·A): successor of slot k of pair (x, u) in column x·A + u
-  ScalarMatrix prob_;          // K × (S·A): its probability
-  ScalarMatrix cost_;          // A × S: g(x, u) in column x
-  ScalarVector terminal_cost_; // h
+  IndexMatrix next_;   // K × (S·A): successor of slot k of pair (x, u) in column x·A + u
+  ScalarMatrix prob_;  // K × (S·A): its probability
+  ScalarMatrix cost_;  // A × S: g(x, u) in column x
+  ScalarVector terminal_cost_;  // h
   Eigen::Matrix<unsigned char, Eigen::Dynamic, 1> terminal_;
   Scalar discount_ = Scalar(1);
 };

@@ -23,9 +23,10 @@ namespace ctrl {
 
 /// Policy iteration from `initial` (by default the greedy policy of the terminal costs h).
 /// The greedy action (lowest index among ties) replaces the current one only when it lowers
-/// Q(x, ·) by more than `options.tolerance` times max(1, |V(x)|), so ties cannot make it cycle. The returned value
-/// is the exact value of the returned policy. With γ = 1 every policy met must be proper (reach
-/// a terminal state with probability one from every state); give a proper `initial` policy then.
+/// Q(x, ·) by more than `options.tolerance` times max(1, |V(x)|), so ties cannot make it cycle. The
+/// returned value is the exact value of the returned policy. With γ = 1 every policy met must be
+/// proper (reach a terminal state with probability one from every state); give a proper `initial`
+/// policy then.
 ///
 /// Statuses: `InvalidInput` when `mdp.validate()` fails, the options are out of range, or
 /// `initial` has the wrong length or an action outside [0, A); `NumericalFailure` when a policy
@@ -106,7 +107,8 @@ Result<DpSolution<Scalar>> policy_iteration(const FiniteMdp<Scalar>& mdp,
     }
     if (!changed) return Result<DpSolution<Scalar>>(std::move(solution));
   }
-  return {Status::MaxIterations, "policy iteration reached max_iterations with the policy still changing",
+  return {Status::MaxIterations,
+          "policy iteration reached max_iterations with the policy still changing",
           std::move(solution)};
 }
 

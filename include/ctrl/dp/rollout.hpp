@@ -5,6 +5,7 @@
 /// open-loop plans of Figure 3.1.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <utility>
 #include <vector>
 
@@ -27,8 +28,8 @@ struct Rollout {
 /// Runs `policy` from state x0 for at most `max_steps` steps, stopping early at a terminal
 /// state. At each step the successor is drawn from the transition probabilities with
 /// `uniform()`, a callable returning numbers in [0, 1): the slot taken is the first one of
-/// positive probability whose cumulative probability exceeds the draw. For a deterministic problem the draw does not
-/// matter (pass, e.g., `[] { return 0.0; }`).
+/// positive probability whose cumulative probability exceeds the draw. For a deterministic problem
+/// the draw does not matter (pass, e.g., `[] { return 0.0; }`).
 ///
 /// Statuses: `InvalidInput` when `mdp.validate()` fails, x0 is out of range, max_steps < 0, or
 /// the policy returns an action outside [0, A) (the path up to that point is returned).
@@ -41,8 +42,9 @@ Result<Rollout> rollout(const FiniteMdp<Scalar>& mdp, const Policy& policy, Inde
     return {Status::InvalidInput, "the initial state is out of range"};
   if (max_steps < 0) return {Status::InvalidInput, "max_steps must not be negative"};
   Rollout path;
-  path.states.reserve(static_cast<std::size_t>(max_steps) + 1);
-  path.actions.reserve(static_cast<std::size_t>(max_steps));
+  const auto reserved = static_cast<std::size_t>(std::min<Index>(max_steps, 4096));
+  path.states.reserve(reserved + 1);
+  path.actions.reserve(reserved);
   Index x = x0;
   path.states.push_back(x);
   for (Index t = 0; t < max_steps && !mdp.is_terminal(x); ++t) {
