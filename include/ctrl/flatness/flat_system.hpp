@@ -55,7 +55,8 @@ FlatFeedforward<T, System::nx, System::nu> flat_feedforward(
   FlatFeedforward<T, System::nx, System::nu> ff;
   const Matrix<T, System::nz, System::order> z = reference.template leftCols<System::order>();
   ff.x = system.state(z);
-  const FlatInput<T, System::nu> in = system.input(ff.x, reference.col(System::order).eval());
+  const FlatInput<T, System::nu> in =
+      system.input(ff.x, Vector<T, System::nz>(reference.col(System::order)));
   ff.u = in.u;
   ff.guarded = in.guarded;
   return ff;
