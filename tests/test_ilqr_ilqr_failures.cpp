@@ -1,0 +1,157 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <ctrl/ilqr/ilqr.hpp>
+#include <ctrl/model/discretize.hpp>
+#include <ctrl/models/pendulum.hpp>
+
+using namespace ctrl;
+
+namespace {
+
+constexpr int N = 40;
+using Solver = Ilqr<double, 2, 1>;
+using X = Vector<double, 2>;
+using U = Vector<double, 1>;
+
+const auto pendulum = discretize(models::Pendulum{}, 0.05, Integrator::RK4);
+const X x0(2.8, 0.0);
+
+// The pendulum map, undefined (NaN) for |u| > 3: a model valid only in part of its domain.
+struct FragilePendulum {
+  static constexpr int nx = 2;
+  static constexpr int nu = 1;
+  template <class T>
+  Vector<T, 2> operator()(const Vector<T, 2>& x, const Vector<T, 1>& u) const {
+    using std::sqrt;
+    return pendulum(x, u) + Vector<T, 2>::Constant(T(0) * sqrt(T(9) - u(0) * u(0)));
+  }
+};
+
+QuadraticCost<double, 2, 1> cost() {
+  return QuadraticCost<double, 2, 1>(X(1.0, 0.1).asDiagonal().toDenseMatrix(),
+                                     Matrix<double, 1, 1>::Constant(0.05),
+                                     100 * Matrix<double, 2, 2>::Identity(), X::Zero());
+}
+
+bool finite_trajectory(const Solver& s) {
+  for (const auto& x : s.states())
+    if (!x.allFinite()) return false;
+  for (const auto& u : s.inputs())
+    if (!u.allFinite()) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("Non-finite or malformed input gives InvalidInput") {
+  Solver solver(N);
+  CHECK(solver.solve(pendulum, cost(), X(NAN, 0)).status() == Status::InvalidInput);
+  Solver::Inputs guess(N, U::Zero());
+  guess[7](0) = INFINITY;
+  CHECK(solver.solve(pendulum, cost(), x0, guess).status() == Status::InvalidInput);
+  CHECK(solver.solve(pendulum, cost(), x0, Solver::Inputs(N - 1, U::Zero())).status() ==
+        Status::InvalidInput);
+  Solver empty(0);
+  CHECK(empty.solve(pendulum, cost(), x0).status() == Status::InvalidInput);
+  Solver bounded(N);
+  bounded.set_input_bounds(U(1.0), U(-1.0));
+  CHECK(bounded.solve(pendulum, cost(), x0).status() == Status::InvalidInput);
+  Matrix<double, 2, 2> asym;
+  asym << 1, 1, 0, 1;
+  const QuadraticCost<double, 2, 1> bad(asym, Matrix<double, 1, 1>::Ones(), asym, X::Zero());
+  const auto r = solver.solve(pendulum, bad, x0);
+  CHECK(r.status() == Status::InvalidInput);
+  CHECK(r->reason == StopReason::Failure);
+}
+
+TEST_CASE("NaN from the dynamics rejects the step, never the trajectory") {
+  const FragilePendulum f;
+  Solver solver(N);
+  // A guess outside the model's domain cannot even be rolled out.
+  CHECK(solver.solve(f, cost(), x0, Solver::Inputs(N, U(5.0))).status() ==
+        Status::NumericalFailure);
+  // From a good guess the solver only ever accepts finite rollouts: the returned trajectory is
+  // finite, inside the domain and no worse than the guess.
+  const Solver::Inputs zero(N, U::Zero());
+  const auto r = solver.solve(f, cost(), x0, zero);
+  INFO(r.message());
+  CHECK(finite_trajectory(solver));
+  for (const auto& u : solver.inputs())
+    CHECK(std::abs(u(0)) <= 3.0);
+  Solver reference(N);
+  REQUIRE(reference.solve(pendulum, cost(), x0, zero).ok());
+  double peak = 0;
+  for (const auto& u : reference.inputs())
+    peak = std::max(peak, std::abs(u(0)));
+  CHECK(peak > 3.0);  // the unrestricted optimum leaves the domain, so steps were rejected
+  bool rejected = false;
+  for (const auto& e : solver.log())
+    rejected = rejected || !e.accepted || e.step < 1.0;
+  CHECK(rejected);
+  CHECK(std::isfinite(r->cost));
+  CHECK(r->cost < solver.log().front().cost + 1e-12);
+}
+
+TEST_CASE("Stopping rules are reported as status and reason") {
+  IlqrOptions<double> options;
+  options.max_iterations = 2;
+  Solver capped(N, options);
+  const auto r = capped.solve(pendulum, cost(), x0);
+  CHECK(r.status() == Status::MaxIterations);
+  CHECK(r->reason == StopReason::IterationCap);
+  CHECK(capped.log().size() == 2u);
+  CHECK(finite_trajectory(capped));
+
+  options = IlqrOptions<double>{};
+  options.cost_tolerance = 1e-2;
+  Solver coarse(N, options);
+  const auto c = coarse.solve(pendulum, cost(), x0);
+  CHECK(c.ok());
+  // A coarse tolerance stops on a small change, actual or predicted, well before the cap.
+  CHECK((c->reason == StopReason::CostChange || c->reason == StopReason::ExpectedReduction));
+  Solver tight(N);
+  const auto t = tight.solve(pendulum, cost(), x0);
+  REQUIRE(t.ok());
+  CHECK(c->iterations < t->iterations);
+
+  options = IlqrOptions<double>{};
+  options.cost_tolerance = 0;
+  options.control_tolerance = 1e-6;
+  Solver by_control(N, options);
+  const auto u = by_control.solve(pendulum, cost(), x0);
+  CHECK(u.ok());
+  CHECK(u->reason == StopReason::ControlChange);
+
+  // A cost that is concave in u with too small a regularization cap: NotConvex.
+  options = IlqrOptions<double>{};
+  options.mu_max = 0.5;
+  const QuadraticCost<double, 2, 1> concave(Matrix<double, 2, 2>::Zero(),
+                                            Matrix<double, 1, 1>::Constant(-1.0),
+                                            Matrix<double, 2, 2>::Zero(), X::Zero());
+  Solver nc(N, options);
+  const auto n = nc.solve(pendulum, concave, x0);
+  CHECK(n.status() == Status::NotConvex);
+  CHECK(finite_trajectory(nc));
+}
+
+TEST_CASE("Warm start from the previous solution and shift for receding horizon") {
+  Solver solver(N);
+  const auto first = solver.solve(pendulum, cost(), x0);
+  REQUIRE(first.ok());
+  const auto again = solver.solve(pendulum, cost(), x0);  // starts from the stored optimum
+  REQUIRE(again.ok());
+  CHECK(again->iterations == 0);
+  CHECK(again->cost == Approx(first->cost).epsilon(1e-12));
+
+  const U u1 = solver.u_bar(1);
+  const U last = solver.u_bar(N - 1);
+  const X x1 = solver.x_bar(1);
+  solver.shift();
+  CHECK(solver.u_bar(0) == u1);
+  CHECK(solver.u_bar(N - 1) == last);
+  CHECK(solver.u_bar(N - 2) == last);
+  // Re-solving from the state the plan reached after one step costs few iterations.
+  const auto next = solver.solve(pendulum, cost(), x1);
+  CHECK(next.ok());
+  CHECK(next->iterations < first->iterations);
+}
