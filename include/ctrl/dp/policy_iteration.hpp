@@ -3,7 +3,8 @@
 /// Infinite-horizon policy iteration (section 3.3.1): exact evaluation of the current policy by
 /// solving the linear system V = g_π + γ P_π V, then greedy improvement, until no action
 /// changes. The evaluation is a dense LU factorization of an S × S matrix (O(S³) per
-/// iteration), meant for problems up to a few thousand states; value iteration scales further.
+/// iteration), meant for problems of up to about a thousand states; value iteration scales
+/// further.
 
 #include <Eigen/Core>
 #include <Eigen/LU>
