@@ -18,9 +18,11 @@ namespace {
 
 ctrl::FiniteMdp<double> windy_square(ctrl::Index n) {
   ctrl::Gridworld grid(n, n);
-  for (ctrl::Index y = 0; y < n - 2; ++y) grid.set_obstacle({n / 2, y});
+  for (ctrl::Index y = 0; y < n - 2; ++y)
+    grid.set_obstacle({n / 2, y});
   for (ctrl::Index x = n / 3; x < 2 * n / 3; ++x)
-    for (ctrl::Index y = 0; y < n; ++y) grid.set_wind({x, y}, 0, -1, 0.3);
+    for (ctrl::Index y = 0; y < n; ++y)
+      grid.set_wind({x, y}, 0, -1, 0.3);
   grid.set_goal({n - 1, 0});
   return grid.to_mdp(true, 0.95).value();
 }
