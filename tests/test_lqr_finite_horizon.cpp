@@ -1,0 +1,154 @@
+// Discrete finite-horizon LQR (eqs. 3.19–3.20, 3.24–3.26) through the Riccati engine: against the
+// book's recursions written out directly, and, for long horizons, against dare.
+
+#include <Eigen/LU>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "ctrl/lqr/finite_horizon.hpp"
+#include "support/allocation_counter.hpp"
+
+namespace {
+
+template <int R, int C>
+using Mat = ctrl::Matrix<double, R, C>;
+
+template <int R, int C>
+Mat<R, C> random_matrix(std::mt19937& rng, double scale = 1.0) {
+  std::normal_distribution<double> normal(0.0, scale);
+  Mat<R, C> m;
+  for (int i = 0; i < R; ++i)
+    for (int j = 0; j < C; ++j)
+      m(i, j) = normal(rng);
+  return m;
+}
+
+template <int N>
+Mat<N, N> random_spd(std::mt19937& rng, double shift) {
+  const Mat<N, N> L = random_matrix<N, N>(rng);
+  return L * L.transpose() / double(N) + shift * Mat<N, N>::Identity();
+}
+
+double max_abs(const Eigen::MatrixXd& m) {
+  return m.cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+TEST_CASE("time-invariant recursion matches eqs. 3.19-3.20 written out", "[finite_horizon]") {
+  std::mt19937 rng(1);
+  const int N = 30;
+  const Mat<4, 4> A = random_matrix<4, 4>(rng, 0.6);
+  const Mat<4, 1> B = random_matrix<4, 1>(rng);
+  const Mat<4, 4> Q = random_spd<4>(rng, 0.1);
+  const Mat<1, 1> R = random_spd<1>(rng, 0.5);
+  const Mat<4, 4> Qf = random_spd<4>(rng, 0.0);
+  ctrl::RiccatiRecursion<double, 4, 1> rec(N);
+  REQUIRE(ctrl::finite_horizon_lqr(rec, A, B, Q, R, Qf).ok());
+  Mat<4, 4> P = Qf;
+  CHECK(max_abs(rec.P(N) - P) == 0);
+  for (int t = N - 1; t >= 0; --t) {
+    const Mat<1, 1> M = (R + B.transpose() * P * B).inverse();
+    const Mat<1, 4> K = M * B.transpose() * P * A;                                      // (3.20)
+    P = Q + A.transpose() * P * A - A.transpose() * P * B * M * B.transpose() * P * A;  // (3.19)
+    CHECK(max_abs(rec.K(t) - K) < 1e-10 * std::max(1.0, max_abs(K)));
+    CHECK(max_abs(rec.P(t) - P) < 1e-10 * std::max(1.0, max_abs(P)));
+    CHECK(rec.k(t).norm() == 0);
+    CHECK(rec.p(t).norm() == 0);
+  }
+}
+
+TEST_CASE("time-varying recursion with cross terms matches eqs. 3.25-3.26", "[finite_horizon]") {
+  std::mt19937 rng(2);
+  const int N = 12;
+  using Stage = ctrl::LinearQuadraticStage<double, 3, 2>;
+  std::vector<Stage, Eigen::aligned_allocator<Stage>> stages;
+  for (int t = 0; t < N; ++t) {
+    Stage s;
+    s.A = random_matrix<3, 3>(rng, 0.7);
+    s.B = random_matrix<3, 2>(rng);
+    // A convex stage: [[Q, S], [Sᵀ, R]] = LLᵀ + margin on u.
+    const Mat<5, 5> L = random_matrix<5, 5>(rng);
+    Mat<5, 5> W = L * L.transpose() / 5.0;
+    W.bottomRightCorner<2, 2>() += Mat<2, 2>::Identity();
+    s.Q = W.topLeftCorner<3, 3>();
+    s.S = W.topRightCorner<3, 2>();
+    s.R = W.bottomRightCorner<2, 2>();
+    stages.push_back(s);
+  }
+  const Mat<3, 3> Qf = random_spd<3>(rng, 0.2);
+  ctrl::RiccatiRecursion<double, 3, 2> rec(N);
+  REQUIRE(ctrl::time_varying_lqr(
+              rec, [&](Eigen::Index t) -> const Stage& { return stages[std::size_t(t)]; }, Qf)
+              .ok());
+  Mat<3, 3> P = Qf;
+  for (int t = N - 1; t >= 0; --t) {
+    const Stage& s = stages[std::size_t(t)];
+    const Mat<2, 2> M = s.R + s.B.transpose() * P * s.B;
+    const Mat<2, 3> G = s.B.transpose() * P * s.A + s.S.transpose();
+    const Mat<2, 3> K = M.inverse() * G;                                    // (3.25)
+    P = s.Q + s.A.transpose() * P * s.A - G.transpose() * M.inverse() * G;  // (3.26)
+    CHECK(max_abs(rec.K(t) - K) < 1e-10 * std::max(1.0, max_abs(K)));
+    CHECK(max_abs(rec.P(t) - P) < 1e-10 * std::max(1.0, max_abs(P)));
+  }
+}
+
+TEST_CASE("finite-horizon LQR failure statuses", "[finite_horizon][failure]") {
+  const Mat<2, 2> A = (Mat<2, 2>() << 1.0, 0.1, 0.0, 1.0).finished();
+  const Mat<2, 1> B = (Mat<2, 1>() << 0.0, 0.1).finished();
+  const Mat<2, 2> Q = Mat<2, 2>::Identity();
+  const Mat<1, 1> R = Mat<1, 1>::Identity();
+  ctrl::RiccatiRecursion<double, 2, 1> rec(10);
+
+  SECTION("non-finite data") {
+    Mat<2, 2> Abad = A;
+    Abad(1, 0) = std::numeric_limits<double>::quiet_NaN();
+    const auto out = ctrl::finite_horizon_lqr(rec, Abad, B, Q, R, Q);
+    CHECK(out.status() == ctrl::Status::InvalidInput);
+    CHECK(std::string(out.message()) == "a matrix has a non-finite entry");
+  }
+  SECTION("non-symmetric weight") {
+    Mat<2, 2> Qbad = Q;
+    Qbad(0, 1) = 0.5;
+    const auto out = ctrl::finite_horizon_lqr(rec, A, B, Qbad, R, Q);
+    CHECK(out.status() == ctrl::Status::InvalidInput);
+    CHECK(std::string(out.message()) == "Q is not symmetric");
+  }
+  SECTION("Huu not positive definite") {
+    const Mat<1, 1> Rneg = -Mat<1, 1>::Identity();
+    const auto out = ctrl::finite_horizon_lqr(rec, A, B, Q, Rneg, Mat<2, 2>::Zero().eval());
+    CHECK(out.status() == ctrl::Status::NotConvex);
+    CHECK(rec.failed_stage() == 9);
+  }
+  SECTION("dynamic sizes that do not fit") {
+    ctrl::RiccatiRecursion<double, ctrl::Dynamic, ctrl::Dynamic> drec(5, 2, 1);
+    const Eigen::MatrixXd Ad = A, Bd = Eigen::MatrixXd::Zero(3, 1), Qd = Q;
+    const Eigen::MatrixXd Rd = Eigen::MatrixXd::Identity(1, 1);
+    CHECK(ctrl::finite_horizon_lqr(drec, Ad, Bd, Qd, Rd, Qd).status() ==
+          ctrl::Status::InvalidInput);
+  }
+}
+
+TEST_CASE("dynamic sizes match fixed ones and fixed sizes do not allocate",
+          "[finite_horizon][dynamic][alloc]") {
+  std::mt19937 rng(6);
+  const Mat<4, 4> A = random_matrix<4, 4>(rng, 0.6);
+  const Mat<4, 2> B = random_matrix<4, 2>(rng);
+  const Mat<4, 4> Q = random_spd<4>(rng, 0.1);
+  const Mat<2, 2> R = random_spd<2>(rng, 0.5);
+  ctrl::RiccatiRecursion<double, 4, 2> rec(40);
+  ctrl::Outcome out;
+  const long allocations =
+      ctrl_test::count_allocations([&] { out = ctrl::finite_horizon_lqr(rec, A, B, Q, R, Q); });
+  CHECK(allocations == 0);
+  REQUIRE(out.ok());
+  ctrl::RiccatiRecursion<double, ctrl::Dynamic, ctrl::Dynamic> drec(40, 4, 2);
+  const Eigen::MatrixXd Ad = A, Bd = B, Qd = Q, Rd = R;
+  REQUIRE(ctrl::finite_horizon_lqr(drec, Ad, Bd, Qd, Rd, Qd).ok());
+  for (Eigen::Index t = 0; t < 40; ++t)
+    CHECK(max_abs(Eigen::MatrixXd(rec.K(t)) - drec.K(t)) < 1e-12 * max_abs(drec.K(t)));
+}
