@@ -18,8 +18,6 @@ const X x0(2.8, 0.0);
 
 // The pendulum map, undefined (NaN) for |u| > 3: a model valid only in part of its domain.
 struct FragilePendulum {
-  static constexpr int nx = 2;
-  static constexpr int nu = 1;
   template <class T>
   Vector<T, 2> operator()(const Vector<T, 2>& x, const Vector<T, 1>& u) const {
     using std::sqrt;
