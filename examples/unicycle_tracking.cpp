@@ -49,8 +49,10 @@ int main(int argc, char** argv) {
   std::mt19937 rng(42);
   std::normal_distribution<double> normal(0.0, std::sqrt(0.2));
   std::vector<V2> noise(samples);
-  for (auto& n : noise)
-    n = V2(normal(rng), normal(rng));
+  for (auto& n : noise) {
+    n(0) = normal(rng);  // drawn in sequence: n_v first, then n_omega
+    n(1) = normal(rng);
+  }
   auto disturbance = [&](ctrl::Index k, double, V4& x, V2& u, V4& w) {
     const V2 n = noise[static_cast<std::size_t>(k)];
     w(0) = n(0) * std::cos(x(3));

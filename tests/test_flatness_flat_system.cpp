@@ -35,7 +35,6 @@ struct PendulumFlatness {
 
 // x''' = u with state (x, ẋ, ẍ).
 struct TripleIntegrator {
-  static constexpr int nx = 3, nu = 1;
   template <class T>
   ctrl::Vector<T, 3> operator()(const ctrl::Vector<T, 3>& x, const ctrl::Vector<T, 1>& u) const {
     return ctrl::Vector<T, 3>(x(1), x(2), u(0));
