@@ -189,6 +189,19 @@ TEST_CASE("back-calculation pulls the integral to the limit with time constant t
   CHECK(pid.output() == 0.2);
 }
 
+TEST_CASE("back-calculation without integral action leaves no bias") {
+  PidParams<double> p;
+  p.kp = 1;
+  p.u_max = 0.5;
+  p.anti_windup = AntiWindup::BackCalculation;
+  p.tt = 0.1;
+  Pid<double> pid = make(p);
+  for (int k = 0; k < 50; ++k)
+    CHECK(pid.update(2.0, 0.0, 0.01).value() == 0.5);
+  CHECK(pid.integral() == 0.0);
+  CHECK(pid.update(0.3, 0.0, 0.01).value() == Approx(0.3).epsilon(1e-15));
+}
+
 TEST_CASE("changing the gains at run time does not bump the output") {
   PidParams<double> p;
   p.kp = 1;

@@ -44,6 +44,7 @@ enum class AntiWindup {
                     ///< into the active limit
   BackCalculation,  ///< İ = ki e + (u − v)/tt: the integrator is pulled back by the excess
                     ///< of the unsaturated output v over the applied u, with time constant tt
+                    ///< (only when ki ≠ 0)
 };
 
 /// How the integral and the filtered derivative are discretized at each sample.
@@ -130,7 +131,8 @@ class Pid {
   /// Replaces the parameters at run time without a bump: the integral absorbs the change of
   /// the proportional term at the last (r, y), and the stored derivative input is recomputed
   /// with the new c, so an update with unchanged r and y continues from the last output. The
-  /// filtered derivative D keeps its value (a new kd applies to later changes). Invalid
+  /// filtered derivative D keeps its value (a new kd applies to later changes). With ki = 0
+  /// the absorbed change stays in I as a constant bias (a manual reset) until `reset`. Invalid
   /// parameters give InvalidInput and change nothing.
   Outcome set_params(const PidParams<Scalar>& p) {
     const Outcome o = validate(p);
@@ -151,8 +153,9 @@ class Pid {
   /// sample (the first call treats the past as constant, so it has no derivative term), and
   /// feedforward ff added to the output before the limits. In manual mode the output is the
   /// manual value (clamped to [u_min, u_max]) and the integral tracks it, so switching back to
-  /// automatic is bumpless. InvalidInput when dt ≤ 0 or r, y, ff, dt is not finite; then the
-  /// state is unchanged and the value is the previous output.
+  /// automatic is bumpless. The rate limit applies from the second sample after construction
+  /// or `reset` on. InvalidInput when dt ≤ 0 or r, y, ff, dt is not finite; then the state is
+  /// unchanged and the value is the previous output.
   Result<Scalar> update(Scalar r, Scalar y, Scalar dt, Scalar ff = Scalar(0)) {
     using std::isfinite;
     if (!isfinite(dt) || !(dt > 0))
@@ -197,6 +200,9 @@ class Pid {
           break;
         case AntiWindup::BackCalculation: {
           // Implicit (backward Euler) back-calculation: I = I_try + (h/tt)(limit − fixed − I).
+          // Without integral action there is nothing to unwind (and nothing would remove a
+          // pulled-back I afterwards), so it is skipped.
+          if (p.ki == 0) break;
           const Scalar g = h / p.tt;
           if (v > hi) integral = (integral + g * (hi - fixed)) / (Scalar(1) + g);
           if (v < lo) integral = (integral + g * (lo - fixed)) / (Scalar(1) + g);
@@ -218,7 +224,8 @@ class Pid {
   }
 
   /// Enters manual mode with output u (InvalidInput for a non-finite u, nothing changed). While
-  /// in manual mode, keep calling `update`: it returns u and makes the integral track it.
+  /// in manual mode, keep calling `update`: it returns u and makes the integral track it (with
+  /// ki = 0 the tracked I is the bias the output continues from in automatic mode).
   Outcome set_manual(Scalar u) {
     if (!std::isfinite(u)) return Outcome(Status::InvalidInput, "manual output must be finite");
     manual_ = true;
