@@ -1,0 +1,253 @@
+#pragma once
+/// \file
+/// MPC for tracking in the δu formulation (section 3.4.3, eqs. 3.58–3.61): for
+/// x_{t+1} = A x_t + B u_t, y_t = C x_t, the decision variables are the input increments
+/// δu_k = u_k − u_{k−1} (eq. 3.59), the inputs are rebuilt as u_k = u_{k−1} + δu_k (eq. 3.60) from
+/// the last applied input u_{−1}, and each step solves
+///
+///     minimize  Σ_{k=1}^{N} (y_k − r_k)ᵀ Q_y (y_k − r_k) + Σ_{k=0}^{N−1} δu_kᵀ R δu_k
+///     subject to u_min ≤ u_k ≤ u_max,  δu_min ≤ δu_k ≤ δu_max,  x_min ≤ x_k ≤ x_max (k = 1 … N).
+///
+/// (The output sum of eq. 3.61 is taken over k = 1 … N: y_0 is fixed by the measurement, so its
+/// term is a constant, and y_N is the first output u_{N−1} can move.) At a steady state δu = 0
+/// costs nothing, so the closed loop tracks a constant reachable reference without offset,
+/// where a penalty on u itself would pull u towards zero and leave one.
+
+#include <cmath>
+#include <ctrl/core/checks.hpp>
+#include <ctrl/core/status.hpp>
+#include <ctrl/core/types.hpp>
+#include <ctrl/mpc/condensing.hpp>
+#include <ctrl/mpc/dense_qp.hpp>
+#include <ctrl/mpc/mpc_plan.hpp>
+#include <limits>
+
+namespace ctrl {
+
+/// Tracking MPC in increments δu for Nx states, Nu inputs, Ny outputs and horizon N. Fixed sizes;
+/// after `setup`, a step allocates nothing.
+template <typename Scalar, int Nx, int Nu, int Ny, int N>
+class DeltaUMpc {
+ public:
+  static_assert(Nx >= 1 && Nu >= 1 && Ny >= 1 && N >= 1, "fixed positive sizes");
+  /// QP variables: the stacked increments δU = (δu_0 … δu_{N−1}).
+  static constexpr int Nz = N * Nu;
+  /// QP rows: the input box on u_k, then the state box on x_{k+1}, stage by stage.
+  static constexpr int Nc = N * Nu + N * Nx;
+  using Qp = DenseQpSolver<Scalar, Nz, Nc>;
+  using Plan = MpcPlan<Scalar, Nx, Nu, N>;
+  using StateVector = Vector<Scalar, Nx>;
+  using InputVector = Vector<Scalar, Nu>;
+  using OutputVector = Vector<Scalar, Ny>;
+  /// References r_1 … r_N, one per column.
+  using Reference = Matrix<Scalar, Ny, N>;
+
+  /// Data of the problem (eq. 3.58 and the weights of eq. 3.61). Bounds may be ±∞.
+  struct Problem {
+    SquareMatrix<Scalar, Nx> A = SquareMatrix<Scalar, Nx>::Identity();
+    Matrix<Scalar, Nx, Nu> B = Matrix<Scalar, Nx, Nu>::Zero();
+    Matrix<Scalar, Ny, Nx> C = Matrix<Scalar, Ny, Nx>::Zero();
+    /// Output weight Q_y ⪰ 0 and increment weight R ≻ 0, symmetric.
+    SquareMatrix<Scalar, Ny> Qy = SquareMatrix<Scalar, Ny>::Identity();
+    SquareMatrix<Scalar, Nu> R = SquareMatrix<Scalar, Nu>::Identity();
+    InputVector u_min = InputVector::Constant(-std::numeric_limits<Scalar>::infinity());
+    InputVector u_max = InputVector::Constant(std::numeric_limits<Scalar>::infinity());
+    InputVector du_min = InputVector::Constant(-std::numeric_limits<Scalar>::infinity());
+    InputVector du_max = InputVector::Constant(std::numeric_limits<Scalar>::infinity());
+    StateVector x_min = StateVector::Constant(-std::numeric_limits<Scalar>::infinity());
+    StateVector x_max = StateVector::Constant(std::numeric_limits<Scalar>::infinity());
+  };
+
+  /// Checks and condenses the problem and factors the QP Hessian once. `InvalidInput`:
+  /// non-finite matrices, asymmetric weights, NaN or crossed bounds. `NotConvex`: the Hessian
+  /// 2(Γ_δᵀ C̄ᵀ Q̄_y C̄ Γ_δ + R̄) is not positive definite (R not positive definite).
+  Outcome setup(const Problem& p) {
+    ready_ = false;
+    has_plan_ = false;
+    if (!is_finite(p.A) || !is_finite(p.B) || !is_finite(p.C) || !is_finite(p.Qy) ||
+        !is_finite(p.R))
+      return {Status::InvalidInput, "A, B, C, Qy or R is not finite"};
+    if (!is_symmetric(p.Qy) || !is_symmetric(p.R))
+      return {Status::InvalidInput, "Qy or R is not symmetric"};
+    if (!((p.u_min.array() <= p.u_max.array()).all()) ||
+        !((p.du_min.array() <= p.du_max.array()).all()) ||
+        !((p.x_min.array() <= p.x_max.array()).all()))
+      return {Status::InvalidInput, "a bound is NaN or crossed"};
+    problem_ = p;
+    const Prediction<Scalar, Nx, Nu, N> pred = predict_matrices<Scalar, Nx, Nu, N>(p.A, p.B);
+    // U = E u_{−1} + T δU (eq. 3.60 stacked): T is block lower triangular with identity blocks.
+    Matrix<Scalar, N * Nx, Nz> gamma_d = Matrix<Scalar, N * Nx, Nz>::Zero();  // Γ T
+    Matrix<Scalar, N * Nx, Nu> psi = Matrix<Scalar, N * Nx, Nu>::Zero();      // Γ E
+    for (int j = 0; j < N; ++j)
+      psi += pred.gamma.template middleCols<Nu>(j * Nu);
+    for (int j = N - 1; j >= 0; --j) {  // column block j of ΓT is Σ_{i≥j} Γ_{·,i}
+      gamma_d.template middleCols<Nu>(j * Nu) = pred.gamma.template middleCols<Nu>(j * Nu);
+      if (j + 1 < N)
+        gamma_d.template middleCols<Nu>(j * Nu) += gamma_d.template middleCols<Nu>((j + 1) * Nu);
+    }
+    // Outputs Y = C̄ X and their weights Q̄_y C̄ Γ_δ.
+    Matrix<Scalar, N * Ny, Nz> out_d;
+    Matrix<Scalar, N * Ny, Nx> out_x;
+    Matrix<Scalar, N * Ny, Nu> out_u;
+    for (int k = 0; k < N; ++k) {
+      out_d.template middleRows<Ny>(k * Ny).noalias() =
+          p.C * gamma_d.template middleRows<Nx>(k * Nx);
+      out_x.template middleRows<Ny>(k * Ny).noalias() =
+          p.C * pred.phi.template middleRows<Nx>(k * Nx);
+      out_u.template middleRows<Ny>(k * Ny).noalias() = p.C * psi.template middleRows<Nx>(k * Nx);
+    }
+    Matrix<Scalar, N * Ny, Nz> weighted;
+    for (int k = 0; k < N; ++k)
+      weighted.template middleRows<Ny>(k * Ny).noalias() =
+          p.Qy * out_d.template middleRows<Ny>(k * Ny);
+    Matrix<Scalar, Nz, Nz> H;
+    H.noalias() = Scalar(2) * out_d.transpose() * weighted;
+    for (int k = 0; k < N; ++k)
+      H.template block<Nu, Nu>(k * Nu, k * Nu) += Scalar(2) * p.R;
+    g_ref_.noalias() = Scalar(2) * weighted.transpose();
+    g_x_.noalias() = g_ref_ * out_x;
+    g_u_.noalias() = g_ref_ * out_u;
+
+    Matrix<Scalar, Nc, Nz> C = Matrix<Scalar, Nc, Nz>::Zero();
+    off_x_.setZero();
+    off_u_.setZero();
+    for (int k = 0; k < N; ++k) {
+      for (int i = 0; i < Nu; ++i) {  // u_k = u_{−1} + Σ_{j≤k} δu_j
+        const int row = k * Nu + i;
+        for (int j = 0; j <= k; ++j)
+          C(row, j * Nu + i) = Scalar(1);
+        off_u_(row, i) = Scalar(1);
+        l0_(row) = p.u_min(i), u0_(row) = p.u_max(i);
+      }
+      for (int i = 0; i < Nx; ++i) {  // x_{k+1}
+        const int row = N * Nu + k * Nx + i;
+        C.row(row) = gamma_d.row(k * Nx + i);
+        off_x_.row(row) = pred.phi.row(k * Nx + i);
+        off_u_.row(row) = psi.row(k * Nx + i);
+        l0_(row) = p.x_min(i), u0_(row) = p.x_max(i);
+      }
+    }
+    for (int k = 0; k < N; ++k) {
+      zl_.template segment<Nu>(k * Nu) = p.du_min;
+      zu_.template segment<Nu>(k * Nu) = p.du_max;
+    }
+    const Outcome qp = qp_.setup(H, C);
+    if (!qp.ok()) return qp;
+    ready_ = true;
+    return {};
+  }
+
+  /// One step from the measured state x and the last applied input u_prev = u(t−1), tracking
+  /// the references r_1 … r_N. On failure the plan carries the QP status and the previous plan
+  /// shifted by one stage (`fallback`), re-predicted from x. `InvalidInput` when setup has not
+  /// succeeded or x, u_prev or the reference is not finite.
+  const Plan& solve(const StateVector& x, const InputVector& u_prev, const Reference& reference) {
+    if (!ready_ || !is_finite(x) || !is_finite(u_prev) || !is_finite(reference))
+      return fall_back(x, u_prev, reference, Status::InvalidInput,
+                       "setup has not succeeded or x, u_prev or r is not finite", 0);
+    for (int k = 0; k < N; ++k)
+      ref_.template segment<Ny>(k * Ny) = reference.col(k);
+    g_.noalias() = g_x_ * x;
+    g_.noalias() += g_u_ * u_prev;
+    g_.noalias() -= g_ref_ * ref_;
+    shift_.noalias() = off_x_ * x;
+    shift_.noalias() += off_u_ * u_prev;
+    l_ = l0_ - shift_;
+    u_ = u0_ - shift_;
+    if (start_ == MpcStart::Shifted && has_plan_) shift_working_set();
+    const Outcome out =
+        qp_.solve(g_, l_, u_, zl_, zu_, start_ == MpcStart::Cold ? QpStart::Cold : QpStart::Warm);
+    if (!out.ok())
+      return fall_back(x, u_prev, reference, out.status(), out.message(), qp_.iterations());
+    InputVector u = u_prev;
+    for (int k = 0; k < N; ++k) {
+      u += qp_.z().template segment<Nu>(k * Nu);
+      plan_.inputs.col(k) = u;
+    }
+    predict(x, u_prev, reference);
+    plan_.status = Status::Optimal;
+    plan_.message = "";
+    plan_.iterations = qp_.iterations();
+    plan_.fallback = false;
+    has_plan_ = true;
+    return plan_;
+  }
+
+  /// The same with the constant reference r_k = r.
+  const Plan& solve(const StateVector& x, const InputVector& u_prev, const OutputVector& r) {
+    reference_.colwise() = r;
+    return solve(x, u_prev, reference_);
+  }
+
+  const Plan& plan() const { return plan_; }
+  /// How the next step warm-starts (default `Shifted`).
+  void set_start(MpcStart start) { start_ = start; }
+  Qp& qp() { return qp_; }
+  const Qp& qp() const { return qp_; }
+  const Problem& problem() const { return problem_; }
+
+ private:
+  // States from x under the plan's inputs, and the cost of eq. 3.61 (as in the file comment).
+  void predict(const StateVector& x, const InputVector& u_prev, const Reference& reference) {
+    plan_.states.col(0) = x;
+    Scalar cost = Scalar(0);
+    InputVector before = u_prev;
+    for (int k = 0; k < N; ++k) {
+      const InputVector uk = plan_.inputs.col(k), du = uk - before;
+      plan_.states.col(k + 1).noalias() = problem_.A * plan_.states.col(k) + problem_.B * uk;
+      const OutputVector e = problem_.C * plan_.states.col(k + 1) - reference.col(k);
+      cost += e.dot(problem_.Qy * e) + du.dot(problem_.R * du);
+      before = uk;
+    }
+    plan_.cost = cost;
+  }
+
+  const Plan& fall_back(const StateVector& x, const InputVector& u_prev, const Reference& reference,
+                        Status status, const char* message, int iterations) {
+    if (has_plan_) {
+      for (int k = 0; k + 1 < N; ++k)
+        plan_.inputs.col(k) = plan_.inputs.col(k + 1);
+    } else {
+      for (int k = 0; k < N; ++k)
+        plan_.inputs.col(k) = u_prev;  // hold the last input
+    }
+    if (is_finite(x) && is_finite(u_prev) && is_finite(reference)) predict(x, u_prev, reference);
+    plan_.status = status;
+    plan_.message = message;
+    plan_.iterations = iterations;
+    plan_.fallback = true;
+    return plan_;
+  }
+
+  void shift_working_set() {
+    ws_ = qp_.working_set();
+    auto shift_block = [&](int first, int per_stage) {
+      for (int k = 0; k < N; ++k)
+        for (int r = 0; r < per_stage; ++r)
+          ws_(first + k * per_stage + r) = k + 1 < N ? ws_(first + (k + 1) * per_stage + r) : 0;
+    };
+    shift_block(0, Nu);
+    shift_block(N * Nu, Nx);
+    shift_block(Nc, Nu);
+    qp_.set_working_set(ws_);
+  }
+
+  Problem problem_{};
+  Qp qp_;
+  Matrix<Scalar, Nz, N * Ny> g_ref_;
+  Matrix<Scalar, Nz, Nx> g_x_;
+  Matrix<Scalar, Nz, Nu> g_u_;
+  Matrix<Scalar, Nc, Nx> off_x_;
+  Matrix<Scalar, Nc, Nu> off_u_;
+  Vector<Scalar, Nz> g_, zl_, zu_;
+  Vector<Scalar, Nc> l0_, u0_, l_, u_, shift_;
+  Vector<Scalar, N * Ny> ref_;
+  Reference reference_;
+  typename Qp::WorkingSet ws_;
+  Plan plan_{};
+  MpcStart start_ = MpcStart::Shifted;
+  bool ready_ = false;
+  bool has_plan_ = false;
+};
+
+}  // namespace ctrl

@@ -1,0 +1,278 @@
+#pragma once
+/// \file
+/// Linear MPC (section 3.4): for x_{t+1} = A x_t + B u_t, each step solves the finite-horizon
+/// problem of eqs. 3.55–3.57,
+///
+///     minimize  x_Nᵀ Qf x_N + Σ_{k<N} (x_kᵀ Q x_k + u_kᵀ R u_k)
+///     subject to u_min ≤ u_k ≤ u_max,  x_min ≤ x_k ≤ x_max (k = 1 … N),
+///                F x_k + G u_k ≤ h (k = 0 … N−1),  ‖x_N‖∞ ≤ r_N,
+///
+/// condensed into a dense QP in U = (u_0 … u_{N−1}) and solved by `DenseQpSolver`, and applies
+/// u_0 (eq. 3.53). r_N = 0 is the terminal equality x_N = 0; r_N = ∞ drops the terminal set.
+///
+/// Soft state constraints (`Soft = true`): the state box becomes x_min − s ≤ x_k ≤ x_max + s with
+/// one slack s_i ≥ 0 per state component over the whole horizon, priced ρ Σ s_i + ½ σ ‖s‖². The
+/// ℓ1 term makes the penalty exact: when the hard problem is feasible and ρ exceeds the sum over
+/// the horizon of its state-box multipliers of each component, the soft problem has s = 0 and the
+/// hard solution. Input, polyhedral and terminal constraints stay hard.
+
+#include <cmath>
+#include <ctrl/core/checks.hpp>
+#include <ctrl/core/status.hpp>
+#include <ctrl/core/types.hpp>
+#include <ctrl/mpc/condensing.hpp>
+#include <ctrl/mpc/dense_qp.hpp>
+#include <ctrl/mpc/mpc_plan.hpp>
+#include <limits>
+
+namespace ctrl {
+
+/// Receding-horizon controller for x_{t+1} = A x_t + B u_t with horizon N, Np polyhedral rows
+/// per stage and optional soft state constraints. Fixed sizes only; after `setup`, a step
+/// allocates nothing. A policy: `u = mpc(t, x)`.
+template <typename Scalar, int Nx, int Nu, int N, int Np = 0, bool Soft = false>
+class LinearMpc {
+ public:
+  static_assert(Nx >= 1 && Nu >= 1 && N >= 1 && Np >= 0, "fixed positive sizes");
+  /// Slack variables: one per state component when soft.
+  static constexpr int Ns = Soft ? Nx : 0;
+  /// QP variables: the stacked inputs, then the slacks.
+  static constexpr int Nz = N * Nu + Ns;
+  /// QP rows of the state box per stage (two one-sided rows per component when soft).
+  static constexpr int StateRows = Soft ? 2 * Nx : Nx;
+  /// QP rows: state boxes for k = 1 … N, polyhedral rows for k = 0 … N−1, the terminal box.
+  static constexpr int Nc = N * StateRows + N * Np + Nx;
+  using Qp = DenseQpSolver<Scalar, Nz, Nc>;
+  using Plan = MpcPlan<Scalar, Nx, Nu, N>;
+  using StateVector = Vector<Scalar, Nx>;
+  using InputVector = Vector<Scalar, Nu>;
+
+  /// Data of the problem. Bounds may be ±infinity (the default: unconstrained).
+  struct Problem {
+    SquareMatrix<Scalar, Nx> A = SquareMatrix<Scalar, Nx>::Identity();
+    Matrix<Scalar, Nx, Nu> B = Matrix<Scalar, Nx, Nu>::Zero();
+    /// Stage weights of eq. 3.56: Q ⪰ 0, R ≻ 0, symmetric.
+    SquareMatrix<Scalar, Nx> Q = SquareMatrix<Scalar, Nx>::Identity();
+    SquareMatrix<Scalar, Nu> R = SquareMatrix<Scalar, Nu>::Identity();
+    /// Terminal weight Qf ⪰ 0: Q, or the DARE solution P of eq. 3.22 (then the unconstrained
+    /// MPC is the LQR).
+    SquareMatrix<Scalar, Nx> Qf = SquareMatrix<Scalar, Nx>::Identity();
+    InputVector u_min = InputVector::Constant(-std::numeric_limits<Scalar>::infinity());
+    InputVector u_max = InputVector::Constant(std::numeric_limits<Scalar>::infinity());
+    StateVector x_min = StateVector::Constant(-std::numeric_limits<Scalar>::infinity());
+    StateVector x_max = StateVector::Constant(std::numeric_limits<Scalar>::infinity());
+    /// Polyhedral rows F x_k + G u_k ≤ h, k = 0 … N−1.
+    Matrix<Scalar, Np, Nx> F = Matrix<Scalar, Np, Nx>::Zero();
+    Matrix<Scalar, Np, Nu> G = Matrix<Scalar, Np, Nu>::Zero();
+    Vector<Scalar, Np> h = Vector<Scalar, Np>::Constant(std::numeric_limits<Scalar>::infinity());
+    /// Terminal set ‖x_N‖∞ ≤ r_N (0: x_N = 0; ∞: none).
+    Scalar terminal_radius = std::numeric_limits<Scalar>::infinity();
+    /// Soft-constraint prices ρ (ℓ1) and σ (quadratic), both > 0; used when Soft.
+    Scalar soft_linear_weight = Scalar(1e4);
+    Scalar soft_quadratic_weight = Scalar(1);
+  };
+
+  /// Checks and condenses the problem, then factors the QP Hessian
+  /// H = 2(ΓᵀQ̄Γ + R̄) once. `InvalidInput`: non-finite matrices, asymmetric weights, NaN or
+  /// crossed bounds, h = −∞, r_N < 0, non-positive soft prices. `NotConvex`: H not positive
+  /// definite (R not positive definite).
+  Outcome setup(const Problem& p) {
+    ready_ = false;
+    has_plan_ = false;
+    const Scalar inf = std::numeric_limits<Scalar>::infinity();
+    if (!is_finite(p.A) || !is_finite(p.B) || !is_finite(p.Q) || !is_finite(p.R) ||
+        !is_finite(p.Qf) || !is_finite(p.F) || !is_finite(p.G))
+      return {Status::InvalidInput, "A, B, Q, R, Qf, F or G is not finite"};
+    if (!is_symmetric(p.Q) || !is_symmetric(p.R) || !is_symmetric(p.Qf))
+      return {Status::InvalidInput, "Q, R or Qf is not symmetric"};
+    if (!((p.u_min.array() <= p.u_max.array()).all()) ||
+        !((p.x_min.array() <= p.x_max.array()).all()))
+      return {Status::InvalidInput, "an input or state bound is NaN or crossed"};
+    if (p.h.hasNaN() || (Np > 0 && p.h.minCoeff() == -inf))
+      return {Status::InvalidInput, "h is NaN or −∞"};
+    if (!(p.terminal_radius >= Scalar(0))) return {Status::InvalidInput, "r_N is negative or NaN"};
+    if (Soft && !(p.soft_linear_weight > 0 && p.soft_quadratic_weight > 0 &&
+                  std::isfinite(p.soft_linear_weight) && std::isfinite(p.soft_quadratic_weight)))
+      return {Status::InvalidInput, "soft-constraint prices must be positive and finite"};
+    problem_ = p;
+
+    const Prediction<Scalar, Nx, Nu, N> pred = predict_matrices<Scalar, Nx, Nu, N>(p.A, p.B);
+    // Q̄Γ block row by block row (Q̄ = diag(Q, …, Q, Qf)).
+    Matrix<Scalar, N * Nx, N * Nu> weighted;
+    for (int k = 0; k < N; ++k)
+      weighted.template middleRows<Nx>(k * Nx).noalias() =
+          (k == N - 1 ? p.Qf : p.Q) * pred.gamma.template middleRows<Nx>(k * Nx);
+    SquareMatrix<Scalar, Nz> H = SquareMatrix<Scalar, Nz>::Zero();
+    H.template topLeftCorner<N * Nu, N * Nu>().noalias() =
+        Scalar(2) * pred.gamma.transpose() * weighted;
+    for (int k = 0; k < N; ++k)
+      H.template block<Nu, Nu>(k * Nu, k * Nu) += Scalar(2) * p.R;
+    gx_.setZero();
+    gx_.template topRows<N * Nu>().noalias() = Scalar(2) * weighted.transpose() * pred.phi;
+    g0_.setZero();
+    if (Soft) {
+      H.template bottomRightCorner<Ns, Ns>().diagonal().setConstant(p.soft_quadratic_weight);
+      g0_.template tail<Ns>().setConstant(p.soft_linear_weight);
+    }
+
+    Matrix<Scalar, Nc, Nz> C = Matrix<Scalar, Nc, Nz>::Zero();
+    offset_.setZero();
+    for (int k = 0; k < N; ++k)  // state x_{k+1}
+      for (int i = 0; i < Nx; ++i) {
+        const int src = k * Nx + i;
+        if (Soft) {
+          const int up = k * StateRows + 2 * i, down = up + 1;
+          C.row(up).template head<N * Nu>() = pred.gamma.row(src);
+          C.row(down).template head<N * Nu>() = pred.gamma.row(src);
+          C(up, N * Nu + i) = Scalar(-1);
+          C(down, N * Nu + i) = Scalar(1);
+          offset_.row(up) = pred.phi.row(src);
+          offset_.row(down) = pred.phi.row(src);
+          l0_(up) = -inf, u0_(up) = p.x_max(i);
+          l0_(down) = p.x_min(i), u0_(down) = inf;
+        } else {
+          const int row = k * StateRows + i;
+          C.row(row).template head<N * Nu>() = pred.gamma.row(src);
+          offset_.row(row) = pred.phi.row(src);
+          l0_(row) = p.x_min(i), u0_(row) = p.x_max(i);
+        }
+      }
+    if constexpr (Np > 0) {
+      for (int k = 0; k < N; ++k)  // F x_k + G u_k ≤ h
+        for (int r = 0; r < Np; ++r) {
+          const int row = N * StateRows + k * Np + r;
+          if (k == 0) {
+            offset_.row(row) = p.F.row(r);
+          } else {
+            C.row(row).template head<N * Nu>().noalias() =
+                p.F.row(r) * pred.gamma.template middleRows<Nx>((k - 1) * Nx);
+            offset_.row(row).noalias() =
+                p.F.row(r) * pred.phi.template middleRows<Nx>((k - 1) * Nx);
+          }
+          C.row(row).template segment<Nu>(k * Nu) += p.G.row(r);
+          l0_(row) = -inf, u0_(row) = p.h(r);
+        }
+    }
+    for (int i = 0; i < Nx; ++i) {  // terminal box
+      const int row = N * StateRows + N * Np + i;
+      C.row(row).template head<N * Nu>() = pred.gamma.row((N - 1) * Nx + i);
+      offset_.row(row) = pred.phi.row((N - 1) * Nx + i);
+      l0_(row) = -p.terminal_radius, u0_(row) = p.terminal_radius;
+    }
+    for (int k = 0; k < N; ++k) {
+      zl_.template segment<Nu>(k * Nu) = p.u_min;
+      zu_.template segment<Nu>(k * Nu) = p.u_max;
+    }
+    if (Soft) {
+      zl_.template tail<Ns>().setZero();
+      zu_.template tail<Ns>().setConstant(inf);
+    }
+    const Outcome qp = qp_.setup(H, C);
+    if (!qp.ok()) return qp;
+    ready_ = true;
+    return {};
+  }
+
+  /// One MPC step from the measured state x: solves the QP (warm-started as `start()` says) and
+  /// returns the plan. On failure the plan's status says why and, with `fallback` set, it holds
+  /// the previous plan shifted by one stage, re-predicted from x (so u0() is still usable).
+  /// Statuses: `Optimal`; `Infeasible`, `MaxIterations`, `TimeLimit` from the QP;
+  /// `InvalidInput` when setup has not succeeded or x is not finite.
+  const Plan& solve(const StateVector& x) {
+    if (!ready_ || !is_finite(x))
+      return fall_back(x, Status::InvalidInput, "setup has not succeeded or x is not finite", 0);
+    g_.noalias() = gx_ * x;
+    g_ += g0_;
+    shift_.noalias() = offset_ * x;
+    l_ = l0_ - shift_;  // ±∞ stays ±∞
+    u_ = u0_ - shift_;
+    QpStart qp_start = start_ == MpcStart::Cold ? QpStart::Cold : QpStart::Warm;
+    if (start_ == MpcStart::Shifted && has_plan_) shift_working_set();
+    const Outcome out = qp_.solve(g_, l_, u_, zl_, zu_, qp_start);
+    if (!out.ok()) return fall_back(x, out.status(), out.message(), qp_.iterations());
+    for (int k = 0; k < N; ++k)
+      plan_.inputs.col(k) = qp_.z().template segment<Nu>(k * Nu);
+    predict(x);
+    plan_.status = Status::Optimal;
+    plan_.message = "";
+    plan_.iterations = qp_.iterations();
+    plan_.fallback = false;
+    has_plan_ = true;
+    return plan_;
+  }
+
+  /// The policy form u = π(x) of eq. 3.54: u_0 of `solve(x)`; t is ignored (LTI problem).
+  InputVector operator()(Scalar /*t*/, const StateVector& x) { return solve(x).u0(); }
+
+  /// The last plan.
+  const Plan& plan() const { return plan_; }
+  /// Slacks s of the last successful soft solve (empty when not soft).
+  Vector<Scalar, Ns> slack() const { return qp_.z().template tail<Ns>(); }
+  /// How the next step warm-starts (default `Shifted`).
+  void set_start(MpcStart start) { start_ = start; }
+  MpcStart start() const { return start_; }
+  /// The QP solver, for its settings (iteration cap, time budget) and multipliers.
+  Qp& qp() { return qp_; }
+  const Qp& qp() const { return qp_; }
+  const Problem& problem() const { return problem_; }
+
+ private:
+  // x_{k+1} = A x_k + B u_k from x_0 = x, and the cost of eq. 3.57.
+  void predict(const StateVector& x) {
+    plan_.states.col(0) = x;
+    Scalar cost = Scalar(0);
+    for (int k = 0; k < N; ++k) {
+      const StateVector xk = plan_.states.col(k);
+      const InputVector uk = plan_.inputs.col(k);
+      cost += xk.dot(problem_.Q * xk) + uk.dot(problem_.R * uk);
+      plan_.states.col(k + 1).noalias() = problem_.A * xk + problem_.B * uk;
+    }
+    const StateVector xn = plan_.states.col(N);
+    plan_.cost = cost + xn.dot(problem_.Qf * xn);
+  }
+
+  const Plan& fall_back(const StateVector& x, Status status, const char* message, int iterations) {
+    if (has_plan_) {
+      for (int k = 0; k + 1 < N; ++k)
+        plan_.inputs.col(k) = plan_.inputs.col(k + 1);
+    } else {
+      for (int k = 0; k < N; ++k)
+        plan_.inputs.col(k) = InputVector::Zero().cwiseMax(problem_.u_min).cwiseMin(problem_.u_max);
+    }
+    if (is_finite(x)) predict(x);
+    plan_.status = status;
+    plan_.message = message;
+    plan_.iterations = iterations;
+    plan_.fallback = true;
+    return plan_;
+  }
+
+  // Moves every stage-indexed entry of the working set one stage earlier; the last stage
+  // starts inactive, the terminal rows and slack bounds keep their state.
+  void shift_working_set() {
+    ws_ = qp_.working_set();
+    auto shift_block = [&](int first, int per_stage) {
+      for (int k = 0; k < N; ++k)
+        for (int r = 0; r < per_stage; ++r)
+          ws_(first + k * per_stage + r) = k + 1 < N ? ws_(first + (k + 1) * per_stage + r) : 0;
+    };
+    shift_block(0, StateRows);
+    shift_block(N * StateRows, Np);
+    shift_block(Nc, Nu);
+    qp_.set_working_set(ws_);
+  }
+
+  Problem problem_{};
+  Qp qp_;
+  Matrix<Scalar, Nz, Nx> gx_;
+  Matrix<Scalar, Nc, Nx> offset_;
+  Vector<Scalar, Nz> g0_, g_, zl_, zu_;
+  Vector<Scalar, Nc> l0_, u0_, l_, u_, shift_;
+  typename Qp::WorkingSet ws_;
+  Plan plan_{};
+  MpcStart start_ = MpcStart::Shifted;
+  bool ready_ = false;
+  bool has_plan_ = false;
+};
+
+}  // namespace ctrl

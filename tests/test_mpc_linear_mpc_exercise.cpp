@@ -1,0 +1,97 @@
+// LinearMpc on exercise 4: the closed loop against cvxopt's uncondensed MPC
+// (tests/data/mpc_exercise.txt from make_mpc_reference.py), for Qf = Q, Qf = P and the terminal
+// constraint x_N = 0 with short and long enough horizons.
+
+#include <catch2/catch.hpp>
+#include <ctrl/mpc/linear_mpc.hpp>
+#include <limits>
+#include <vector>
+
+#include "support/test_data.hpp"
+#include "test_mpc_systems.hpp"
+
+using ctrl::Status;
+using Eigen::Matrix2d;
+using Eigen::Vector2d;
+using namespace ctrl_test;
+
+namespace {
+
+const double inf = std::numeric_limits<double>::infinity();
+
+struct ExerciseCase {
+  int n;
+  double r_n;
+  int qf_kind;
+  bool feasible;
+  double cost;
+  std::vector<double> inputs;
+};
+
+std::vector<ExerciseCase> exercise_cases() {
+  const Eigen::MatrixXd m = ctrl_test::read_matrix("mpc_exercise.txt");
+  std::vector<ExerciseCase> out;
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    ExerciseCase c{
+        static_cast<int>(m(i, 1)), m(i, 2), static_cast<int>(m(i, 3)), m(i, 4) > 0.5, m(i, 5), {}};
+    for (Eigen::Index k = 6; k < m.cols(); ++k)
+      c.inputs.push_back(m(i, k));
+    out.push_back(c);
+  }
+  return out;
+}
+
+// Runs the exercise closed loop; returns false when some step fails.
+template <int N>
+bool run_exercise(const Matrix2d& Qf, double r_n, double& cost, std::vector<double>& inputs) {
+  Mpc<N> mpc;
+  if (!mpc.setup(exercise<N>(Qf, r_n)).ok()) return false;
+  Vector2d x(-5.5, 3.0);
+  cost = 0;
+  inputs.clear();
+  for (int t = 0; t < 20; ++t) {
+    const auto& plan = mpc.solve(x);
+    if (plan.status != Status::Optimal) return false;
+    const double u = plan.u0()(0);
+    cost += x.squaredNorm() + 10 * u * u;
+    inputs.push_back(u);
+    x = mpc.problem().A * x + mpc.problem().B * u;
+  }
+  return true;
+}
+
+template <int N>
+int check_exercise_case(const ExerciseCase& c, const Matrix2d& P) {
+  if (c.n != N) return 0;
+  INFO("N=" << N << " r_N=" << c.r_n << " qf=" << c.qf_kind);
+  double cost = 0;
+  std::vector<double> inputs;
+  const bool ok =
+      run_exercise<N>(c.qf_kind ? P : Matrix2d::Identity(), c.r_n < 0 ? inf : c.r_n, cost, inputs);
+  REQUIRE(ok == c.feasible);
+  if (!ok) return 1;
+  CHECK(cost == Approx(c.cost).epsilon(1e-7));
+  for (std::size_t t = 0; t < inputs.size(); ++t)
+    CHECK(inputs[t] == Approx(c.inputs[t]).margin(1e-6));
+  return 1;
+}
+
+}  // namespace
+
+TEST_CASE("exercise 4 closed loop matches cvxopt's uncondensed MPC") {
+  int checked = 0;
+  Matrix2d A, Q = Matrix2d::Identity();
+  A << 1, 1, 0, 1;
+  const Matrix2d P = dare_by_iteration(A, Vector2d(0, 1), Q, 10.0);
+  const std::vector<ExerciseCase> cases = exercise_cases();
+  REQUIRE(cases.size() == 11);
+  for (const ExerciseCase& c : cases) {
+    // Horizons 3 (Qf = Q, Qf = P, x_N = 0 infeasible), 4 (infeasible) and 5, 6 (feasible).
+    checked += check_exercise_case<3>(c, P);
+    checked += check_exercise_case<4>(c, P);
+    checked += check_exercise_case<5>(c, P);
+    checked += check_exercise_case<6>(c, P);
+  }
+  CHECK(checked == 6);
+  CHECK(cases[1].cost < cases[0].cost);  // the DARE terminal cost gives the lower closed-loop cost
+}

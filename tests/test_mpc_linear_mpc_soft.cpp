@@ -1,0 +1,79 @@
+// Soft state constraints of LinearMpc: the exact ℓ1 penalty recovers the hard optimum when the
+// hard problem is feasible, and keeps a solution (with positive slack) when a disturbance has
+// pushed the state outside the box, where the hard MPC is infeasible.
+
+#include <catch2/catch.hpp>
+#include <ctrl/mpc/linear_mpc.hpp>
+
+#include "test_mpc_systems.hpp"
+
+using ctrl::Status;
+using Eigen::Vector2d;
+using namespace ctrl_test;
+
+namespace {
+using SoftMpc = ctrl::LinearMpc<double, 2, 1, 20, 0, true>;
+
+SoftMpc::Problem soft_version(const Mpc<20>::Problem& h) {
+  SoftMpc::Problem s;
+  s.A = h.A, s.B = h.B, s.Q = h.Q, s.R = h.R, s.Qf = h.Qf;
+  s.u_min = h.u_min, s.u_max = h.u_max, s.x_min = h.x_min, s.x_max = h.x_max;
+  s.soft_linear_weight = 1e3;
+  s.soft_quadratic_weight = 1.0;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("soft constraints recover the hard optimum when it exists") {
+  const auto hard_problem = double_integrator<20>(true);
+  Mpc<20> hard;
+  SoftMpc soft;
+  REQUIRE(hard.setup(hard_problem).ok());
+  REQUIRE(soft.setup(soft_version(hard_problem)).ok());
+  Vector2d x(4, 0);
+  int active = 0;
+  for (int t = 0; t < 50; ++t) {
+    const auto& h = hard.solve(x);
+    const auto& s = soft.solve(x);
+    REQUIRE(h.status == Status::Optimal);
+    REQUIRE(s.status == Status::Optimal);
+    CHECK((h.inputs - s.inputs).lpNorm<Eigen::Infinity>() <= 1e-8);
+    CHECK(s.cost == Approx(h.cost).epsilon(1e-10));
+    CHECK(soft.slack().lpNorm<Eigen::Infinity>() <= 1e-10);
+    if ((h.states.row(1).array().abs() >= 1 - 1e-9).any()) ++active;  // the box binds
+    x = hard_problem.A * x + hard_problem.B * h.u0();
+  }
+  CHECK(active > 5);
+}
+
+TEST_CASE("a disturbed state keeps a soft solution where the hard MPC is infeasible") {
+  const auto hard_problem = double_integrator<20>(true);
+  Mpc<20> hard;
+  SoftMpc soft;
+  REQUIRE(hard.setup(hard_problem).ok());
+  REQUIRE(soft.setup(soft_version(hard_problem)).ok());
+  // A push to velocity 1.3: the bound |v| ≤ 1 fails at x_1 whatever u_0 (|Δv| ≤ 0.1).
+  const Vector2d pushed(0.0, 1.3);
+  const auto& h = hard.solve(pushed);
+  CHECK(h.status == Status::Infeasible);
+  CHECK(h.fallback);
+  const auto& s = soft.solve(pushed);
+  REQUIRE(s.status == Status::Optimal);
+  CHECK(soft.slack()(1) == Approx(0.2).margin(1e-9));  // the least violation: 1.3 − 0.1 − 1
+  CHECK(soft.slack()(0) <= 1e-10);
+  CHECK(s.u0()(0) == Approx(-1.0));  // brake as hard as allowed
+  // In closed loop the soft MPC brings the velocity back inside and the slack to zero.
+  Vector2d x = pushed;
+  for (int t = 0; t < 30; ++t)
+    x = hard_problem.A * x + hard_problem.B * soft.solve(x).u0();
+  CHECK(std::abs(x(1)) <= 1.0);
+  CHECK(soft.slack().lpNorm<Eigen::Infinity>() <= 1e-10);
+  CHECK(hard.solve(x).status == Status::Optimal);
+}
+
+TEST_CASE("soft prices must be positive") {
+  SoftMpc soft;
+  auto p = soft_version(double_integrator<20>(true));
+  p.soft_linear_weight = 0;
+  CHECK(soft.setup(p).status() == Status::InvalidInput);
+}
