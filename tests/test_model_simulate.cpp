@@ -29,7 +29,6 @@ TEST_CASE("a constant input gives the double integrator's exact parabola") {
 namespace {
 // ẋ = u, a single integrator.
 struct Integrator1 {
-  static constexpr int nx = 1, nu = 1;
   template <class T>
   Vector<T, 1> operator()(const Vector<T, 1>&, const Vector<T, 1>& u) const {
     return u;
