@@ -60,7 +60,10 @@ def main():
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
         before = set(p.name for p in png_dir.glob("*.png"))
-        module.plot(str(csv_dir), str(png_dir))
+        try:
+            module.plot(str(csv_dir), str(png_dir))
+        except FileNotFoundError as missing:
+            print(f"skipped {module_path.stem}: {missing.filename} not found")
         after = set(p.name for p in png_dir.glob("*.png"))
         claimed.update(p.name for p in csv_dir.glob(f"{module_path.stem}*.csv"))
         for name in sorted(after - before):
