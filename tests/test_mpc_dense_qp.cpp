@@ -8,8 +8,8 @@
 #include <limits>
 #include <vector>
 
-#include "support/test_data.hpp"
 #include "test_mpc_kkt.hpp"
+#include "test_mpc_qp_data.hpp"
 
 using ctrl::DenseQpSolver;
 using ctrl::QpStart;
@@ -17,45 +17,12 @@ using ctrl::Status;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using Solver = DenseQpSolver<double, ctrl::Dynamic, ctrl::Dynamic>;
+using ctrl_test::load_problems;
+using ctrl_test::Problem;
 
 namespace {
 
 const double inf = std::numeric_limits<double>::infinity();
-
-struct Problem {
-  MatrixXd H, C;
-  VectorXd g, l, u, zl, zu, z_ref;
-};
-
-std::vector<Problem> load_problems() {
-  const std::vector<double> v = ctrl_test::read_numbers("qp_random.txt");
-  std::vector<Problem> out;
-  std::size_t at = 0;
-  auto take = [&](Eigen::Index rows, Eigen::Index cols) {
-    MatrixXd m(rows, cols);
-    for (Eigen::Index i = 0; i < rows; ++i)
-      for (Eigen::Index j = 0; j < cols; ++j) {
-        const double x = v.at(at++);
-        m(i, j) = x >= 1e300 ? inf : (x <= -1e300 ? -inf : x);
-      }
-    return m;
-  };
-  while (at < v.size()) {
-    const auto n = static_cast<Eigen::Index>(v.at(at++));
-    const auto m = static_cast<Eigen::Index>(v.at(at++));
-    Problem p;
-    p.H = take(n, n);
-    p.g = take(1, n).transpose();
-    p.C = take(m, n);
-    p.l = take(1, m).transpose();
-    p.u = take(1, m).transpose();
-    p.zl = take(1, n).transpose();
-    p.zu = take(1, n).transpose();
-    p.z_ref = take(1, n).transpose();
-    out.push_back(p);
-  }
-  return out;
-}
 
 ctrl_test::KktResiduals kkt(const Problem& p, const Solver& s) {
   return ctrl_test::kkt_residuals(p.H, p.g, p.C, p.l, p.u, p.zl, p.zu, s.z(), s.y(), s.w());

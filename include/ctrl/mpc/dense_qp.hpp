@@ -424,7 +424,7 @@ class DenseQpSolver {
       else
         w_(id - m_) = value;
     }
-    v_.noalias() = upper_ * z_;
+    v_.noalias() = upper_.template triangularView<Eigen::Upper>() * z_;
     objective_ = Scalar(0.5) * v_.squaredNorm() + g_->dot(z_);
     target_ = state_;
     if (status == Status::Ok && !z_.allFinite())
