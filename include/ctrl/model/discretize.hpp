@@ -26,24 +26,46 @@ const char* check_linear_pair(const Matrix<Scalar, Nx, Nx>& A, const Matrix<Scal
   if (!(dt > Scalar(0)) || !std::isfinite(dt)) return "dt must be positive and finite";
   return nullptr;
 }
+
+/// Euler or exact zero-order-hold discretization of (A, B); see the two public functions.
+template <bool Exact, class DerivedA, class DerivedB>
+auto discretize_linear(const Eigen::MatrixBase<DerivedA>& A_in,
+                       const Eigen::MatrixBase<DerivedB>& B_in, typename DerivedA::Scalar dt) {
+  using Scalar = typename DerivedA::Scalar;
+  constexpr int Nx = DerivedA::RowsAtCompileTime;
+  constexpr int Nu = DerivedB::ColsAtCompileTime;
+  using Discrete = LinearModel<Scalar, Nx, Nu>;
+  const Matrix<Scalar, Nx, Nx> A = A_in;
+  const Matrix<Scalar, Nx, Nu> B = B_in;
+  if (const char* error = check_linear_pair(A, B, dt))
+    return Result<Discrete>(Status::InvalidInput, error);
+  const Index n = A.rows();
+  const Index m = B.cols();
+  Discrete d;
+  if constexpr (Exact) {
+    constexpr int Nz = sum_or_dynamic(Nx, Nu);
+    Matrix<Scalar, Nz, Nz> M = Matrix<Scalar, Nz, Nz>::Zero(n + m, n + m);
+    M.topLeftCorner(n, n) = A * dt;
+    M.topRightCorner(n, m) = B * dt;
+    const Matrix<Scalar, Nz, Nz> E = M.exp();
+    if (!E.allFinite())
+      return Result<Discrete>(Status::NumericalFailure, "the matrix exponential overflowed");
+    d.A = E.topLeftCorner(n, n);
+    d.B = E.topRightCorner(n, m);
+  } else {
+    d.A = Matrix<Scalar, Nx, Nx>::Identity(n, n) + dt * A;
+    d.B = dt * B;
+  }
+  return Result<Discrete>(d);
+}
 }  // namespace detail
 
 /// Forward Euler: A_d = I + dt A, B_d = dt B. First-order accurate in dt.
 /// Fails with `InvalidInput` for non-finite data, wrong dynamic sizes or dt ≤ 0.
 template <class DerivedA, class DerivedB>
-auto discretize_euler(const Eigen::MatrixBase<DerivedA>& A_in,
-                      const Eigen::MatrixBase<DerivedB>& B_in, typename DerivedA::Scalar dt) {
-  using Scalar = typename DerivedA::Scalar;
-  constexpr int Nx = DerivedA::RowsAtCompileTime;
-  constexpr int Nu = DerivedB::ColsAtCompileTime;
-  const Matrix<Scalar, Nx, Nx> A = A_in;
-  const Matrix<Scalar, Nx, Nu> B = B_in;
-  if (const char* error = detail::check_linear_pair(A, B, dt))
-    return Result<LinearModel<Scalar, Nx, Nu>>(Status::InvalidInput, error);
-  LinearModel<Scalar, Nx, Nu> d;
-  d.A = Matrix<Scalar, Nx, Nx>::Identity(A.rows(), A.cols()) + dt * A;
-  d.B = dt * B;
-  return Result<LinearModel<Scalar, Nx, Nu>>(d);
+auto discretize_euler(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedB>& B,
+                      typename DerivedA::Scalar dt) {
+  return detail::discretize_linear<false>(A, B, dt);
 }
 
 /// Exact discretization under a zero-order hold of u over each step:
@@ -52,29 +74,9 @@ auto discretize_euler(const Eigen::MatrixBase<DerivedA>& A_in,
 /// Fails with `InvalidInput` for non-finite data, wrong dynamic sizes or dt ≤ 0, and with
 /// `NumericalFailure` when the exponential overflows.
 template <class DerivedA, class DerivedB>
-auto discretize_zoh(const Eigen::MatrixBase<DerivedA>& A_in,
-                    const Eigen::MatrixBase<DerivedB>& B_in, typename DerivedA::Scalar dt) {
-  using Scalar = typename DerivedA::Scalar;
-  constexpr int Nx = DerivedA::RowsAtCompileTime;
-  constexpr int Nu = DerivedB::ColsAtCompileTime;
-  const Matrix<Scalar, Nx, Nx> A = A_in;
-  const Matrix<Scalar, Nx, Nu> B = B_in;
-  if (const char* error = detail::check_linear_pair(A, B, dt))
-    return Result<LinearModel<Scalar, Nx, Nu>>(Status::InvalidInput, error);
-  constexpr int Nz = detail::sum_or_dynamic(Nx, Nu);
-  const Index n = A.rows();
-  const Index m = B.cols();
-  Matrix<Scalar, Nz, Nz> M = Matrix<Scalar, Nz, Nz>::Zero(n + m, n + m);
-  M.topLeftCorner(n, n) = A * dt;
-  M.topRightCorner(n, m) = B * dt;
-  const Matrix<Scalar, Nz, Nz> E = M.exp();
-  if (!E.allFinite())
-    return Result<LinearModel<Scalar, Nx, Nu>>(Status::NumericalFailure,
-                                               "the matrix exponential overflowed");
-  LinearModel<Scalar, Nx, Nu> d;
-  d.A = E.topLeftCorner(n, n);
-  d.B = E.topRightCorner(n, m);
-  return Result<LinearModel<Scalar, Nx, Nu>>(d);
+auto discretize_zoh(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedB>& B,
+                    typename DerivedA::Scalar dt) {
+  return detail::discretize_linear<true>(A, B, dt);
 }
 
 /// How `DiscreteModel` integrates over one step.

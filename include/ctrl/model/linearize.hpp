@@ -48,6 +48,23 @@ T first_difference_base() {
   return std::cbrt(std::numeric_limits<T>::epsilon());
 }
 
+/// Central differences of fun along each coordinate of v0: calls store(j, (fun(v0 + h e_j) −
+/// fun(v0 − h e_j)) / 2h) for every j, with fun returning a vector (a Jacobian column) or a
+/// scalar (a gradient entry).
+template <class Fun, class V, class Store>
+void central_differences(const Fun& fun, const V& v0, Store&& store) {
+  using T = typename V::Scalar;
+  const T base = first_difference_base<T>();
+  V plus = v0, minus = v0;
+  for (Index j = 0; j < v0.size(); ++j) {
+    const T h = difference_step(v0(j), base);
+    plus(j) = v0(j) + h;
+    minus(j) = v0(j) - h;
+    store(j, (fun(plus) - fun(minus)) / (T(2) * h));
+    plus(j) = minus(j) = v0(j);
+  }
+}
+
 template <typename T>
 T second_difference_base() {
   return std::pow(std::numeric_limits<T>::epsilon(), T(0.25));
@@ -95,23 +112,10 @@ auto linearize(const F& f, const Eigen::MatrixBase<DerivedX>& x_in,
     }
     return J;
   }
-  const T base = detail::first_difference_base<T>();
-  Vector<T, Nx> xp = x, xm = x;
-  for (Index j = 0; j < n; ++j) {
-    const T h = detail::difference_step(x(j), base);
-    xp(j) = x(j) + h;
-    xm(j) = x(j) - h;
-    J.A.col(j) = (f(xp, u) - f(xm, u)) / (T(2) * h);
-    xp(j) = xm(j) = x(j);
-  }
-  Vector<T, Nu> up = u, um = u;
-  for (Index j = 0; j < m; ++j) {
-    const T h = detail::difference_step(u(j), base);
-    up(j) = u(j) + h;
-    um(j) = u(j) - h;
-    J.B.col(j) = (f(x, up) - f(x, um)) / (T(2) * h);
-    up(j) = um(j) = u(j);
-  }
+  detail::central_differences([&](const Vector<T, Nx>& xs) { return f(xs, u); }, x,
+                              [&](Index j, const auto& column) { J.A.col(j) = column; });
+  detail::central_differences([&](const Vector<T, Nu>& us) { return f(x, us); }, u,
+                              [&](Index j, const auto& column) { J.B.col(j) = column; });
   return J;
 }
 
@@ -136,15 +140,7 @@ auto gradient(const G& g, const Eigen::MatrixBase<Derived>& z_in,
       grad = y.derivatives();
     return grad;
   }
-  const T base = detail::first_difference_base<T>();
-  Vector<T, N> zp = z, zm = z;
-  for (Index j = 0; j < n; ++j) {
-    const T h = detail::difference_step(z(j), base);
-    zp(j) = z(j) + h;
-    zm(j) = z(j) - h;
-    grad(j) = (g(zp) - g(zm)) / (T(2) * h);
-    zp(j) = zm(j) = z(j);
-  }
+  detail::central_differences(g, z, [&](Index j, T derivative) { grad(j) = derivative; });
   return grad;
 }
 
