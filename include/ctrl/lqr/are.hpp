@@ -1,0 +1,354 @@
+#pragma once
+/// \file
+/// Algebraic Riccati equations of infinite-horizon LQR.
+///
+/// Continuous (eq. 3.13, with the cross weight N of the cost 2xᵀNu):
+///   AᵀP + PA − (PB + N) R⁻¹ (BᵀP + Nᵀ) + Q = 0,
+/// discrete (eq. 3.22, with the cross weight as in eq. 3.26):
+///   P = AᵀPA − (AᵀPB + N)(R + BᵀPB)⁻¹(BᵀPA + Nᵀ) + Q.
+/// Both return the stabilizing solution P = Pᵀ ≥ 0.
+///
+/// Method. The cross term is removed first: with Ā = A − B R⁻¹ Nᵀ and Q̄ = Q − N R⁻¹ Nᵀ the
+/// equations become the N = 0 ones in (Ā, B, Q̄, R). Both are then solved by the
+/// structure-preserving doubling algorithm (SDA) on G = B R⁻¹ Bᵀ:
+///   W_k = I + G_k H_k,
+///   A_{k+1} = A_k W_k⁻¹ A_k,  G_{k+1} = G_k + A_k W_k⁻¹ G_k A_kᵀ,  H_{k+1} = H_k + A_kᵀ H_k W_k⁻¹
+///   A_k,
+/// whose H_k converges quadratically to P (E. K.-W. Chu, H.-Y. Fan, W.-W. Lin, C.-S. Wang,
+/// "Structure-preserving algorithms for periodic discrete-time algebraic Riccati equations",
+/// Int. J. Control 77, 2004; W.-W. Lin, S.-F. Xu, "Convergence analysis of structure-preserving
+/// doubling algorithms for Riccati-type matrix equations", SIAM J. Matrix Anal. Appl. 28, 2006).
+/// The DARE starts from (A_0, G_0, H_0) = (Ā, G, Q̄). The CARE starts from its Cayley transform
+/// with a shift γ > ρ(Ā) (E. K.-W. Chu, H.-Y. Fan, W.-W. Lin, "A structure-preserving doubling
+/// algorithm for continuous-time algebraic Riccati equations", Linear Algebra Appl. 396, 2005):
+/// with A_γ = Ā − γI and W_γ = A_γᵀ + Q̄ A_γ⁻¹ G,
+///   A_0 = I + 2γ W_γ⁻ᵀ,  G_0 = 2γ A_γ⁻¹ G W_γ⁻¹,  H_0 = 2γ W_γ⁻¹ Q̄ A_γ⁻¹.
+/// Each step costs one n×n LU factorization and a few n×n products; with fixed sizes nothing is
+/// allocated on the heap.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+#include "ctrl/core/checks.hpp"
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/lqr/pbh.hpp"
+
+namespace ctrl {
+
+/// Options of `care` and `dare`.
+template <typename Scalar>
+struct AreOptions {
+  /// Run the precondition checks (symmetry of Q and R, R > 0, Q − N R⁻¹ Nᵀ ≥ 0, the PBH
+  /// stabilizability and detectability tests). Turn off only for data known to satisfy them,
+  /// e.g. in a hot loop. Sizes and finiteness are always checked, and the result always
+  /// passes the final checks (finite, symmetric, stabilizing, small residual).
+  bool check_preconditions = true;
+  /// Bound on the number of doubling steps; each squares the convergence factor, so 64 covers
+  /// any closed loop that is stable in floating point.
+  int max_iterations = 64;
+  /// The iteration stops when ‖H_{k+1} − H_k‖₁ ≤ tolerance · ‖H_{k+1}‖₁.
+  Scalar tolerance = Scalar(4) * std::numeric_limits<Scalar>::epsilon();
+  /// Relative tolerance of the symmetry, definiteness and PBH rank checks.
+  Scalar check_tolerance = default_check_tolerance<Scalar>();
+  /// The final check accepts P when ‖residual‖₁ ≤ residual_tolerance times the sum of the
+  /// 1-norms of the residual's terms.
+  Scalar residual_tolerance = std::sqrt(std::numeric_limits<Scalar>::epsilon());
+};
+
+namespace detail {
+
+/// Square matrices and the operations of the doubling step, kept in one place so that care and
+/// dare share the loop.
+template <typename Scalar, int Nx>
+struct SdaState {
+  SquareMatrix<Scalar, Nx> A, G, H;
+};
+
+/// 1-norm (largest absolute column sum) of a matrix.
+template <typename Derived>
+typename Derived::RealScalar norm1(const Eigen::MatrixBase<Derived>& m) {
+  return m.cwiseAbs().colwise().sum().maxCoeff();
+}
+
+/// Runs the doubling iteration from s until H converges; returns the number of steps or −1 when
+/// the cap was reached, −2 on a non-finite iterate.
+template <typename Scalar, int Nx>
+int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options) {
+  using Square = SquareMatrix<Scalar, Nx>;
+  const Index n = s.A.rows();
+  Eigen::PartialPivLU<Square> lu(n);
+  Square W(n, n), X1(n, n), X2(n, n), HX1(n, n);
+  for (int k = 0; k < options.max_iterations; ++k) {
+    W.noalias() = s.G * s.H;
+    W.diagonal().array() += Scalar(1);
+    lu.compute(W);
+    X1 = lu.solve(s.A);        // W⁻¹ A_k
+    X2 = lu.solve(s.G);        // W⁻¹ G_k
+    HX1.noalias() = s.H * X1;  // H_k W⁻¹ A_k
+    W.noalias() = X2 * s.A.transpose();
+    s.G.noalias() += s.A * W;             // G_k + A_k W⁻¹ G_k A_kᵀ
+    W.noalias() = s.A.transpose() * HX1;  // A_kᵀ H_k W⁻¹ A_k
+    X2.noalias() = s.A * X1;              // A_k W⁻¹ A_k
+    s.A = X2;
+    s.G = (s.G + s.G.transpose()) / Scalar(2);
+    const Scalar change = norm1(W + W.transpose()) / Scalar(2);
+    s.H += (W + W.transpose()) / Scalar(2);
+    if (!(change == change) || !s.H.allFinite()) return -2;
+    if (change <= options.tolerance * norm1(s.H)) return k + 1;
+  }
+  return -1;
+}
+
+/// True when every eigenvalue of M lies in the open unit disc, shown by squaring M until
+/// ‖M^(2^j)‖₁ < 1/2 (then ρ(M)^(2^j) ≤ ‖M^(2^j)‖₁ < 1). False when the powers never shrink
+/// within the bound or overflow.
+template <typename Scalar, int Nx>
+bool powers_vanish(SquareMatrix<Scalar, Nx> M) {
+  SquareMatrix<Scalar, Nx> square(M.rows(), M.cols());
+  for (int j = 0; j < 64; ++j) {
+    const Scalar norm = norm1(M);
+    if (!(norm < std::numeric_limits<Scalar>::infinity())) return false;
+    if (norm < Scalar(0.5)) return true;
+    square.noalias() = M * M;
+    M = square;
+  }
+  return false;
+}
+
+/// The input data after the cross term has been folded in: Ā, Q̄ and G = B R⁻¹ Bᵀ.
+template <typename Scalar, int Nx>
+struct ReducedAre {
+  SquareMatrix<Scalar, Nx> A, Q, G;
+};
+
+template <typename Scalar, int Nx>
+using AreResult = Result<SquareMatrix<Scalar, Nx>>;
+
+/// The whole solver for either domain; N may be null (no cross term).
+template <typename Scalar, int Nx, int Nu>
+AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx>& A,
+                                const Matrix<Scalar, Nx, Nu>& B, const SquareMatrix<Scalar, Nx>& Q,
+                                const SquareMatrix<Scalar, Nu>& R, const Matrix<Scalar, Nx, Nu>* N,
+                                const AreOptions<Scalar>& options) {
+  using Square = SquareMatrix<Scalar, Nx>;
+  const Index n = A.rows();
+  // Failures before a solution exists hand back P = 0.
+  const auto fail = [n](Status status, const char* message) {
+    return AreResult<Scalar, Nx>(status, message, Square::Zero(n, n));
+  };
+  using Out = AreResult<Scalar, Nx>;
+  const bool check = options.check_preconditions;
+  const Scalar tol = options.check_tolerance;
+
+  if (!A.allFinite() || !B.allFinite() || !Q.allFinite() || !R.allFinite() ||
+      (N != nullptr && !N->allFinite()))
+    return fail(Status::InvalidInput, "A, B, Q, R or N has a non-finite entry");
+  if (check) {
+    if (!is_symmetric(Q, tol)) return fail(Status::InvalidInput, "Q is not symmetric");
+    if (!is_symmetric(R, tol)) return fail(Status::InvalidInput, "R is not symmetric");
+    if (!is_positive_definite(R, tol)) return fail(Status::NotConvex, "R is not positive definite");
+  }
+
+  // Fold R and N in: with R = LLᵀ, Y = L⁻¹Bᵀ and Z = L⁻¹Nᵀ, G = YᵀY, Ā = A − YᵀZ, Q̄ = Q − ZᵀZ.
+  const Eigen::LLT<SquareMatrix<Scalar, Nu>> llt(R);
+  if (llt.info() != Eigen::Success) return fail(Status::NotConvex, "R is not positive definite");
+  ReducedAre<Scalar, Nx> d;
+  Matrix<Scalar, Nu, Nx> Y = B.transpose();
+  llt.matrixL().solveInPlace(Y);
+  d.G.noalias() = Y.transpose() * Y;
+  d.A = A;
+  d.Q = Q;
+  if (N != nullptr) {
+    Matrix<Scalar, Nu, Nx> Z = N->transpose();
+    llt.matrixL().solveInPlace(Z);
+    d.A.noalias() -= Y.transpose() * Z;
+    d.Q.noalias() -= Z.transpose() * Z;
+  }
+  d.Q = (d.Q + d.Q.transpose()) / Scalar(2);
+
+  if (check) {
+    if (!is_positive_semidefinite(d.Q, tol))
+      return fail(Status::NotConvex, N != nullptr ? "Q - N R^-1 N^T is not positive semidefinite"
+                                                  : "Q is not positive semidefinite");
+    const Eigen::EigenSolver<Square> eig(d.A, false);
+    if (eig.info() != Eigen::Success)
+      return fail(Status::NumericalFailure, "the eigenvalues of A could not be computed");
+    const Vector<std::complex<Scalar>, Nx> ev = eig.eigenvalues();
+    if (!pbh_stabilizable(d.A, B, ev, domain, tol))
+      return fail(Status::NotStabilizable, "(A, B) is not stabilizable");
+    if (!pbh_detectable<Scalar, Nx, Nu, Nx>(d.A, d.Q, ev, domain, tol))
+      return fail(Status::NotDetectable, N != nullptr
+                                             ? "(A - B R^-1 N^T, Q - N R^-1 N^T) is not detectable"
+                                             : "(A, Q) is not detectable");
+  }
+
+  SdaState<Scalar, Nx> s;
+  Scalar gamma = Scalar(0);
+  if (domain == TimeDomain::Discrete) {
+    s.A = d.A;
+    s.G = d.G;
+    s.H = d.Q;
+  } else {
+    // Cayley shift: γ > ‖Ā‖_F ≥ ρ(Ā) keeps A_γ invertible; its size only changes the count of
+    // doubling steps logarithmically.
+    gamma = d.A.norm() + std::sqrt(d.G.norm() * d.Q.norm());
+    if (!(gamma > Scalar(0))) gamma = Scalar(1);
+    Square Ag = d.A;
+    Ag.diagonal().array() -= gamma;
+    const Eigen::PartialPivLU<Square> lu_ag(Ag);
+    const Square AgiG = lu_ag.solve(d.G);     // A_γ⁻¹ G
+    Square T = lu_ag.transpose().solve(d.Q);  // A_γ⁻ᵀ Q̄
+    const Square QAgi = T.transpose();        // Q̄ A_γ⁻¹
+    Square W = Ag.transpose();
+    W.noalias() += d.Q * AgiG;  // W_γ
+    const Eigen::PartialPivLU<Square> lu_w(W);
+    s.A = lu_w.inverse();
+    s.A.transposeInPlace();
+    s.A *= Scalar(2) * gamma;
+    s.A.diagonal().array() += Scalar(1);           // I + 2γ W_γ⁻ᵀ
+    T = lu_w.transpose().solve(AgiG.transpose());  // W_γ⁻ᵀ G A_γ⁻ᵀ
+    s.G = (Scalar(2) * gamma) * T.transpose();
+    T = lu_w.solve(QAgi);
+    s.H = (Scalar(2) * gamma) * T;
+    s.G = (s.G + s.G.transpose()) / Scalar(2);
+    s.H = (s.H + s.H.transpose()) / Scalar(2);
+    if (!s.A.allFinite() || !s.G.allFinite() || !s.H.allFinite())
+      return fail(Status::NumericalFailure, "the Cayley transform of the CARE broke down");
+  }
+
+  const int steps = sda_iterate(s, options);
+  if (steps == -2) return fail(Status::NumericalFailure, "the doubling iteration broke down");
+  if (steps == -1)
+    return Out(Status::MaxIterations, "the doubling iteration reached max_iterations", s.H);
+  const Square& P = s.H;
+
+  // Final checks: closed loop stable and residual small. Continuous: A − BK = Ā − GP;
+  // discrete: A − BK = (I + GP)⁻¹Ā.
+  Square closed(n, n);
+  Square residual(n, n);
+  Scalar terms = Scalar(0);
+  bool stable = false;
+  if (domain == TimeDomain::Discrete) {
+    Square IGP = Square::Identity(n, n);
+    IGP.noalias() += d.G * P;
+    const Eigen::PartialPivLU<Square> lu(IGP);
+    closed.noalias() = lu.solve(d.A);
+    Square PAc(n, n);
+    PAc.noalias() = P * closed;
+    residual.noalias() = d.A.transpose() * PAc;
+    terms = norm1(residual) + norm1(d.Q) + norm1(P);
+    residual += d.Q - P;
+    stable = powers_vanish(closed);
+  } else {
+    closed = d.A;
+    closed.noalias() -= d.G * P;
+    Square PA(n, n);
+    PA.noalias() = P * d.A;
+    Square GP(n, n);
+    GP.noalias() = d.G * P;
+    residual.noalias() = P * GP;
+    terms = Scalar(2) * norm1(PA) + norm1(residual) + norm1(d.Q);
+    residual = PA + PA.transpose() - residual + d.Q;
+    // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
+    // (γI − A_c)⁻¹(γI + A_c) has its spectrum in the unit disc.
+    const Scalar shift = std::max(gamma, norm1(closed));
+    Square minus = -closed;
+    minus.diagonal().array() += shift;
+    Square plus = closed;
+    plus.diagonal().array() += shift;
+    const Eigen::PartialPivLU<Square> lu(minus);
+    stable = powers_vanish<Scalar, Nx>(lu.solve(plus));
+  }
+  if (!stable)
+    return Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P);
+  if (!(norm1(residual) <= options.residual_tolerance * terms))
+    return Out(Status::NumericalFailure, "the residual of the solution is too large", P);
+  return Out(P);
+}
+
+/// Copies the inputs into plain matrices after checking their sizes; calls solve_are.
+template <class DA, class DB, class DQ, class DR, class DN>
+auto solve_are_checked(TimeDomain domain, const Eigen::MatrixBase<DA>& A,
+                       const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DQ>& Q,
+                       const Eigen::MatrixBase<DR>& R, const Eigen::MatrixBase<DN>* N,
+                       const AreOptions<typename DA::Scalar>& options) {
+  using Scalar = typename DA::Scalar;
+  constexpr int Nx = DA::RowsAtCompileTime;
+  constexpr int Nu = DB::ColsAtCompileTime;
+  const Index n = A.rows();
+  const Index m = B.cols();
+  if (n == 0 || m == 0 || A.cols() != n || B.rows() != n || Q.rows() != n || Q.cols() != n ||
+      R.rows() != m || R.cols() != m || (N != nullptr && (N->rows() != n || N->cols() != m)))
+    return AreResult<Scalar, Nx>(
+        Status::InvalidInput,
+        "sizes differ: need A n-by-n, B n-by-m, Q n-by-n, R m-by-m, N n-by-m, n, m >= 1",
+        SquareMatrix<Scalar, Nx>::Zero(n, n));
+  const SquareMatrix<Scalar, Nx> a = A;
+  const Matrix<Scalar, Nx, Nu> b = B;
+  const SquareMatrix<Scalar, Nx> q = Q;
+  const SquareMatrix<Scalar, Nu> r = R;
+  if (N == nullptr) return solve_are<Scalar, Nx, Nu>(domain, a, b, q, r, nullptr, options);
+  const Matrix<Scalar, Nx, Nu> cross = *N;
+  return solve_are<Scalar, Nx, Nu>(domain, a, b, q, r, &cross, options);
+}
+
+}  // namespace detail
+
+/// Stabilizing solution P of the continuous-time algebraic Riccati equation (eq. 3.13)
+///   AᵀP + PA − PBR⁻¹BᵀP + Q = 0,
+/// the cost-to-go matrix of infinite-horizon continuous LQR (K = R⁻¹BᵀP, eq. 3.12).
+/// Preconditions: Q = Qᵀ ≥ 0, R = Rᵀ > 0, (A, B) stabilizable, (A, Q) detectable.
+/// Fails with `InvalidInput` (sizes, a non-finite entry, Q or R not symmetric), `NotConvex`
+/// (R not positive definite, Q not positive semidefinite), `NotStabilizable`, `NotDetectable`,
+/// `MaxIterations` (value: the last iterate) or `NumericalFailure` (breakdown, or a result that
+/// is not stabilizing or leaves a large residual; value: that result).
+template <class DA, class DB, class DQ, class DR>
+auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+          const AreOptions<typename DA::Scalar>& options = {}) {
+  return detail::solve_are_checked<DA, DB, DQ, DR, DB>(TimeDomain::Continuous, A, B, Q, R, nullptr,
+                                                       options);
+}
+
+/// CARE with the cross weight N of the cost xᵀQx + 2xᵀNu + uᵀRu:
+///   AᵀP + PA − (PB + N)R⁻¹(BᵀP + Nᵀ) + Q = 0, with K = R⁻¹(BᵀP + Nᵀ).
+/// Preconditions as `care` without N, with Q − NR⁻¹Nᵀ ≥ 0 in place of Q ≥ 0 and detectability
+/// of (A − BR⁻¹Nᵀ, Q − NR⁻¹Nᵀ). Same failure statuses.
+template <class DA, class DB, class DQ, class DR, class DN>
+auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+          const Eigen::MatrixBase<DN>& N, const AreOptions<typename DA::Scalar>& options = {}) {
+  return detail::solve_are_checked(TimeDomain::Continuous, A, B, Q, R, &N, options);
+}
+
+/// Stabilizing solution P of the discrete-time algebraic Riccati equation (eq. 3.22)
+///   P = AᵀPA − AᵀPB(R + BᵀPB)⁻¹BᵀPA + Q,
+/// the cost-to-go matrix of infinite-horizon discrete LQR (K = (R + BᵀPB)⁻¹BᵀPA, eq. 3.23).
+/// Preconditions: Q = Qᵀ ≥ 0, R = Rᵀ > 0, (A, B) stabilizable, (A, Q) detectable (A may be
+/// singular). Fails with the statuses listed for `care`.
+template <class DA, class DB, class DQ, class DR>
+auto dare(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+          const AreOptions<typename DA::Scalar>& options = {}) {
+  return detail::solve_are_checked<DA, DB, DQ, DR, DB>(TimeDomain::Discrete, A, B, Q, R, nullptr,
+                                                       options);
+}
+
+/// DARE with the cross weight N of the stage cost xᵀQx + 2xᵀNu + uᵀRu (eqs. 3.24–3.26):
+///   P = AᵀPA − (AᵀPB + N)(R + BᵀPB)⁻¹(BᵀPA + Nᵀ) + Q, with K = (R + BᵀPB)⁻¹(BᵀPA + Nᵀ).
+/// Preconditions and failures as `care` with N.
+template <class DA, class DB, class DQ, class DR, class DN>
+auto dare(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+          const Eigen::MatrixBase<DN>& N, const AreOptions<typename DA::Scalar>& options = {}) {
+  return detail::solve_are_checked(TimeDomain::Discrete, A, B, Q, R, &N, options);
+}
+
+}  // namespace ctrl

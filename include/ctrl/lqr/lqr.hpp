@@ -1,0 +1,131 @@
+#pragma once
+/// \file
+/// Infinite-horizon LQR: the gain K of u = −Kx, the cost-to-go matrix P and the closed-loop
+/// eigenvalues, for continuous time (eqs. 3.10–3.14) and discrete time (eqs. 3.21–3.23), with an
+/// optional cross weight N of the cost term 2xᵀNu.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <complex>
+
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/lqr/are.hpp"
+
+namespace ctrl {
+
+/// An infinite-horizon LQR design: u = −Kx, cost-to-go xᵀPx, and the eigenvalues of A − BK.
+template <typename Scalar, int Nx, int Nu>
+struct LqrSolution {
+  Matrix<Scalar, Nu, Nx> K;                      ///< Feedback gain, u = −Kx.
+  SquareMatrix<Scalar, Nx> P;                    ///< Stabilizing Riccati solution.
+  Vector<std::complex<Scalar>, Nx> eigenvalues;  ///< Eigenvalues of A − BK.
+};
+
+namespace detail {
+
+/// K from P, the closed-loop eigenvalues and their stability check, for either domain.
+template <typename Scalar, int Nx, int Nu>
+Result<LqrSolution<Scalar, Nx, Nu>> lqr_from_riccati(
+    TimeDomain domain, const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
+    const SquareMatrix<Scalar, Nu>& R, const Matrix<Scalar, Nx, Nu>* N,
+    const Result<SquareMatrix<Scalar, Nx>>& riccati) {
+  using Out = Result<LqrSolution<Scalar, Nx, Nu>>;
+  LqrSolution<Scalar, Nx, Nu> s;
+  s.K.setZero(B.cols(), A.rows());
+  s.P = riccati.value();
+  s.eigenvalues.setZero(A.rows());
+  if (!riccati.ok()) return Out(riccati.status(), riccati.message(), s);
+  // Continuous: K = R⁻¹(BᵀP + Nᵀ) (eq. 3.12); discrete: K = (R + BᵀPB)⁻¹(BᵀPA + Nᵀ) (eq. 3.23).
+  Matrix<Scalar, Nu, Nx> rhs = B.transpose() * s.P;
+  SquareMatrix<Scalar, Nu> lhs = R;
+  if (domain == TimeDomain::Discrete) {
+    lhs.noalias() += rhs * B;
+    rhs = rhs * A;
+  }
+  if (N != nullptr) rhs += N->transpose();
+  const Eigen::LLT<SquareMatrix<Scalar, Nu>> llt(lhs);
+  if (llt.info() != Eigen::Success)
+    return Out(Status::NumericalFailure, "the gain equation is not positive definite", s);
+  s.K = llt.solve(rhs);
+  SquareMatrix<Scalar, Nx> closed = A;
+  closed.noalias() -= B * s.K;
+  const Eigen::EigenSolver<SquareMatrix<Scalar, Nx>> eig(closed, false);
+  if (eig.info() != Eigen::Success)
+    return Out(Status::NumericalFailure, "the closed-loop eigenvalues could not be computed", s);
+  s.eigenvalues = eig.eigenvalues();
+  const bool stable = domain == TimeDomain::Continuous
+                          ? (s.eigenvalues.real().array() < Scalar(0)).all()
+                          : (s.eigenvalues.cwiseAbs().array() < Scalar(1)).all();
+  if (!stable) return Out(Status::NumericalFailure, "the closed loop is not stable", s);
+  return Out(s);
+}
+
+template <class DA, class DB, class DR, class DN>
+auto lqr_checked(TimeDomain domain, const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+                 const Eigen::MatrixBase<DR>& R, const Eigen::MatrixBase<DN>* N,
+                 const Result<SquareMatrix<typename DA::Scalar, DA::RowsAtCompileTime>>& riccati) {
+  using Scalar = typename DA::Scalar;
+  constexpr int Nx = DA::RowsAtCompileTime;
+  constexpr int Nu = DB::ColsAtCompileTime;
+  if (!riccati.ok() && riccati.status() == Status::InvalidInput) {
+    // The sizes may be wrong: hand back zeros of A's and B's sizes.
+    LqrSolution<Scalar, Nx, Nu> zero;
+    zero.K.setZero(B.cols(), A.rows());
+    zero.P.setZero(A.rows(), A.rows());
+    zero.eigenvalues.setZero(A.rows());
+    return Result<LqrSolution<Scalar, Nx, Nu>>(riccati.status(), riccati.message(), zero);
+  }
+  const SquareMatrix<Scalar, Nx> a = A;
+  const Matrix<Scalar, Nx, Nu> b = B;
+  const SquareMatrix<Scalar, Nu> r = R;
+  if (N == nullptr) return lqr_from_riccati<Scalar, Nx, Nu>(domain, a, b, r, nullptr, riccati);
+  const Matrix<Scalar, Nx, Nu> cross = *N;
+  return lqr_from_riccati<Scalar, Nx, Nu>(domain, a, b, r, &cross, riccati);
+}
+
+}  // namespace detail
+
+/// Continuous infinite-horizon LQR (eqs. 3.10–3.14): minimizes ∫ xᵀQx + uᵀRu dt subject to
+/// ẋ = Ax + Bu with u = −Kx, K = R⁻¹BᵀP, P from `care`. Preconditions and failure statuses are
+/// those of `care`; in addition `NumericalFailure` when A − BK is not Hurwitz. On failure the
+/// value holds whatever was computed before the failure (default-constructed when `care` failed).
+template <class DA, class DB, class DQ, class DR>
+auto lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+         const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+         const AreOptions<typename DA::Scalar>& options = {}) {
+  return detail::lqr_checked<DA, DB, DR, DB>(TimeDomain::Continuous, A, B, R, nullptr,
+                                             care(A, B, Q, R, options));
+}
+
+/// Continuous LQR with the cross weight N of the cost xᵀQx + 2xᵀNu + uᵀRu:
+/// K = R⁻¹(BᵀP + Nᵀ), P from `care(A, B, Q, R, N)`.
+template <class DA, class DB, class DQ, class DR, class DN>
+auto lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+         const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+         const Eigen::MatrixBase<DN>& N, const AreOptions<typename DA::Scalar>& options = {}) {
+  return detail::lqr_checked(TimeDomain::Continuous, A, B, R, &N, care(A, B, Q, R, N, options));
+}
+
+/// Discrete infinite-horizon LQR (eqs. 3.21–3.23): minimizes Σ xᵀQx + uᵀRu subject to
+/// x⁺ = Ax + Bu with u = −Kx, K = (R + BᵀPB)⁻¹BᵀPA, P from `dare`. Preconditions and failure
+/// statuses are those of `dare`; in addition `NumericalFailure` when A − BK is not Schur stable.
+template <class DA, class DB, class DQ, class DR>
+auto dlqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+          const AreOptions<typename DA::Scalar>& options = {}) {
+  return detail::lqr_checked<DA, DB, DR, DB>(TimeDomain::Discrete, A, B, R, nullptr,
+                                             dare(A, B, Q, R, options));
+}
+
+/// Discrete LQR with the cross weight N (eqs. 3.24–3.26 in the time-invariant limit):
+/// K = (R + BᵀPB)⁻¹(BᵀPA + Nᵀ), P from `dare(A, B, Q, R, N)`.
+template <class DA, class DB, class DQ, class DR, class DN>
+auto dlqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+          const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+          const Eigen::MatrixBase<DN>& N, const AreOptions<typename DA::Scalar>& options = {}) {
+  return detail::lqr_checked(TimeDomain::Discrete, A, B, R, &N, dare(A, B, Q, R, N, options));
+}
+
+}  // namespace ctrl

@@ -1,0 +1,243 @@
+// care and dare against closed forms, every failure status, fixed against dynamic sizes, and the
+// checks switched off (the allocation test and larger fixed sizes are in test_lqr_lqr.cpp).
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+
+#include "ctrl/lqr/are.hpp"
+
+namespace {
+
+using ctrl::Matrix;
+using ctrl::SquareMatrix;
+using ctrl::Status;
+using M1 = SquareMatrix<double, 1>;
+using M2 = SquareMatrix<double, 2>;
+using V2 = Matrix<double, 2, 1>;
+
+M1 scalar(double v) {
+  return M1::Constant(v);
+}
+
+// Stabilizing root of 2ap − p²b²/r + q = 0.
+double scalar_care(double a, double b, double q, double r) {
+  return r * (a + std::sqrt(a * a + b * b * q / r)) / (b * b);
+}
+
+// Positive root of b²p² + (r − qb² − a²r)p − qr = 0, the scalar DARE.
+double scalar_dare(double a, double b, double q, double r) {
+  const double c = r - q * b * b - a * a * r;
+  return (-c + std::sqrt(c * c + 4 * b * b * q * r)) / (2 * b * b);
+}
+
+}  // namespace
+
+TEST_CASE("care of the double integrator matches the closed form", "[are]") {
+  // ẍ = u, Q = I, R = 1: P = [[√3, 1], [1, √3]] (Algorithm 3.2.1).
+  M2 A;
+  A << 0, 1, 0, 0;
+  const V2 B(0, 1);
+  const auto res = ctrl::care(A, B, M2::Identity(), scalar(1));
+  REQUIRE(res.ok());
+  M2 expected;
+  expected << std::sqrt(3.0), 1, 1, std::sqrt(3.0);
+  CHECK((res.value() - expected).cwiseAbs().maxCoeff() < 1e-13);
+}
+
+TEST_CASE("scalar care and dare match their quadratic roots", "[are]") {
+  const double cases[][4] = {{1, 1, 1, 1},    {-2, 0.5, 3, 0.1}, {3, 2, 0.01, 10},  {0, 1, 1, 1},
+                             {1e-3, 1, 1, 1}, {-0.5, 1, 0, 1},   {100, 1, 1, 1e-2}, {0.5, 3, 2, 7}};
+  for (const auto& c : cases) {
+    const auto pc = ctrl::care(scalar(c[0]), scalar(c[1]), scalar(c[2]), scalar(c[3]));
+    INFO("a=" << c[0] << " b=" << c[1] << " q=" << c[2] << " r=" << c[3]);
+    REQUIRE(pc.ok());
+    const double ec = scalar_care(c[0], c[1], c[2], c[3]);
+    CHECK(std::abs(pc.value()(0) - ec) <= 1e-13 * std::max(1.0, ec));
+    const auto pd = ctrl::dare(scalar(c[0]), scalar(c[1]), scalar(c[2]), scalar(c[3]));
+    REQUIRE(pd.ok());
+    const double ed = scalar_dare(c[0], c[1], c[2], c[3]);
+    CHECK(std::abs(pd.value()(0) - ed) <= 1e-13 * std::max(1.0, ed));
+  }
+}
+
+TEST_CASE("the scalar cross term shifts a and q as the closed form says", "[are]") {
+  // With N: a → a − b n / r, q → q − n² / r in the scalar roots.
+  const double a = 0.7, b = 1.3, q = 2.0, r = 0.5, n = 0.4;
+  const double ab = a - b * n / r, qb = q - n * n / r;
+  const auto pc = ctrl::care(scalar(a), scalar(b), scalar(q), scalar(r), scalar(n));
+  REQUIRE(pc.ok());
+  CHECK(pc.value()(0) == Approx(scalar_care(ab, b, qb, r)).epsilon(1e-13));
+  const auto pd = ctrl::dare(scalar(a), scalar(b), scalar(q), scalar(r), scalar(n));
+  REQUIRE(pd.ok());
+  CHECK(pd.value()(0) == Approx(scalar_dare(ab, b, qb, r)).epsilon(1e-13));
+}
+
+TEST_CASE("an unobservable, uncontrollable stable mode and a singular A are handled", "[are]") {
+  // A = diag(0, s) with s = 0.5 (discrete) or −0.5 (continuous) stable, B = e₁, Q = diag(1, 0):
+  // the second mode is neither reached nor observed, so P = diag(p, 0) with p the scalar root for
+  // (a, b, q, r) = (0, 1, 1, 1). In discrete time A is singular.
+  for (const bool discrete : {false, true}) {
+    M2 A = M2::Zero();
+    A(1, 1) = discrete ? 0.5 : -0.5;
+    M2 Q = M2::Zero();
+    Q(0, 0) = 1;
+    const auto res =
+        discrete ? ctrl::dare(A, V2(1, 0), Q, scalar(1)) : ctrl::care(A, V2(1, 0), Q, scalar(1));
+    INFO((discrete ? "dare" : "care"));
+    REQUIRE(res.ok());
+    const double p = discrete ? scalar_dare(0, 1, 1, 1) : scalar_care(0, 1, 1, 1);
+    CHECK(res.value()(0, 0) == Approx(p).epsilon(1e-13));
+    CHECK(std::abs(res.value()(1, 1)) < 1e-15);
+    CHECK(std::abs(res.value()(0, 1)) < 1e-15);
+  }
+}
+
+TEST_CASE("the checks report each violated precondition", "[are]") {
+  M2 A;
+  A << 1, 1, 0, 1;
+  const V2 B(0, 1);
+  const M2 Q = M2::Identity();
+  const M1 R = scalar(1);
+  const V2 N(0.1, 0.2);
+  for (const bool discrete : {false, true}) {
+    INFO((discrete ? "dare" : "care"));
+    const auto solve = [discrete](const M2& a, const V2& b, const M2& q, const M1& r) {
+      return discrete ? ctrl::dare(a, b, q, r) : ctrl::care(a, b, q, r);
+    };
+    const auto solve_n = [discrete](const M2& a, const V2& b, const M2& q, const M1& r,
+                                    const V2& n) {
+      return discrete ? ctrl::dare(a, b, q, r, n) : ctrl::care(a, b, q, r, n);
+    };
+    REQUIRE(solve(A, B, Q, R).ok());
+    REQUIRE(solve_n(A, B, Q, R, N).ok());
+
+    M2 bad = A;
+    bad(0, 1) = std::numeric_limits<double>::quiet_NaN();
+    CHECK(solve(bad, B, Q, R).status() == Status::InvalidInput);
+    CHECK(solve_n(A, B, Q, R, V2(0, std::numeric_limits<double>::infinity())).status() ==
+          Status::InvalidInput);
+
+    M2 asym = Q;
+    asym(0, 1) = 0.5;
+    const auto r1 = solve(A, B, asym, R);
+    CHECK(r1.status() == Status::InvalidInput);
+    CHECK(std::string(r1.message()) == "Q is not symmetric");
+
+    const auto r2 = solve(A, B, Q, scalar(-1));
+    CHECK(r2.status() == Status::NotConvex);
+    CHECK(std::string(r2.message()) == "R is not positive definite");
+
+    M2 indefinite = Q;
+    indefinite(1, 1) = -1;
+    const auto r3 = solve(A, B, indefinite, R);
+    CHECK(r3.status() == Status::NotConvex);
+    CHECK(std::string(r3.message()) == "Q is not positive semidefinite");
+
+    // Q − N R⁻¹ Nᵀ = I − [[1, 1], [1, 1]] is indefinite.
+    const auto r4 = solve_n(A, B, Q, R, V2(1, 1));
+    CHECK(r4.status() == Status::NotConvex);
+    CHECK(std::string(r4.message()) == "Q - N R^-1 N^T is not positive semidefinite");
+
+    // An unstable mode (1 or 2, depending on the domain) that B does not reach.
+    M2 Au;
+    Au << 2, 0, 0, -0.5;
+    const auto r5 = solve(Au, V2(0, 1), Q, R);
+    CHECK(r5.status() == Status::NotStabilizable);
+    CHECK(std::string(r5.message()) == "(A, B) is not stabilizable");
+
+    // The same unstable mode reached by B but unobserved by Q.
+    M2 Qo = M2::Zero();
+    Qo(1, 1) = 1;
+    const auto r6 = solve(Au, V2(1, 1), Qo, R);
+    CHECK(r6.status() == Status::NotDetectable);
+    CHECK(std::string(r6.message()) == "(A, Q) is not detectable");
+  }
+}
+
+TEST_CASE("an asymmetric R is rejected", "[are]") {
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(2, 2);
+  Eigen::MatrixXd R(2, 2);
+  R << 1, 0.5, 0, 1;
+  const auto res = ctrl::dare(A, A, A, R);
+  CHECK(res.status() == Status::InvalidInput);
+  CHECK(std::string(res.message()) == "R is not symmetric");
+}
+
+TEST_CASE("modes on the stability boundary are tested", "[are]") {
+  // Double integrator (eigenvalues 0, 0): detectable from the position, not from the velocity
+  // alone (the position mode is unobserved and marginal).
+  M2 A;
+  A << 0, 1, 0, 0;
+  const V2 B(0, 1);
+  M2 Qv = M2::Zero();
+  Qv(1, 1) = 1;
+  CHECK(ctrl::care(A, B, Qv, scalar(1)).status() == Status::NotDetectable);
+  M2 Qp = M2::Zero();
+  Qp(0, 0) = 1;
+  CHECK(ctrl::care(A, B, Qp, scalar(1)).ok());
+  // Discrete: a rotation by 90° has |λ| = 1 and B = 0 cannot reach it.
+  M2 rot;
+  rot << 0, -1, 1, 0;
+  CHECK(ctrl::dare(rot, V2(0, 0), M2::Identity(), scalar(1)).status() == Status::NotStabilizable);
+}
+
+TEST_CASE("without the checks, failures surface as MaxIterations or NumericalFailure", "[are]") {
+  ctrl::AreOptions<double> off;
+  off.check_preconditions = false;
+  // An uncontrollable unstable mode: the iterates blow up.
+  const auto blow = ctrl::dare(scalar(2), scalar(0), scalar(1), scalar(1), off);
+  CHECK(blow.status() == Status::NumericalFailure);
+  // An uncontrollable marginal mode with Q = 0: P = 0 is a fixed point but not stabilizing.
+  const auto marginal = ctrl::dare(scalar(1), scalar(0), scalar(0), scalar(1), off);
+  CHECK(marginal.status() == Status::NumericalFailure);
+  CHECK(std::string(marginal.message()) == "the solution does not stabilize the closed loop");
+  const auto marginal_c = ctrl::care(scalar(0), scalar(0), scalar(0), scalar(1), off);
+  CHECK(marginal_c.status() == Status::NumericalFailure);
+  // R must still factor.
+  CHECK(ctrl::care(scalar(1), scalar(1), scalar(1), scalar(-1), off).status() == Status::NotConvex);
+  // A residual bound of zero rejects any rounded solution.
+  ctrl::AreOptions<double> strict;
+  strict.residual_tolerance = 0;
+  M2 A;
+  A << 0.3, 1.1, -0.7, 0.9;
+  const auto r = ctrl::dare(A, V2(0.2, 1), M2::Identity(), scalar(0.3), strict);
+  CHECK(r.status() == Status::NumericalFailure);
+  CHECK(std::string(r.message()) == "the residual of the solution is too large");
+}
+
+TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
+  ctrl::AreOptions<double> capped;
+  capped.max_iterations = 1;
+  M2 A;
+  A << 0.99, 1, 0, 0.98;
+  const auto res = ctrl::dare(A, V2(0, 1), M2::Identity(), scalar(100), capped);
+  CHECK(res.status() == Status::MaxIterations);
+  CHECK(res.value().allFinite());
+  CHECK(res.value()(0, 0) > 1);
+  const auto full = ctrl::dare(A, V2(0, 1), M2::Identity(), scalar(100));
+  REQUIRE(full.ok());
+  CHECK(full.value()(0, 0) > res.value()(0, 0));
+}
+
+TEST_CASE("dynamic sizes give the fixed-size answer and reject wrong sizes", "[are]") {
+  M2 A;
+  A << 0.1, 1, 0.4, -0.5;
+  const V2 B(0.3, 1);
+  const M2 Q = M2::Identity();
+  const M1 R = scalar(2);
+  const V2 N(0.1, -0.2);
+  for (const bool discrete : {false, true}) {
+    const auto fixed = discrete ? ctrl::dare(A, B, Q, R, N) : ctrl::care(A, B, Q, R, N);
+    const Eigen::MatrixXd Ad = A, Bd = B, Qd = Q, Rd = R, Nd = N;
+    const auto dyn = discrete ? ctrl::dare(Ad, Bd, Qd, Rd, Nd) : ctrl::care(Ad, Bd, Qd, Rd, Nd);
+    REQUIRE(fixed.ok());
+    REQUIRE(dyn.ok());
+    CHECK((fixed.value() - dyn.value()).cwiseAbs().maxCoeff() < 1e-13);
+    const Eigen::MatrixXd Bwrong = Eigen::MatrixXd::Ones(3, 1);
+    const auto wrong = discrete ? ctrl::dare(Ad, Bwrong, Qd, Rd) : ctrl::care(Ad, Bwrong, Qd, Rd);
+    CHECK(wrong.status() == Status::InvalidInput);
+    const Eigen::MatrixXd empty(0, 0);
+    CHECK(ctrl::dare(empty, Eigen::MatrixXd(0, 1), empty, Rd).status() == Status::InvalidInput);
+  }
+}

@@ -1,0 +1,171 @@
+// lqr and dlqr: closed forms, optimality of K against perturbed gains (costs from Lyapunov
+// equations solved here by Kronecker products), the cross weight, statuses and allocations.
+
+#include <Eigen/LU>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <complex>
+#include <random>
+
+#include "ctrl/lqr/lqr.hpp"
+#include "support/allocation_counter.hpp"
+
+namespace {
+
+using ctrl::Matrix;
+using ctrl::SquareMatrix;
+using ctrl::Status;
+using Eigen::MatrixXd;
+
+// Cost matrix X of u = −Kx for the stage cost xᵀQx + 2xᵀNu + uᵀRu: the closed loop's Lyapunov
+// equation A_cᵀX + XA_c + M = 0 (continuous) or X = A_cᵀXA_c + M (discrete), with
+// M = Q − NK − KᵀNᵀ + KᵀRK, solved as one n²×n² linear system.
+MatrixXd cost_of_gain(bool discrete, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                      const MatrixXd& R, const MatrixXd& N, const MatrixXd& K) {
+  const Eigen::Index n = A.rows();
+  const MatrixXd Ac = A - B * K;
+  const MatrixXd M = Q - N * K - K.transpose() * N.transpose() + K.transpose() * R * K;
+  MatrixXd L = MatrixXd::Zero(n * n, n * n);
+  // vec(AcᵀX) = (I ⊗ Acᵀ) vec X, vec(XAc) = (Acᵀ ⊗ I) vec X, vec(AcᵀXAc) = (Acᵀ ⊗ Acᵀ) vec X.
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index k = 0; k < n; ++k)
+        for (Eigen::Index l = 0; l < n; ++l) {
+          // Row (i, j) of X's equation, column (k, l) of X, column-major vec index.
+          const Eigen::Index row = i + j * n, col = k + l * n;
+          double v = 0;
+          if (discrete) {
+            v = (row == col ? 1.0 : 0.0) - Ac(k, i) * Ac(l, j);
+          } else {
+            if (l == j) v += Ac(k, i);
+            if (k == i) v += Ac(l, j);
+          }
+          L(row, col) = v;
+        }
+  const Eigen::Map<const Eigen::VectorXd> m(M.data(), n * n);
+  const Eigen::VectorXd x =
+      L.partialPivLu().solve(discrete ? Eigen::VectorXd(m) : Eigen::VectorXd(-m));
+  MatrixXd X = Eigen::Map<const MatrixXd>(x.data(), n, n);
+  return (X + X.transpose()) / 2;
+}
+
+}  // namespace
+
+TEST_CASE("lqr of the double integrator: K = [1, sqrt 3], eigenvalues (-sqrt 3 ± i)/2", "[lqr]") {
+  SquareMatrix<double, 2> A;
+  A << 0, 1, 0, 0;
+  const Matrix<double, 2, 1> B(0, 1);
+  const auto res =
+      ctrl::lqr(A, B, SquareMatrix<double, 2>::Identity(), Matrix<double, 1, 1>::Constant(1));
+  REQUIRE(res.ok());
+  CHECK(res->K(0, 0) == Approx(1).epsilon(1e-13));
+  CHECK(res->K(0, 1) == Approx(std::sqrt(3.0)).epsilon(1e-13));
+  for (int i = 0; i < 2; ++i) {
+    CHECK(res->eigenvalues(i).real() == Approx(-std::sqrt(3.0) / 2).epsilon(1e-12));
+    CHECK(std::abs(res->eigenvalues(i).imag()) == Approx(0.5).epsilon(1e-12));
+  }
+  CHECK(res->eigenvalues(0).imag() == Approx(-res->eigenvalues(1).imag()).epsilon(1e-12));
+}
+
+TEST_CASE("scalar dlqr: K = abp/(r + b²p) from the closed-form p", "[lqr]") {
+  const double a = 1.5, b = 0.7, q = 2, r = 0.3;
+  const double c = r - q * b * b - a * a * r;
+  const double p = (-c + std::sqrt(c * c + 4 * b * b * q * r)) / (2 * b * b);
+  const auto one = [](double v) { return MatrixXd::Constant(1, 1, v); };
+  const auto res = ctrl::dlqr(one(a), one(b), one(q), one(r));
+  REQUIRE(res.ok());
+  CHECK(res->P(0) == Approx(p).epsilon(1e-13));
+  CHECK(res->K(0) == Approx(a * b * p / (r + b * b * p)).epsilon(1e-13));
+  CHECK(res->eigenvalues(0).real() == Approx(a - b * res->K(0)).epsilon(1e-13));
+  CHECK(std::abs(res->eigenvalues(0)) < 1);
+}
+
+TEST_CASE("K minimizes the cost among perturbed gains, with and without N", "[lqr]") {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss;
+  const auto random = [&](Eigen::Index r, Eigen::Index c) {
+    MatrixXd m(r, c);
+    for (Eigen::Index i = 0; i < m.size(); ++i)
+      m(i) = gauss(rng);
+    return m;
+  };
+  for (int trial = 0; trial < 6; ++trial) {
+    const bool discrete = trial % 2 == 1;
+    const bool cross = trial >= 2;
+    const Eigen::Index n = 3, m = 2;
+    const MatrixXd A = random(n, n) * (discrete ? 0.6 : 1.0);
+    const MatrixXd B = random(n, m);
+    const MatrixXd Cq = random(n, n);
+    const MatrixXd R = MatrixXd::Identity(m, m) + 0.2 * MatrixXd::Ones(m, m);
+    const MatrixXd N = cross ? MatrixXd(0.2 * random(n, m)) : MatrixXd::Zero(n, m);
+    // Q = CᵀC + N R⁻¹ Nᵀ makes Q − N R⁻¹ Nᵀ = CᵀC > 0.
+    const MatrixXd Q = Cq.transpose() * Cq + N * R.llt().solve(N.transpose());
+    const auto res = cross ? (discrete ? ctrl::dlqr(A, B, Q, R, N) : ctrl::lqr(A, B, Q, R, N))
+                           : (discrete ? ctrl::dlqr(A, B, Q, R) : ctrl::lqr(A, B, Q, R));
+    INFO("trial " << trial);
+    REQUIRE(res.ok());
+    const MatrixXd X = cost_of_gain(discrete, A, B, Q, R, N, res->K);
+    CHECK((X - res->P).cwiseAbs().maxCoeff() < 1e-9 * (1 + res->P.cwiseAbs().maxCoeff()));
+    for (int k = 0; k < 5; ++k) {
+      const MatrixXd K2 = res->K + 1e-3 * random(m, n);
+      const MatrixXd X2 = cost_of_gain(discrete, A, B, Q, R, N, K2);
+      const Eigen::SelfAdjointEigenSolver<MatrixXd> gap(X2 - X);
+      CHECK(gap.eigenvalues().minCoeff() > -1e-10);
+      CHECK(gap.eigenvalues().maxCoeff() > 0);
+    }
+  }
+}
+
+TEST_CASE("lqr passes on the Riccati solver's failure", "[lqr]") {
+  SquareMatrix<double, 2> A;
+  A << 2, 0, 0, -0.5;
+  const Matrix<double, 2, 1> B(0, 1);
+  const auto c =
+      ctrl::lqr(A, B, SquareMatrix<double, 2>::Identity(), Matrix<double, 1, 1>::Constant(1));
+  CHECK(c.status() == Status::NotStabilizable);
+  CHECK(std::string(c.message()) == "(A, B) is not stabilizable");
+  const auto d =
+      ctrl::dlqr(A, B, SquareMatrix<double, 2>::Identity(), Matrix<double, 1, 1>::Constant(-1));
+  CHECK(d.status() == Status::NotConvex);
+  const MatrixXd Ad = A;
+  const auto wrong =
+      ctrl::dlqr(Ad, MatrixXd::Ones(3, 1), MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  CHECK(wrong.status() == Status::InvalidInput);
+}
+
+TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic sizes",
+          "[lqr][are]") {
+  SquareMatrix<double, 4> A;
+  A << 1, 0.1, 0, 0, 0, 1, 0.1, 0, 0, 0, 1, 0.1, 0.05, 0, 0, 1;
+  const Matrix<double, 4, 1> B(0, 0, 0.005, 0.1);
+  const Matrix<double, 4, 1> N(0.01, 0, 0, 0.02);
+  const SquareMatrix<double, 4> Q = SquareMatrix<double, 4>::Identity();
+  const Matrix<double, 1, 1> R = Matrix<double, 1, 1>::Constant(1);
+  ctrl::AreOptions<double> off;
+  off.check_preconditions = false;
+  bool all_ok = true;
+  ctrl::LqrSolution<double, 4, 1> s1, s2;
+  SquareMatrix<double, 4> p_on, p_off;
+  const long allocations = ctrl_test::count_allocations([&] {
+    const auto d = ctrl::dlqr(A, B, Q, R, N);
+    const auto c = ctrl::lqr(A, B, Q, R);
+    const auto on = ctrl::dare(A, B, Q, R);
+    const auto off_d = ctrl::dare(A, B, Q, R, off);
+    const auto off_c = ctrl::care(A, B, Q, R, N, off);
+    all_ok = d.ok() && c.ok() && on.ok() && off_d.ok() && off_c.ok();
+    s1 = d.value();
+    s2 = c.value();
+    p_on = on.value();
+    p_off = off_d.value();
+  });
+  CHECK(all_ok);
+  CHECK(allocations == 0);
+  // Skipping the checks does not change the answer.
+  CHECK(p_on == p_off);
+  const MatrixXd Ad = A, Bd = B, Qd = Q, Rd = R, Nd = N;
+  const auto dd = ctrl::dlqr(Ad, Bd, Qd, Rd, Nd);
+  const auto cd = ctrl::lqr(Ad, Bd, Qd, Rd);
+  REQUIRE((dd.ok() && cd.ok()));
+  CHECK((dd->K - s1.K).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((cd->K - s2.K).cwiseAbs().maxCoeff() < 1e-12);
+}
