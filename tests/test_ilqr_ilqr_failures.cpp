@@ -31,6 +31,19 @@ QuadraticCost<double, 2, 1> cost() {
                                      100 * Matrix<double, 2, 2>::Identity(), X::Zero());
 }
 
+// J of the guess u ≡ 0, rolled out here.
+double rollout_cost_of_zero() {
+  const auto c = cost();
+  const U zero = U::Zero();
+  X x = x0;
+  double J = 0;
+  for (int t = 0; t < N; ++t) {
+    J += c.stage(t, x, zero);
+    x = pendulum(x, zero);
+  }
+  return J + c.terminal(x);
+}
+
 bool finite_trajectory(const Solver& s) {
   for (const auto& x : s.states())
     if (!x.allFinite()) return false;
@@ -119,6 +132,24 @@ TEST_CASE("Stopping rules are reported as status and reason") {
   const auto u = by_control.solve(pendulum, cost(), x0);
   CHECK(u.ok());
   CHECK(u->reason == StopReason::ControlChange);
+
+  // CostChange on its own: with a large regularization the expected-reduction rule cannot fire
+  // (it needs μ ≤ mu_min), and the first, heavily damped step changes J by less than the
+  // tolerance.
+  options = IlqrOptions<double>{};
+  options.mu_initial = 1e8;
+  options.cost_tolerance = 1e-4;
+  Solver damped(N, options);
+  const auto d = damped.solve(pendulum, cost(), x0);
+  CHECK(d.ok());
+  CHECK(d->reason == StopReason::CostChange);
+  CHECK(d->iterations == 1);
+  REQUIRE(damped.log().size() == 1u);
+  CHECK(damped.log().front().regularization > options.mu_min);
+  CHECK(damped.log().front().accepted);
+  const double J0 = rollout_cost_of_zero();
+  CHECK(d->cost < J0);
+  CHECK(J0 - d->cost <= 1e-4 * J0);
 
   // A cost that is concave in u with too small a regularization cap: NotConvex.
   options = IlqrOptions<double>{};

@@ -18,6 +18,17 @@ struct LinearMap {
   }
 };
 
+// The same map with its exact Jacobians as a member, which the solver uses instead of AutoDiff.
+struct LinearMapWithJacobians : LinearMap {
+  mutable int calls = 0;
+  void jacobians(const Vector<double, 3>&, const Vector<double, 2>&, Matrix<double, 3, 3>& Ja,
+                 Matrix<double, 3, 2>& Jb) const {
+    ++calls;
+    Ja = A;
+    Jb = B;
+  }
+};
+
 LinearMap make_map() {
   LinearMap f;
   f.A << 1.02, 0.1, 0, -0.05, 0.98, 0.1, 0.01, 0, 1.01;
@@ -100,4 +111,23 @@ TEST_CASE("A solve with fixed sizes allocates nothing") {
       ctrl_test::count_allocations([&] { ok = solver.solve(f, cost, x0, guess).ok(); });
   CHECK(ok);
   CHECK(allocations == 0);
+}
+
+TEST_CASE("A map's own Jacobians replace AutoDiff and give the same solve") {
+  constexpr int N = 15;
+  LinearMapWithJacobians g;
+  static_cast<LinearMap&>(g) = make_map();
+  const QuadraticCost<double, 3, 2> cost(
+      Matrix<double, 3, 3>::Identity(), 0.1 * Matrix<double, 2, 2>::Identity(),
+      10 * Matrix<double, 3, 3>::Identity(), Vector<double, 3>(1, 0, -1));
+  const Vector<double, 3> x0(0.5, -0.5, 0);
+  Ilqr<double, 3, 2> by_autodiff(N), by_member(N);
+  const auto a = by_autodiff.solve(static_cast<const LinearMap&>(g), cost, x0);
+  const auto b = by_member.solve(g, cost, x0);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  CHECK(g.calls >= N);  // one call per stage and expansion
+  CHECK(b->cost == Approx(a->cost).epsilon(1e-14));
+  for (int t = 0; t < N; ++t)
+    CHECK((by_member.K(t) - by_autodiff.K(t)).norm() < 1e-12);
 }

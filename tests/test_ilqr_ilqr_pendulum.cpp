@@ -128,6 +128,25 @@ TEST_CASE("Box limits hold at every step and cost at least the unlimited optimum
     CHECK(at_bound > 0);
     CHECK(r->cost >= unlimited->cost);
     CHECK(rollout_cost(cost, limited.inputs()) == Approx(r->cost).epsilon(1e-14));
+    // The policy's feedback is the time-varying LQR along the limited nominal (every row acts,
+    // also where the plan rides the bound): the same recursion written out here on the
+    // linearization about (x̄, ū), P_N = Qf, K_t = (R + BᵀPB)⁻¹BᵀPA, P_t = Q + AᵀP(A − BK_t).
+    Matrix<double, 2, 2> P = 100 * Matrix<double, 2, 2>::Identity();
+    double gain_error = 0;
+    double saturated_gain = 0;
+    for (int t = N - 1; t >= 0; --t) {
+      const auto lin = linearize(pendulum, limited.x_bar(t), limited.u_bar(t));
+      const Matrix<double, 1, 1> S =
+          Matrix<double, 1, 1>::Constant(0.05) + lin.B.transpose() * P * lin.B;
+      const Matrix<double, 1, 2> K = S.inverse() * (lin.B.transpose() * P * lin.A);
+      P = X(1.0, 0.1).asDiagonal().toDenseMatrix() + lin.A.transpose() * P * (lin.A - lin.B * K);
+      P = 0.5 * (P + P.transpose()).eval();
+      gain_error = std::max(gain_error, (limited.policy_gain(t) - K).norm() / K.norm());
+      if (std::abs(limited.u_bar(t)(0)) == 4.0)
+        saturated_gain = std::max(saturated_gain, limited.policy_gain(t).norm());
+    }
+    CHECK(gain_error < 1e-9);
+    CHECK(saturated_gain > 1.0);
     // The policy respects the limits away from the nominal too.
     const auto policy = limited.policy(0.05);
     for (int t = 0; t < N; ++t) {

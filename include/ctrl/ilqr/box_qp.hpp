@@ -16,6 +16,7 @@
 
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
+#include "ctrl/ilqr/cholesky_solve.hpp"
 
 namespace ctrl {
 
@@ -98,7 +99,7 @@ class BoxQp {
       trial_.noalias() = H * search_;
       trial_ += g;
       trial_ = -trial_.cwiseProduct(free_);
-      llt_.solveInPlace(trial_);
+      cholesky_solve_in_place(llt_.matrixLLT(), trial_);
       search_ = (trial_ - x_).cwiseProduct(free_);
       const Scalar slope = search_.dot(grad_);
       if (!(slope < 0)) return {};  // no descent left: at the minimizer to rounding
@@ -132,7 +133,7 @@ class BoxQp {
   void solve_free(Eigen::MatrixBase<Rhs>& rhs) const {
     for (Index i = 0; i < x_.size(); ++i)
       if (free_(i) == Scalar(0)) rhs.row(i).setZero();
-    if (free_.sum() > Scalar(0)) llt_.solveInPlace(rhs);
+    if (free_.sum() > Scalar(0)) cholesky_solve_in_place(llt_.matrixLLT(), rhs);
   }
 
  private:

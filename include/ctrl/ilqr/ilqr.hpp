@@ -15,7 +15,9 @@
 /// Todorov (2012): a regularization μ on Huu or on the cost-to-go Hessian with a multiplicative
 /// increase/decrease schedule, and a line search over α accepted by the ratio of actual to
 /// expected reduction. Control limits use the box QP of control-limited DDP (Tassa, Mansard
-/// and Todorov 2014), whose clamped directions are removed from K.
+/// and Todorov 2014), whose clamped directions are removed from K; the tracking policy of a
+/// bounded solve takes its feedback from a time-varying LQR along the limited trajectory
+/// instead, so that it corrects model error on saturated arcs too (see `Ilqr::policy`).
 
 #include <Eigen/Cholesky>
 #include <Eigen/StdVector>
@@ -23,18 +25,31 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/ilqr/box_qp.hpp"
+#include "ctrl/ilqr/cholesky_solve.hpp"
 #include "ctrl/ilqr/cost.hpp"
 #include "ctrl/ilqr/policy.hpp"
 #include "ctrl/lqr/riccati_recursion.hpp"
 #include "ctrl/model/linearize.hpp"
 
 namespace ctrl {
+
+namespace detail {
+/// True when the map f has a member `f.jacobians(x, u, A, B)` filling A = ∂f/∂x, B = ∂f/∂u.
+template <class F, class X, class U, class A, class B, class = void>
+struct has_jacobians : std::false_type {};
+template <class F, class X, class U, class A, class B>
+struct has_jacobians<F, X, U, A, B,
+                     std::void_t<decltype(std::declval<const F&>().jacobians(
+                         std::declval<const X&>(), std::declval<const U&>(), std::declval<A&>(),
+                         std::declval<B&>()))>> : std::true_type {};
+}  // namespace detail
 
 /// Where the regularization μ enters the backward pass (Tassa, Erez and Todorov 2012).
 enum class Regularization {
@@ -96,6 +111,14 @@ struct IlqrSummary {
 
 /// iLQR / DDP solver with storage for a horizon of N stages (fixed sizes Nx, Nu).
 ///
+/// The map f is a functor templated on the scalar, `Vector<T, Nx> f(const Vector<T, Nx>&,
+/// const Vector<T, Nu>&)`. Its Jacobians come from `ctrl::linearize` (AutoDiff or central
+/// differences, `options.differentiation`) unless f has a member
+/// `void jacobians(const StateVector& x, const InputVector& u, Matrix<Scalar, Nx, Nx>& A,
+/// Matrix<Scalar, Nx, Nu>& B) const` giving exact A = ∂f/∂x, B = ∂f/∂u, which is then used
+/// instead (closed-form derivatives are cheaper than AutoDiff). DDP's second derivatives
+/// always come from `ctrl::weighted_hessian`.
+///
 /// All storage — nominal and trial trajectories, stage expansions, the Riccati recursion, the
 /// box QP and the log (capacity max_iterations) — is allocated at construction, so a solve
 /// allocates nothing. After a solve, `x_bar`, `u_bar`, `K`, `k` give the nominal trajectory and
@@ -123,6 +146,7 @@ class Ilqr {
         valid_(horizon >= 1),
         options_(options),
         riccati_(horizon_),
+        tracking_(horizon_),
         x_bar_(size(horizon_ + 1), StateVector::Zero()),
         u_bar_(size(horizon_), InputVector::Zero()),
         x_new_(x_bar_),
@@ -155,7 +179,8 @@ class Ilqr {
   /// trajectory is kept), `InvalidInput` (non-finite x0 or guess, a guess of the wrong length,
   /// bad bounds or an invalid cost), `NumericalFailure` (the guess rolls out to a non-finite
   /// trajectory, or no step size gave a finite, decreasing cost even at the largest μ),
-  /// `NotConvex` (the backward pass stayed indefinite up to mu_max). On every failure after
+  /// `NotConvex` (the backward pass, or with bounds the tracking LQR, stayed indefinite up to
+  /// mu_max). On every failure after
   /// the first rollout the stored trajectory is the last accepted one, never NaN.
   template <class Dynamics, class Cost>
   Result<IlqrSummary<Scalar>> solve(const Dynamics& f, const Cost& cost, const StateVector& x0,
@@ -173,6 +198,7 @@ class Ilqr {
   Result<IlqrSummary<Scalar>> solve(const Dynamics& f, const Cost& cost, const StateVector& x0) {
     log_.clear();
     summary_ = IlqrSummary<Scalar>{};
+    tracking_from_lqr_ = false;
     if (!valid_) return fail(Status::InvalidInput, "the horizon must be at least 1");
     if (!x0.allFinite()) return fail(Status::InvalidInput, "the initial state is not finite");
     if ((lower_.array() > upper_.array()).any() || lower_.array().isNaN().any() ||
@@ -208,8 +234,7 @@ class Ilqr {
     mu_ = options_.mu_initial;
     delta_ = Scalar(1);
     for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
-      if (!expand(f, cost))
-        return fail(Status::NumericalFailure, "the expansion about the nominal is not finite");
+      expand(f, cost);
       if (const Outcome back = backward(f); !back.ok()) return fail(back.status(), back.message());
       IlqrIteration<Scalar> entry;
       entry.iteration = iteration;
@@ -262,11 +287,17 @@ class Ilqr {
       entry.accepted = true;
       log_.push_back(entry);
       if (reduction <= options_.cost_tolerance * scale)
-        return finalize(f, cost, "cost change below tolerance", StopReason::CostChange);
+        return finalize(f, cost, Status::Ok, "cost change below tolerance", StopReason::CostChange);
       if (alpha == Scalar(1) &&
           control_change <= options_.control_tolerance * std::max(Scalar(1), control_size))
-        return finalize(f, cost, "control change below tolerance", StopReason::ControlChange);
+        return finalize(f, cost, Status::Ok, "control change below tolerance",
+                        StopReason::ControlChange);
     }
+    // Gains for the returned nominal: expand again unless the last iteration was rejected
+    // (its expansion is already about the nominal).
+    if (log_.empty() || log_.back().accepted)
+      return finalize(f, cost, Status::MaxIterations, "iteration limit reached",
+                      StopReason::IterationCap);
     return finish(Status::MaxIterations, "iteration limit reached", StopReason::IterationCap);
   }
 
@@ -280,12 +311,22 @@ class Ilqr {
     x_bar_.back() = x_bar_[x_bar_.size() - 2];
   }
 
-  /// The tracking policy u = ū_t − K_t (x − x̄_t) of eq. 3.48 (clamped to the bounds), for
+  /// The tracking policy u = clamp(ū_t − K_t (x − x̄_t), lower, upper) of eq. 3.48, for
   /// `simulate` with sample time dt (the step of the discrete map). Copies the trajectory.
+  ///
+  /// Without bounds K_t is the gain of the last backward pass. With bounds it is not: the
+  /// optimizer's gain has the rows of the inputs clamped at the bound removed (control-limited
+  /// DDP: at the optimum a small state change does not move a clamped input, which is what the
+  /// backward pass needs), so along a saturated arc it gives no feedback at all and the model
+  /// error of the plan is never corrected. The policy instead uses `policy_gain(t)`, the gain
+  /// of the time-varying LQR of the linearization about the returned nominal with the cost's
+  /// Hessians as weights, computed through the same Riccati recursion at the end of a bounded
+  /// solve. Every row acts; when the plant is off the plan the correction pushes the input
+  /// off the bound in the direction that helps, and the clip keeps the output in the box.
   Policy policy(Scalar dt) const {
     typename Policy::Gains gains(size(horizon_));
     for (Index t = 0; t < horizon_; ++t)
-      gains[size(t)] = riccati_.K(t);
+      gains[size(t)] = policy_gain(t);
     return Policy(x_bar_, u_bar_, std::move(gains), dt, lower_, upper_);
   }
 
@@ -300,6 +341,11 @@ class Ilqr {
   const GainMatrix& K(Index t) const { return riccati_.K(t); }
   /// Feedforward k_t of the last backward pass.
   const InputVector& k(Index t) const { return riccati_.k(t); }
+  /// Feedback gain of the tracking policy at stage t: K_t itself for an unbounded solve; for a
+  /// bounded one the gain of the time-varying LQR along the returned nominal (see `policy`).
+  const GainMatrix& policy_gain(Index t) const {
+    return tracking_from_lqr_ ? tracking_.K(t) : riccati_.K(t);
+  }
   /// One entry per iteration of the last solve.
   const std::vector<IlqrIteration<Scalar>>& log() const { return log_; }
   /// Summary of the last solve.
@@ -324,32 +370,44 @@ class Ilqr {
     return Result<IlqrSummary<Scalar>>(status, message, summary_);
   }
 
+  // The end of a solve that returns a trajectory with its gains: with bounds, the tracking
+  // gains of the policy come from the time-varying LQR along the returned nominal.
   Result<IlqrSummary<Scalar>> finish(Status status, const char* message, StopReason reason) {
+    if (bounded_) {
+      if (const Outcome lqr = tracking_lqr(); !lqr.ok()) return fail(lqr.status(), lqr.message());
+    }
+    tracking_from_lqr_ = bounded_;
     summary_.reason = reason;
     summary_.regularization = mu_;
     return Result<IlqrSummary<Scalar>>(status, message, summary_);
   }
 
-  // After a converged step: one more expansion and backward pass so that K and k belong to
+  // After an accepted step: one more expansion and backward pass so that K and k belong to
   // the returned nominal.
   template <class Dynamics, class Cost>
-  Result<IlqrSummary<Scalar>> finalize(const Dynamics& f, const Cost& cost, const char* message,
-                                       StopReason reason) {
-    if (!expand(f, cost))
-      return fail(Status::NumericalFailure, "the expansion about the nominal is not finite");
+  Result<IlqrSummary<Scalar>> finalize(const Dynamics& f, const Cost& cost, Status status,
+                                       const char* message, StopReason reason) {
+    expand(f, cost);
     if (const Outcome back = backward(f); !back.ok()) return fail(back.status(), back.message());
-    return finish(Status::Ok, message, reason);
+    return finish(status, message, reason);
   }
 
-  // Eq. 3.46 about the nominal: A_t, B_t by differentiation of f, cost expansion; c_t = 0.
+  // Eq. 3.46 about the nominal: A_t, B_t from the map's own `jacobians` when it has one, by
+  // differentiation of f otherwise; the cost expansion; c_t = 0. Non-finite entries are left
+  // for the Riccati recursion to detect (it checks every stage it reads).
   template <class Dynamics, class Cost>
-  bool expand(const Dynamics& f, const Cost& cost) {
+  void expand(const Dynamics& f, const Cost& cost) {
     for (Index t = 0; t < horizon_; ++t) {
       Stage& s = stages_[size(t)];
-      const LinearModel<Scalar, Nx, Nu> J =
-          linearize(f, x_bar_[size(t)], u_bar_[size(t)], options_.differentiation);
-      s.A = J.A;
-      s.B = J.B;
+      if constexpr (detail::has_jacobians<Dynamics, StateVector, InputVector,
+                                          Matrix<Scalar, Nx, Nx>, Matrix<Scalar, Nx, Nu>>::value) {
+        f.jacobians(x_bar_[size(t)], u_bar_[size(t)], s.A, s.B);
+      } else {
+        const LinearModel<Scalar, Nx, Nu> J =
+            linearize(f, x_bar_[size(t)], u_bar_[size(t)], options_.differentiation);
+        s.A = J.A;
+        s.B = J.B;
+      }
       cost.stage_expansion(t, x_bar_[size(t)], u_bar_[size(t)], stage_cost_);
       s.Q = stage_cost_.Q;
       s.R = stage_cost_.R;
@@ -357,11 +415,8 @@ class Ilqr {
       s.q = stage_cost_.q;
       s.r = stage_cost_.r;
       s.alpha = stage_cost_.value;
-      if (!s.A.allFinite() || !s.B.allFinite()) return false;
     }
     cost.terminal_expansion(x_bar_.back(), terminal_cost_);
-    return terminal_cost_.Q.allFinite() && terminal_cost_.q.allFinite() &&
-           std::isfinite(terminal_cost_.value);
   }
 
   // Eq. 3.47 through the Riccati recursion, raising μ until the gain step succeeds.
@@ -383,7 +438,10 @@ class Ilqr {
       const Outcome out = riccati_.solve(stage, terminal_cost_.Q, terminal_cost_.q,
                                          terminal_cost_.value, second_order, gains);
       if (out.ok()) return out;
-      if (out.status() != Status::NotConvex && out.status() != Status::NumericalFailure) return out;
+      // With fixed sizes the recursion reports InvalidInput only for non-finite stage data:
+      // the derivatives of f or of the cost at the nominal.
+      if (out.status() == Status::InvalidInput)
+        return {Status::NumericalFailure, "the expansion about the nominal is not finite"};
       increase_mu();
       if (mu_ > options_.mu_max)
         return {Status::NotConvex,
@@ -404,19 +462,7 @@ class Ilqr {
       Huu_reg_.noalias() += mu_ * (s.B.transpose() * s.B);
       Hux_reg_.noalias() += mu_ * (s.B.transpose() * s.A);
     }
-    if (!bounded_) {
-      llt_.compute(Huu_reg_);
-      if (llt_.info() != Eigen::Success) return {Status::NotConvex, "Huu is not definite"};
-      const Scalar floor =
-          Scalar(Nu) * std::numeric_limits<Scalar>::epsilon() * Huu_reg_.cwiseAbs().maxCoeff();
-      for (Index i = 0; i < Nu; ++i) {
-        const Scalar pivot = llt_.matrixLLT()(i, i);
-        if (!(pivot * pivot > floor)) return {Status::NotConvex, "Huu is not definite"};
-      }
-      K = llt_.solve(Hux_reg_);
-      k = llt_.solve(H.hu);
-      return {};
-    }
+    if (!bounded_) return cholesky_gains(H.hu, K, k);
     const InputVector& u = u_bar_[size(t)];
     const Outcome qp =
         box_qp_.solve(Huu_reg_, H.hu, lower_ - u, upper_ - u, InputVector(-k), options_.box_qp);
@@ -425,6 +471,51 @@ class Ilqr {
     K = Hux_reg_;
     box_qp_.solve_free(K);
     return {};
+  }
+
+  // K = Huu_reg_⁻¹ Hux_reg_, k = Huu_reg_⁻¹ hu by Cholesky; NotConvex when Huu_reg_ is not
+  // positive definite (a failed factorization or a squared pivot below Nu·ε·max|Huu|).
+  Outcome cholesky_gains(const InputVector& hu, GainMatrix& K, InputVector& k) {
+    llt_.compute(Huu_reg_);
+    if (llt_.info() != Eigen::Success) return {Status::NotConvex, "Huu is not definite"};
+    const Scalar floor =
+        Scalar(Nu) * std::numeric_limits<Scalar>::epsilon() * Huu_reg_.cwiseAbs().maxCoeff();
+    for (Index i = 0; i < Nu; ++i) {
+      const Scalar pivot = llt_.matrixLLT()(i, i);
+      if (!(pivot * pivot > floor)) return {Status::NotConvex, "Huu is not definite"};
+    }
+    K = Hux_reg_;
+    cholesky_solve_in_place(llt_.matrixLLT(), K);
+    k = hu;
+    cholesky_solve_in_place(llt_.matrixLLT(), k);
+    return {};
+  }
+
+  // The tracking gains for bounded problems: the time-varying LQR of the linearization about
+  // the returned nominal with the cost's Hessians as weights (eqs. 3.29–3.31 through the same
+  // recursion, without bounds), K_t = (R + BᵀPB)⁻¹(Sᵀ + BᵀPA). Every row of the gain acts, also
+  // at stages where the plan rides a bound; the policy clips its output to the box. If the
+  // cost's Hessian makes Huu indefinite, μI is added with the same schedule; NotConvex beyond
+  // mu_max.
+  Outcome tracking_lqr() {
+    const auto stage = [this](Index t) -> const Stage& { return stages_[size(t)]; };
+    Scalar mu = 0;
+    Scalar delta = 1;
+    for (;;) {
+      const auto gains = [this, mu](Index, const Hamiltonian& H, GainMatrix& K, InputVector& k) {
+        Huu_reg_ = H.Huu;
+        Huu_reg_.diagonal().array() += mu;
+        Hux_reg_ = H.Hxu.transpose();
+        return cholesky_gains(H.hu, K, k);
+      };
+      const Outcome out = tracking_.solve(stage, terminal_cost_.Q, terminal_cost_.q,
+                                          terminal_cost_.value, NoModification{}, gains);
+      if (out.ok()) return out;
+      delta = std::max(options_.mu_factor, delta * options_.mu_factor);
+      mu = std::max(options_.mu_min, mu * delta);
+      if (mu > options_.mu_max)
+        return {Status::NotConvex, "the tracking LQR along the limited trajectory is indefinite"};
+    }
   }
 
   // −ΔJ_expected(α) = α Σ huᵀk − ½α² Σ kᵀHuu k (positive for a descent step).
@@ -469,6 +560,8 @@ class Ilqr {
   bool valid_;
   IlqrOptions<Scalar> options_;
   RiccatiRecursion<Scalar, Nx, Nu> riccati_;
+  RiccatiRecursion<Scalar, Nx, Nu> tracking_;  // the tracking LQR of bounded solves
+  bool tracking_from_lqr_ = false;
   States x_bar_;
   Inputs u_bar_;
   States x_new_;
