@@ -26,7 +26,6 @@ using Inputs = std::vector<V1, Eigen::aligned_allocator<V1>>;
 
 // A discrete linear map x⁺ = A x + B u, templated on the scalar like every model.
 struct LinearMap {
-  static constexpr int nx = 2, nu = 1;
   M2 A = (M2() << 1.0, 0.1, 0.3, 0.95).finished();
   ctrl::Matrix<double, 2, 1> B = (ctrl::Matrix<double, 2, 1>() << 0.0, 0.1).finished();
   template <class T>

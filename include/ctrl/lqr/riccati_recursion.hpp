@@ -80,10 +80,10 @@ struct CholeskyGainStep {
     if (llt.info() != Eigen::Success) return {Status::NotConvex, "Huu is not positive definite"};
     const Index m = H.Huu.rows();
     const Scalar scale = m == 0 ? Scalar(0) : H.Huu.cwiseAbs().maxCoeff();
-    const Scalar floor = Scalar(m) * std::numeric_limits<Scalar>::epsilon() * scale;
+    const Scalar threshold = Scalar(m) * std::numeric_limits<Scalar>::epsilon() * scale;
     for (Index i = 0; i < m; ++i) {
       const Scalar pivot = llt.matrixLLT()(i, i);
-      if (!(pivot * pivot > floor)) return {Status::NotConvex, "Huu is not positive definite"};
+      if (!(pivot * pivot > threshold)) return {Status::NotConvex, "Huu is not positive definite"};
     }
     K = llt.solve(H.Hxu.transpose());
     k = llt.solve(H.hu);

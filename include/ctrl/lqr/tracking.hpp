@@ -85,7 +85,8 @@ class TrackingLqr {
     return Out(std::move(policy));
   }
 
-  /// The input at time t from state x.
+  /// The input at time t from state x. Precondition: the policy came from a successful
+  /// `tracking_lqr` (an empty policy has no stage).
   InputVector operator()(Scalar t, const StateVector& x) const {
     const Index i = stage(t);
     const auto s = static_cast<std::size_t>(i);
@@ -95,7 +96,8 @@ class TrackingLqr {
     return u;
   }
 
-  /// The stage used at time t.
+  /// The stage used at time t: ⌊t/dt⌋ (with a 1e-9 allowance so that t = k·dt computed in
+  /// floating point maps to k), clamped to [0, N−1].
   Index stage(Scalar t) const {
     const Scalar position = std::floor(t / dt_ + Scalar(1e-9));
     const Index last = horizon() - 1;
