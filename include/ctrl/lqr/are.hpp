@@ -58,8 +58,9 @@ struct AreOptions {
   /// Relative tolerance of the symmetry, definiteness and PBH rank checks.
   Scalar check_tolerance = default_check_tolerance<Scalar>();
   /// The final check accepts P when ‖residual‖₁ ≤ residual_tolerance times the sum of the
-  /// 1-norms of the residual's terms.
-  Scalar residual_tolerance = std::sqrt(std::numeric_limits<Scalar>::epsilon());
+  /// 1-norms of the residual's terms (default ε^(1/3), about 6e-6 for double: loose enough for
+  /// the ill-conditioned CAREX examples, tight enough to catch a breakdown).
+  Scalar residual_tolerance = std::cbrt(std::numeric_limits<Scalar>::epsilon());
 };
 
 namespace detail {
@@ -106,27 +107,90 @@ int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options) {
   return -1;
 }
 
-/// True when every eigenvalue of M lies in the open unit disc, shown by squaring M until
-/// ‖M^(2^j)‖₁ < 1/2 (then ρ(M)^(2^j) ≤ ‖M^(2^j)‖₁ < 1). False when the powers never shrink
-/// within the bound or overflow.
-template <typename Scalar, int Nx>
-bool powers_vanish(SquareMatrix<Scalar, Nx> M) {
-  SquareMatrix<Scalar, Nx> square(M.rows(), M.cols());
-  for (int j = 0; j < 64; ++j) {
-    const Scalar norm = norm1(M);
-    if (!(norm < std::numeric_limits<Scalar>::infinity())) return false;
-    if (norm < Scalar(0.5)) return true;
-    square.noalias() = M * M;
-    M = square;
-  }
-  return false;
-}
-
 /// The input data after the cross term has been folded in: Ā, Q̄ and G = B R⁻¹ Bᵀ.
 template <typename Scalar, int Nx>
 struct ReducedAre {
   SquareMatrix<Scalar, Nx> A, Q, G;
 };
+
+/// True when every eigenvalue of M lies in the open unit disc, by Gelfand's bound
+/// ρ(M) ≤ ‖M^(2^j)‖₁^(1/2^j): M is squared (normalized each time, so nothing overflows) until
+/// ‖M^(2^j)‖₁ < 1/2. False when that does not happen within 64 squarings.
+template <typename Scalar, int Nx>
+bool powers_vanish(SquareMatrix<Scalar, Nx> M) {
+  SquareMatrix<Scalar, Nx> square(M.rows(), M.cols());
+  const Scalar log_half = std::log(Scalar(0.5));
+  Scalar log_scale = Scalar(0);  // M^(2^j) = exp(log_scale) · M
+  for (int j = 0; j < 64; ++j) {
+    const Scalar norm = norm1(M);
+    if (!(norm < std::numeric_limits<Scalar>::infinity())) return false;
+    if (norm == Scalar(0)) return true;
+    const Scalar log_bound = log_scale + std::log(norm);
+    if (log_bound < log_half) return true;
+    M /= norm;
+    square.noalias() = M * M;
+    M = square;
+    log_scale = Scalar(2) * log_bound;
+  }
+  return false;
+}
+
+/// Start of the doubling iteration for the CARE AᵀX + XA − XGX + H = 0 from its Cayley
+/// transform with shift γ > ρ(A) (Chu, Fan and Lin 2005): with A_γ = A − γI and
+/// W_γ = A_γᵀ + H A_γ⁻¹ G, A_0 = I + 2γ W_γ⁻ᵀ, G_0 = 2γ A_γ⁻¹ G W_γ⁻¹, H_0 = 2γ W_γ⁻¹ H A_γ⁻¹.
+/// False when the transform is not finite.
+template <typename Scalar, int Nx>
+bool care_start(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar, Nx>& G,
+                const SquareMatrix<Scalar, Nx>& H, Scalar gamma, SdaState<Scalar, Nx>& s) {
+  using Square = SquareMatrix<Scalar, Nx>;
+  Square Ag = A;
+  Ag.diagonal().array() -= gamma;
+  const Eigen::PartialPivLU<Square> lu_ag(Ag);
+  const Square AgiG = lu_ag.solve(G);     // A_γ⁻¹ G
+  Square T = lu_ag.transpose().solve(H);  // A_γ⁻ᵀ H
+  const Square HAgi = T.transpose();      // H A_γ⁻¹
+  Square W = Ag.transpose();
+  W.noalias() += H * AgiG;  // W_γ
+  const Eigen::PartialPivLU<Square> lu_w(W);
+  s.A = lu_w.inverse();
+  s.A.transposeInPlace();
+  s.A *= Scalar(2) * gamma;
+  s.A.diagonal().array() += Scalar(1);           // I + 2γ W_γ⁻ᵀ
+  T = lu_w.transpose().solve(AgiG.transpose());  // W_γ⁻ᵀ G A_γ⁻ᵀ
+  s.G = (Scalar(2) * gamma) * T.transpose();
+  T = lu_w.solve(HAgi);
+  s.H = (Scalar(2) * gamma) * T;
+  s.G = (s.G + s.G.transpose()) / Scalar(2);
+  s.H = (s.H + s.H.transpose()) / Scalar(2);
+  return s.A.allFinite() && s.G.allFinite() && s.H.allFinite();
+}
+
+/// Cayley shift for care_start: γ = ‖A‖_F + √(‖G‖_F ‖H‖_F) > ρ(A) keeps A_γ invertible; its size
+/// only changes the number of doubling steps logarithmically.
+template <typename Scalar, int Nx>
+Scalar care_shift(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar, Nx>& G,
+                  const SquareMatrix<Scalar, Nx>& H) {
+  const Scalar gamma = A.norm() + std::sqrt(G.norm() * H.norm());
+  return gamma > Scalar(0) ? gamma : Scalar(1);
+}
+
+/// CARE residual ĀᵀP + PĀ − PGP + Q̄ into `residual`, the closed loop Ā − GP into `closed`;
+/// returns the sum of the 1-norms of the residual's terms (the scale of its rounding error).
+template <typename Scalar, int Nx>
+Scalar care_residual(const ReducedAre<Scalar, Nx>& d, const SquareMatrix<Scalar, Nx>& P,
+                     SquareMatrix<Scalar, Nx>& residual, SquareMatrix<Scalar, Nx>& closed) {
+  using Square = SquareMatrix<Scalar, Nx>;
+  const Index n = P.rows();
+  Square GP(n, n);
+  GP.noalias() = d.G * P;
+  closed = d.A - GP;
+  Square PA(n, n);
+  PA.noalias() = P * d.A;
+  residual.noalias() = P * GP;
+  const Scalar terms = Scalar(2) * norm1(PA) + norm1(residual) + norm1(d.Q);
+  residual = PA + PA.transpose() - residual + d.Q;
+  return terms;
+}
 
 template <typename Scalar, int Nx>
 using AreResult = Result<SquareMatrix<Scalar, Nx>>;
@@ -196,30 +260,8 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
     s.G = d.G;
     s.H = d.Q;
   } else {
-    // Cayley shift: γ > ‖Ā‖_F ≥ ρ(Ā) keeps A_γ invertible; its size only changes the count of
-    // doubling steps logarithmically.
-    gamma = d.A.norm() + std::sqrt(d.G.norm() * d.Q.norm());
-    if (!(gamma > Scalar(0))) gamma = Scalar(1);
-    Square Ag = d.A;
-    Ag.diagonal().array() -= gamma;
-    const Eigen::PartialPivLU<Square> lu_ag(Ag);
-    const Square AgiG = lu_ag.solve(d.G);     // A_γ⁻¹ G
-    Square T = lu_ag.transpose().solve(d.Q);  // A_γ⁻ᵀ Q̄
-    const Square QAgi = T.transpose();        // Q̄ A_γ⁻¹
-    Square W = Ag.transpose();
-    W.noalias() += d.Q * AgiG;  // W_γ
-    const Eigen::PartialPivLU<Square> lu_w(W);
-    s.A = lu_w.inverse();
-    s.A.transposeInPlace();
-    s.A *= Scalar(2) * gamma;
-    s.A.diagonal().array() += Scalar(1);           // I + 2γ W_γ⁻ᵀ
-    T = lu_w.transpose().solve(AgiG.transpose());  // W_γ⁻ᵀ G A_γ⁻ᵀ
-    s.G = (Scalar(2) * gamma) * T.transpose();
-    T = lu_w.solve(QAgi);
-    s.H = (Scalar(2) * gamma) * T;
-    s.G = (s.G + s.G.transpose()) / Scalar(2);
-    s.H = (s.H + s.H.transpose()) / Scalar(2);
-    if (!s.A.allFinite() || !s.G.allFinite() || !s.H.allFinite())
+    gamma = care_shift(d.A, d.G, d.Q);
+    if (!care_start(d.A, d.G, d.Q, gamma, s))
       return fail(Status::NumericalFailure, "the Cayley transform of the CARE broke down");
   }
 
@@ -227,12 +269,14 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
   if (steps == -2) return fail(Status::NumericalFailure, "the doubling iteration broke down");
   if (steps == -1)
     return Out(Status::MaxIterations, "the doubling iteration reached max_iterations", s.H);
-  const Square& P = s.H;
+  Square P = s.H;
 
   // Final checks: closed loop stable and residual small. Continuous: A − BK = Ā − GP;
   // discrete: A − BK = (I + GP)⁻¹Ā.
   Square closed(n, n);
   Square residual(n, n);
+  // Residuals above this fraction of their terms' size are refined (CARE).
+  const Scalar refine_above = std::numeric_limits<Scalar>::epsilon();
   Scalar terms = Scalar(0);
   bool stable = false;
   if (domain == TimeDomain::Discrete) {
@@ -247,15 +291,24 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
     residual += d.Q - P;
     stable = powers_vanish(closed);
   } else {
-    closed = d.A;
-    closed.noalias() -= d.G * P;
-    Square PA(n, n);
-    PA.noalias() = P * d.A;
-    Square GP(n, n);
-    GP.noalias() = d.G * P;
-    residual.noalias() = P * GP;
-    terms = Scalar(2) * norm1(PA) + norm1(residual) + norm1(d.Q);
-    residual = PA + PA.transpose() - residual + d.Q;
+    terms = care_residual(d, P, residual, closed);
+    // Defect correction: P + Δ solves the CARE when Δ solves A_cᵀΔ + ΔA_c − ΔGΔ + Res(P) = 0
+    // with A_c = Ā − GP, a CARE of the same form, solved by the same iteration. A correction is
+    // kept only when it lowers the residual.
+    for (int step = 0; step < 2 && norm1(residual) > refine_above * terms; ++step) {
+      SdaState<Scalar, Nx> c;
+      if (!care_start(closed, d.G, residual, care_shift(closed, d.G, residual), c) ||
+          sda_iterate(c, options) < 0)
+        break;
+      Square corrected = P + c.H;
+      Square res2(n, n), closed2(n, n);
+      const Scalar terms2 = care_residual(d, corrected, res2, closed2);
+      if (!(norm1(res2) < norm1(residual))) break;
+      P = corrected;
+      residual = res2;
+      closed = closed2;
+      terms = terms2;
+    }
     // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
     // (γI − A_c)⁻¹(γI + A_c) has its spectrum in the unit disc.
     const Scalar shift = std::max(gamma, norm1(closed));
