@@ -54,12 +54,16 @@ TEST_CASE("QuadraticCost toward a goal: values and exact expansion") {
       [&](Index, const auto& xs, const auto& us) {
         using T = typename std::decay_t<decltype(xs)>::Scalar;
         const Vector<T, 3> d = xs - goal.cast<T>();
-        return T(0.5) * d.dot(Q.cast<T>() * d) + T(0.5) * us.dot(R.cast<T>() * us);
+        // Stored as T: with AutoDiff scalars the bare expression would refer to temporaries
+        // that die when the lambda returns.
+        const T value = T(0.5) * d.dot(Q.cast<T>() * d) + T(0.5) * us.dot(R.cast<T>() * us);
+        return value;
       },
       [&](const auto& xs) {
         using T = typename std::decay_t<decltype(xs)>::Scalar;
         const Vector<T, 3> d = xs - goal.cast<T>();
-        return T(0.5) * d.dot(Qf.cast<T>() * d);
+        const T value = T(0.5) * d.dot(Qf.cast<T>() * d);
+        return value;
       });
   StageCostExpansion<double, 3, 2> e, ea;
   cost.stage_expansion(0, x, u, e);

@@ -155,7 +155,9 @@ class QuadraticCost {
 ///     template <class T> T stage(Index t, const Vector<T, Nx>& x, const Vector<T, Nu>& u) const;
 ///     template <class T> T terminal(const Vector<T, Nx>& x) const;
 ///
-/// (generic lambdas `[](Index t, const auto& x, const auto& u) { ... }` qualify). Gradients and
+/// (generic lambdas `[](Index t, const auto& x, const auto& u) { ... }` qualify; such a lambda
+/// must return a T, not an Eigen expression: store the result in a T first, since with AutoDiff
+/// scalars an expression refers to temporaries that die when the lambda returns). Gradients and
 /// Hessians come from `ctrl::gradient` and `ctrl::hessian` (nested forward-mode AutoDiff by
 /// default, central differences when `method` says so); with fixed sizes and AutoDiff no
 /// expansion allocates. A non-finite cost value gives non-finite derivatives, which the
