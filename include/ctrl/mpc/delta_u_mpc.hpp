@@ -74,64 +74,58 @@ class DeltaUMpc {
         !((p.x_min.array() <= p.x_max.array()).all()))
       return {Status::InvalidInput, "a bound is NaN or crossed"};
     problem_ = p;
-    const Prediction<Scalar, Nx, Nu, N> pred = predict_matrices<Scalar, Nx, Nu, N>(p.A, p.B);
+    // Condensing runs once, in run-time sized matrices (shared code for every horizon).
+    using MatrixX = Matrix<Scalar, Dynamic, Dynamic>;
+    const Prediction<Scalar> pred = predict_matrices(p.A, p.B, N);
     // U = E u_{−1} + T δU (eq. 3.60 stacked): T is block lower triangular with identity blocks.
-    Matrix<Scalar, N * Nx, Nz> gamma_d = Matrix<Scalar, N * Nx, Nz>::Zero();  // Γ T
-    Matrix<Scalar, N * Nx, Nu> psi = Matrix<Scalar, N * Nx, Nu>::Zero();      // Γ E
-    for (int j = 0; j < N; ++j)
-      psi += pred.gamma.template middleCols<Nu>(j * Nu);
-    for (int j = N - 1; j >= 0; --j) {  // column block j of ΓT is Σ_{i≥j} Γ_{·,i}
-      gamma_d.template middleCols<Nu>(j * Nu) = pred.gamma.template middleCols<Nu>(j * Nu);
-      if (j + 1 < N)
-        gamma_d.template middleCols<Nu>(j * Nu) += gamma_d.template middleCols<Nu>((j + 1) * Nu);
+    MatrixX gamma_d(N * Nx, Nz);              // Γ T: column block j is Σ_{i≥j} Γ_{·,i}
+    MatrixX psi = MatrixX::Zero(N * Nx, Nu);  // Γ E
+    for (int j = N - 1; j >= 0; --j) {
+      gamma_d.middleCols(j * Nu, Nu) = pred.gamma.middleCols(j * Nu, Nu);
+      if (j + 1 < N) gamma_d.middleCols(j * Nu, Nu) += gamma_d.middleCols((j + 1) * Nu, Nu);
+      psi += pred.gamma.middleCols(j * Nu, Nu);
     }
-    // Outputs Y = C̄ X and their weights Q̄_y C̄ Γ_δ.
-    Matrix<Scalar, N * Ny, Nz> out_d;
-    Matrix<Scalar, N * Ny, Nx> out_x;
-    Matrix<Scalar, N * Ny, Nu> out_u;
+    // Outputs Y = C̄ X and the weighted output map Q̄_y C̄ Γ_δ.
+    MatrixX out_d(N * Ny, Nz), out_x(N * Ny, Nx), out_u(N * Ny, Nu), weighted(N * Ny, Nz);
     for (int k = 0; k < N; ++k) {
-      out_d.template middleRows<Ny>(k * Ny).noalias() =
-          p.C * gamma_d.template middleRows<Nx>(k * Nx);
-      out_x.template middleRows<Ny>(k * Ny).noalias() =
-          p.C * pred.phi.template middleRows<Nx>(k * Nx);
-      out_u.template middleRows<Ny>(k * Ny).noalias() = p.C * psi.template middleRows<Nx>(k * Nx);
+      out_d.middleRows(k * Ny, Ny).noalias() = p.C * gamma_d.middleRows(k * Nx, Nx);
+      out_x.middleRows(k * Ny, Ny).noalias() = p.C * pred.phi.middleRows(k * Nx, Nx);
+      out_u.middleRows(k * Ny, Ny).noalias() = p.C * psi.middleRows(k * Nx, Nx);
+      weighted.middleRows(k * Ny, Ny).noalias() = p.Qy * out_d.middleRows(k * Ny, Ny);
     }
-    Matrix<Scalar, N * Ny, Nz> weighted;
-    for (int k = 0; k < N; ++k)
-      weighted.template middleRows<Ny>(k * Ny).noalias() =
-          p.Qy * out_d.template middleRows<Ny>(k * Ny);
-    Matrix<Scalar, Nz, Nz> H;
+    MatrixX H(Nz, Nz);
     H.noalias() = Scalar(2) * out_d.transpose() * weighted;
     for (int k = 0; k < N; ++k)
-      H.template block<Nu, Nu>(k * Nu, k * Nu) += Scalar(2) * p.R;
-    g_ref_.noalias() = Scalar(2) * weighted.transpose();
-    g_x_.noalias() = g_ref_ * out_x;
-    g_u_.noalias() = g_ref_ * out_u;
+      H.block(k * Nu, k * Nu, Nu, Nu) += Scalar(2) * p.R;
+    const MatrixX g_ref = Scalar(2) * weighted.transpose();
+    g_ref_ = g_ref;
+    g_x_ = g_ref * out_x;
+    g_u_ = g_ref * out_u;
 
-    Matrix<Scalar, Nc, Nz> C = Matrix<Scalar, Nc, Nz>::Zero();
-    off_x_.setZero();
-    off_u_.setZero();
+    MatrixX C = MatrixX::Zero(Nc, Nz), off_x = MatrixX::Zero(Nc, Nx), off_u = MatrixX::Zero(Nc, Nu);
     for (int k = 0; k < N; ++k) {
       for (int i = 0; i < Nu; ++i) {  // u_k = u_{−1} + Σ_{j≤k} δu_j
         const int row = k * Nu + i;
         for (int j = 0; j <= k; ++j)
           C(row, j * Nu + i) = Scalar(1);
-        off_u_(row, i) = Scalar(1);
+        off_u(row, i) = Scalar(1);
         l0_(row) = p.u_min(i), u0_(row) = p.u_max(i);
       }
       for (int i = 0; i < Nx; ++i) {  // x_{k+1}
         const int row = N * Nu + k * Nx + i;
         C.row(row) = gamma_d.row(k * Nx + i);
-        off_x_.row(row) = pred.phi.row(k * Nx + i);
-        off_u_.row(row) = psi.row(k * Nx + i);
+        off_x.row(row) = pred.phi.row(k * Nx + i);
+        off_u.row(row) = psi.row(k * Nx + i);
         l0_(row) = p.x_min(i), u0_(row) = p.x_max(i);
       }
     }
+    off_x_ = off_x;
+    off_u_ = off_u;
     for (int k = 0; k < N; ++k) {
       zl_.template segment<Nu>(k * Nu) = p.du_min;
       zu_.template segment<Nu>(k * Nu) = p.du_max;
     }
-    const Outcome qp = qp_.setup(H, C);
+    const Outcome qp = qp_.setup(typename Qp::MatrixZ(H), typename Qp::MatrixCZ(C));
     if (!qp.ok()) return qp;
     ready_ = true;
     return {};

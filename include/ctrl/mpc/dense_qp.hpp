@@ -68,21 +68,26 @@ class DenseQpSolver {
     if (H.rows() != H.cols() || C.cols() != H.rows() || H.rows() == 0)
       return {Status::InvalidInput, "H must be square and non-empty, C must have H's columns"};
     if (!is_finite(H) || !is_finite(C)) return {Status::InvalidInput, "H or C is not finite"};
-    if (!is_symmetric(H)) return {Status::InvalidInput, "H is not symmetric"};
+    // The checks and the factorization run on run-time sized copies: setup may allocate, and
+    // the code is shared by every fixed size.
+    const DynMatrix h_copy = H;
+    if (!is_symmetric(h_copy)) return {Status::InvalidInput, "H is not symmetric"};
     const Index n = H.rows(), m = C.rows();
     resize(n, m);
-    const Eigen::LLT<MatrixZ> llt(H);
+    const Eigen::LLT<DynMatrix> llt(h_copy);
     if (llt.info() != Eigen::Success) return {Status::NotConvex, "H is not positive definite"};
     const auto diag = llt.matrixLLT().diagonal();
     const Scalar low = diag.minCoeff(), high = diag.maxCoeff();  // pivots of H = LLᵀ
     if (!(low * low > default_check_tolerance<Scalar>() * high * high))
       return {Status::NotConvex, "H is not positive definite (numerically singular)"};
-    upper_ = llt.matrixU();
-    j0_.setIdentity();
-    llt.matrixU().solveInPlace(j0_);  // J0 = L⁻ᵀ, so J0ᵀ H J0 = I
+    DynMatrix j0 = DynMatrix::Identity(n, n);
+    llt.matrixU().solveInPlace(j0);  // J0 = L⁻ᵀ, so J0ᵀ H J0 = I
+    const DynMatrix upper = llt.matrixU();
+    j0_ = j0;
+    upper_ = upper;
     c_ = C;
     for (Index i = 0; i < m; ++i) {
-      const Scalar norm = c_.row(i).norm();
+      const Scalar norm = mat(c_).row(i).norm();
       row_norm_(i) = norm > Scalar(0) ? norm : Scalar(1);
     }
     reset_factorization();
@@ -152,7 +157,7 @@ class DenseQpSolver {
       Index p = -1;
       int p_side = 0;
       Scalar p_violation = Scalar(0);
-      cz_.noalias() = c_ * z_;
+      vec(cz_).noalias() = mat(c_) * vec(z_);
       for (Index id = 0; id < m + n; ++id) {
         if (state_(id) != 0) continue;
         const Scalar lo = id < m ? l(id) : zl(id - m), hi = id < m ? u(id) : zu(id - m);
@@ -187,8 +192,8 @@ class DenseQpSolver {
         ++iterations_;
         normal_in_basis(p, p_side);  // d = Jᵀ n_p
         const Index free = n - q_;
-        const Scalar d_norm2 = d_.squaredNorm();
-        const Scalar d2_norm2 = d_.tail(free).squaredNorm();
+        const Scalar d_norm2 = vec(d_).squaredNorm();
+        const Scalar d2_norm2 = vec(d_).tail(free).squaredNorm();
         const bool dependent = d2_norm2 <= dependence_tol2() * d_norm2;
         // Dual direction r = R⁻¹ d₁ (upper triangular back substitution).
         for (Index i = q_ - 1; i >= 0; --i) {
@@ -199,8 +204,9 @@ class DenseQpSolver {
         }
         Scalar t1 = inf;
         Index leave = -1;
-        const Scalar r_tol = Scalar(1e3) * std::numeric_limits<Scalar>::epsilon() *
-                             (Scalar(1) + (q_ > 0 ? r_.head(q_).cwiseAbs().maxCoeff() : Scalar(0)));
+        const Scalar r_tol =
+            Scalar(1e3) * std::numeric_limits<Scalar>::epsilon() *
+            (Scalar(1) + (q_ > 0 ? vec(r_).head(q_).cwiseAbs().maxCoeff() : Scalar(0)));
         for (Index k = 0; k < q_; ++k) {
           if (is_equality(active_id_(k)) || !(r_(k) > r_tol)) continue;
           const Scalar t = mult_(k) / r_(k);
@@ -219,8 +225,8 @@ class DenseQpSolver {
           continue;
         }
         const Scalar t = t1 < t2 ? t1 : t2;
-        step_.noalias() = j_.rightCols(free) * d_.tail(free);
-        z_ += t * step_;
+        vec(step_).noalias() = mat(j_).rightCols(free) * vec(d_).tail(free);
+        vec(z_) += t * vec(step_);
         for (Index k = 0; k < q_; ++k)
           mult_(k) -= t * r_(k);
         mult_p += t;
@@ -268,6 +274,23 @@ class DenseQpSolver {
   const QpSettings<Scalar>& settings() const { return settings_; }
 
  private:
+  // Run-time sized views of the fixed storage: the heavy expressions below are then the same
+  // types for every size, compiled once, and a view never allocates.
+  using DynMatrix = Matrix<Scalar, Dynamic, Dynamic>;
+  using DynVector = Vector<Scalar, Dynamic>;
+  template <class M>
+  static Eigen::Map<DynMatrix> mat(M& m) {
+    return {m.data(), m.rows(), m.cols()};
+  }
+  template <class V>
+  static Eigen::Map<DynVector> vec(V& v) {
+    return {v.data(), v.size()};
+  }
+  template <class V>
+  static Eigen::Map<const DynVector> cvec(const V& v) {
+    return {v.data(), v.size()};
+  }
+
   static bool bounds_valid(Scalar lo, Scalar hi) {
     const Scalar inf = std::numeric_limits<Scalar>::infinity();
     return !std::isnan(lo) && !std::isnan(hi) && lo <= hi && lo != inf && hi != -inf;
@@ -305,10 +328,10 @@ class DenseQpSolver {
   // d = Jᵀ n for the normal n = −side · (row id of C or unit vector e_j).
   void normal_in_basis(Index id, int side) {
     if (id < m_)
-      d_.noalias() = j_.transpose() * c_.row(id).transpose();
+      vec(d_).noalias() = mat(j_).transpose() * mat(c_).row(id).transpose();
     else
-      d_ = j_.row(id - m_).transpose();
-    if (side > 0) d_ = -d_;
+      vec(d_) = mat(j_).row(id - m_).transpose();
+    if (side > 0) vec(d_) = -vec(d_);
   }
 
   // Adds constraint (id, side) to the factorization with d already computed.
@@ -330,7 +353,8 @@ class DenseQpSolver {
   // Adds (id, side) unless its normal depends on the working set; returns whether it did.
   bool add(Index id, int side) {
     normal_in_basis(id, side);
-    if (d_.tail(n_ - q_).squaredNorm() <= dependence_tol2() * d_.squaredNorm()) return false;
+    if (vec(d_).tail(n_ - q_).squaredNorm() <= dependence_tol2() * vec(d_).squaredNorm())
+      return false;
     append(id, side, Scalar(0));
     return true;
   }
@@ -370,8 +394,8 @@ class DenseQpSolver {
   // Minimizer of the objective on the working set (as equalities) and its multipliers:
   // z = J [R⁻ᵀ b_A; −J₂ᵀg], multipliers R⁻¹(R⁻ᵀ b_A + J₁ᵀg).
   void compute_point() {
-    v_.noalias() = j_.transpose() * (*g_);  // Jᵀg
-    for (Index i = 0; i < q_; ++i) {        // forward substitution Rᵀ x = b_A
+    vec(v_).noalias() = mat(j_).transpose() * cvec(*g_);  // Jᵀg
+    for (Index i = 0; i < q_; ++i) {                      // forward substitution Rᵀ x = b_A
       const Index id = active_id_(i);
       const int side = active_side_(i);
       Scalar s = -side * bound(id, side);
@@ -389,7 +413,7 @@ class DenseQpSolver {
       v_(i) = r_(i);
     for (Index i = q_; i < n_; ++i)
       v_(i) = -v_(i);
-    z_.noalias() = j_ * v_;
+    vec(z_).noalias() = mat(j_) * vec(v_);
   }
 
   void clamp_multipliers() {
@@ -424,10 +448,10 @@ class DenseQpSolver {
       else
         w_(id - m_) = value;
     }
-    v_.noalias() = upper_.template triangularView<Eigen::Upper>() * z_;
-    objective_ = Scalar(0.5) * v_.squaredNorm() + g_->dot(z_);
+    vec(v_).noalias() = mat(upper_).template triangularView<Eigen::Upper>() * vec(z_);
+    objective_ = Scalar(0.5) * vec(v_).squaredNorm() + cvec(*g_).dot(vec(z_));
     target_ = state_;
-    if (status == Status::Ok && !z_.allFinite())
+    if (status == Status::Ok && !vec(z_).allFinite())
       return {Status::NumericalFailure, "the solution is not finite"};
     return {status, message};
   }

@@ -96,44 +96,44 @@ class LinearMpc {
       return {Status::InvalidInput, "soft-constraint prices must be positive and finite"};
     problem_ = p;
 
-    const Prediction<Scalar, Nx, Nu, N> pred = predict_matrices<Scalar, Nx, Nu, N>(p.A, p.B);
-    // Q̄Γ block row by block row (Q̄ = diag(Q, …, Q, Qf)).
-    Matrix<Scalar, N * Nx, N * Nu> weighted;
+    // Condensing runs once, in run-time sized matrices (shared code for every horizon).
+    using MatrixX = Matrix<Scalar, Dynamic, Dynamic>;
+    const Prediction<Scalar> pred = predict_matrices(p.A, p.B, N);
+    MatrixX weighted(N * Nx, N * Nu);  // Q̄Γ block row by block row, Q̄ = diag(Q, …, Q, Qf)
     for (int k = 0; k < N; ++k)
-      weighted.template middleRows<Nx>(k * Nx).noalias() =
-          (k == N - 1 ? p.Qf : p.Q) * pred.gamma.template middleRows<Nx>(k * Nx);
-    SquareMatrix<Scalar, Nz> H = SquareMatrix<Scalar, Nz>::Zero();
-    H.template topLeftCorner<N * Nu, N * Nu>().noalias() =
-        Scalar(2) * pred.gamma.transpose() * weighted;
+      weighted.middleRows(k * Nx, Nx).noalias() =
+          (k == N - 1 ? p.Qf : p.Q) * pred.gamma.middleRows(k * Nx, Nx);
+    MatrixX H = MatrixX::Zero(Nz, Nz);
+    H.topLeftCorner(N * Nu, N * Nu).noalias() = Scalar(2) * pred.gamma.transpose() * weighted;
     for (int k = 0; k < N; ++k)
-      H.template block<Nu, Nu>(k * Nu, k * Nu) += Scalar(2) * p.R;
-    gx_.setZero();
-    gx_.template topRows<N * Nu>().noalias() = Scalar(2) * weighted.transpose() * pred.phi;
+      H.block(k * Nu, k * Nu, Nu, Nu) += Scalar(2) * p.R;
+    MatrixX gx = MatrixX::Zero(Nz, Nx);
+    gx.topRows(N * Nu).noalias() = Scalar(2) * weighted.transpose() * pred.phi;
+    gx_ = gx;
     g0_.setZero();
     if (Soft) {
-      H.template bottomRightCorner<Ns, Ns>().diagonal().setConstant(p.soft_quadratic_weight);
+      H.bottomRightCorner(Ns, Ns).diagonal().setConstant(p.soft_quadratic_weight);
       g0_.template tail<Ns>().setConstant(p.soft_linear_weight);
     }
 
-    Matrix<Scalar, Nc, Nz> C = Matrix<Scalar, Nc, Nz>::Zero();
-    offset_.setZero();
+    MatrixX C = MatrixX::Zero(Nc, Nz), offset = MatrixX::Zero(Nc, Nx);
     for (int k = 0; k < N; ++k)  // state x_{k+1}
       for (int i = 0; i < Nx; ++i) {
         const int src = k * Nx + i;
         if (Soft) {
           const int up = k * StateRows + 2 * i, down = up + 1;
-          C.row(up).template head<N * Nu>() = pred.gamma.row(src);
-          C.row(down).template head<N * Nu>() = pred.gamma.row(src);
+          C.row(up).head(N * Nu) = pred.gamma.row(src);
+          C.row(down).head(N * Nu) = pred.gamma.row(src);
           C(up, N * Nu + i) = Scalar(-1);
           C(down, N * Nu + i) = Scalar(1);
-          offset_.row(up) = pred.phi.row(src);
-          offset_.row(down) = pred.phi.row(src);
+          offset.row(up) = pred.phi.row(src);
+          offset.row(down) = pred.phi.row(src);
           l0_(up) = -inf, u0_(up) = p.x_max(i);
           l0_(down) = p.x_min(i), u0_(down) = inf;
         } else {
           const int row = k * StateRows + i;
-          C.row(row).template head<N * Nu>() = pred.gamma.row(src);
-          offset_.row(row) = pred.phi.row(src);
+          C.row(row).head(N * Nu) = pred.gamma.row(src);
+          offset.row(row) = pred.phi.row(src);
           l0_(row) = p.x_min(i), u0_(row) = p.x_max(i);
         }
       }
@@ -142,23 +142,23 @@ class LinearMpc {
         for (int r = 0; r < Np; ++r) {
           const int row = N * StateRows + k * Np + r;
           if (k == 0) {
-            offset_.row(row) = p.F.row(r);
+            offset.row(row) = p.F.row(r);
           } else {
-            C.row(row).template head<N * Nu>().noalias() =
-                p.F.row(r) * pred.gamma.template middleRows<Nx>((k - 1) * Nx);
-            offset_.row(row).noalias() =
-                p.F.row(r) * pred.phi.template middleRows<Nx>((k - 1) * Nx);
+            C.row(row).head(N * Nu).noalias() =
+                p.F.row(r) * pred.gamma.middleRows((k - 1) * Nx, Nx);
+            offset.row(row).noalias() = p.F.row(r) * pred.phi.middleRows((k - 1) * Nx, Nx);
           }
-          C.row(row).template segment<Nu>(k * Nu) += p.G.row(r);
+          C.row(row).segment(k * Nu, Nu) += p.G.row(r);
           l0_(row) = -inf, u0_(row) = p.h(r);
         }
     }
     for (int i = 0; i < Nx; ++i) {  // terminal box
       const int row = N * StateRows + N * Np + i;
-      C.row(row).template head<N * Nu>() = pred.gamma.row((N - 1) * Nx + i);
-      offset_.row(row) = pred.phi.row((N - 1) * Nx + i);
+      C.row(row).head(N * Nu) = pred.gamma.row((N - 1) * Nx + i);
+      offset.row(row) = pred.phi.row((N - 1) * Nx + i);
       l0_(row) = -p.terminal_radius, u0_(row) = p.terminal_radius;
     }
+    offset_ = offset;
     for (int k = 0; k < N; ++k) {
       zl_.template segment<Nu>(k * Nu) = p.u_min;
       zu_.template segment<Nu>(k * Nu) = p.u_max;
@@ -167,7 +167,7 @@ class LinearMpc {
       zl_.template tail<Ns>().setZero();
       zu_.template tail<Ns>().setConstant(inf);
     }
-    const Outcome qp = qp_.setup(H, C);
+    const Outcome qp = qp_.setup(typename Qp::MatrixZ(H), typename Qp::MatrixCZ(C));
     if (!qp.ok()) return qp;
     ready_ = true;
     return {};
