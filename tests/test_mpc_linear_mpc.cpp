@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <ctrl/lqr/are.hpp>
+#include <ctrl/lqr/lqr.hpp>
 #include <ctrl/mpc/linear_mpc.hpp>
 #include <limits>
 #include <vector>
@@ -52,15 +54,22 @@ TEST_CASE("unconstrained MPC with the DARE terminal cost applies the LQR gain") 
   p.u_max << inf;
   p.x_min.setConstant(-inf);
   p.x_max.setConstant(inf);
+  const auto dare = ctrl::dare(p.A, p.B, p.Q, p.R);
+  REQUIRE(dare.ok());
+  // The library's DARE agrees with the fixed point of eq. 3.19.
+  CHECK((dare.value() - p.Qf).norm() <= 1e-9 * p.Qf.norm());
+  p.Qf = dare.value();
   Mpc<20> mpc;
   REQUIRE(mpc.setup(p).ok());
-  const Eigen::RowVector2d K = gain(p.A, p.B, p.R(0), p.Qf);
+  const auto K = ctrl::dlqr(p.A, p.B, p.Q, p.R);  // value().K, u = −Kx
+  REQUIRE(K.ok());
   for (const Vector2d& x : {Vector2d(4, 0), Vector2d(-1, 2), Vector2d(0.01, 0.02)}) {
     const auto& plan = mpc.solve(x);
     REQUIRE(plan.status == Status::Optimal);
-    CHECK(plan.u0()(0) == Approx(-(K * x)(0)).epsilon(1e-9).margin(1e-12));
+    CHECK(plan.u0()(0) == Approx(-(K.value().K * x)(0)).epsilon(1e-9).margin(1e-12));
     for (int k = 0; k < 20; ++k)  // every predicted input is the LQR one
-      CHECK(plan.inputs(0, k) == Approx(-(K * plan.states.col(k))(0)).epsilon(1e-8).margin(1e-11));
+      CHECK(plan.inputs(0, k) ==
+            Approx(-(K.value().K * plan.states.col(k))(0)).epsilon(1e-8).margin(1e-11));
   }
 }
 
