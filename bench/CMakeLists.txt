@@ -14,6 +14,11 @@ foreach(source IN LISTS CTRL_BENCH_SOURCES)
   target_compile_definitions(${name} PRIVATE NDEBUG EIGEN_NO_DEBUG)
   target_compile_options(${name} PRIVATE -O3 -march=native)
   ctrl_set_warnings(${name})
+  # GCC 12 flags its own AVX-512 intrinsic headers (the _mm512_undefined_pd idiom) as
+  # uninitialized when Eigen's packet code is built with -march=native on such a CPU: a false
+  # positive in the compiler's headers, not in ours.
+  target_compile_options(${name} PRIVATE
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized -Wno-maybe-uninitialized>)
   if(CTRL_SLICOT_LIBRARY AND LAPACK_FOUND)
     target_link_libraries(${name} PRIVATE "${CTRL_SLICOT_LIBRARY}" ${LAPACK_LIBRARIES} gfortran)
     target_compile_definitions(${name} PRIVATE CTRL_HAVE_SLICOT)

@@ -1,12 +1,6 @@
 // Value iteration against policy iteration on square windy gridworlds (stochastic wind with
 // probability 0.3 over the middle third of the columns, γ = 0.95), and the cost of one sweep.
 
-// g++ 12 with -march=native on AVX-512 reports a false maybe-uninitialized inside Eigen's
-// vectorized LU; the code is correct, so the warning is silenced for this program only.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-
 #include <benchmark/benchmark.h>
 
 #include "ctrl/dp/bellman.hpp"

@@ -5,13 +5,6 @@
 // step time (µs) and the mean QP iterations per step for cold, warm and shifted starts. The same
 // QPs through cvxopt: bench/mpc_cvxopt_peer.py.
 
-// GCC 12 at -O3 -march=native reports false -W(maybe-)uninitialized warnings inside its own
-// AVX-512 intrinsics when Eigen vectorizes these products; the warning is about compiler headers.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
-
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
