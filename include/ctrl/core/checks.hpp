@@ -4,6 +4,7 @@
 /// tolerance is relative to the scale of the matrix (its largest absolute entry), so the
 /// answer does not change when a problem is rescaled.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -54,6 +55,28 @@ auto symmetric_eigenvalues(const Eigen::MatrixBase<Derived>& m) {
   return typename Eigen::SelfAdjointEigenSolver<Plain>::RealVectorType(solver.eigenvalues());
 }
 
+namespace detail {
+
+/// Cheap sufficient test for λ_min(m) > rel_tol · λ_max(m) of a symmetric m: a Cholesky factor
+/// gives m⁻¹, and λ_min ≥ 1/‖m⁻¹‖_F, λ_max ≤ ‖m‖_F. About n³ flops against the ~9n³ of the
+/// eigenvalues; false means "not certified" (the caller falls back to the eigenvalues), never
+/// "indefinite".
+template <typename Derived>
+bool certified_positive_definite(const Eigen::MatrixBase<Derived>& m,
+                                 typename Derived::RealScalar rel_tol) {
+  using Plain = typename Derived::PlainObject;
+  using Real = typename Derived::RealScalar;
+  const Plain sym = (m + m.transpose()) / Real(2);
+  const Eigen::LLT<Plain> llt(sym);
+  if (llt.info() != Eigen::Success) return false;
+  const Plain inverse = llt.solve(Plain::Identity(m.rows(), m.cols()));
+  const Real inverse_norm = inverse.norm();
+  return inverse.allFinite() && inverse_norm > Real(0) &&
+         Real(1) / inverse_norm > rel_tol * sym.norm();
+}
+
+}  // namespace detail
+
 /// True when m is symmetric (see `is_symmetric`) and its smallest eigenvalue is at least
 /// −rel_tol times its largest absolute eigenvalue. An empty matrix counts as semidefinite.
 template <typename Derived>
@@ -61,7 +84,7 @@ bool is_positive_semidefinite(const Eigen::MatrixBase<Derived>& m,
                               typename Derived::RealScalar rel_tol =
                                   default_check_tolerance<typename Derived::RealScalar>()) {
   if (!is_symmetric(m, rel_tol)) return false;
-  if (m.size() == 0) return true;
+  if (m.size() == 0 || detail::certified_positive_definite(m, rel_tol)) return true;
   const auto ev = symmetric_eigenvalues(m);
   const auto s = ev.cwiseAbs().maxCoeff();
   return ev.minCoeff() >= -rel_tol * s;
@@ -75,6 +98,7 @@ bool is_positive_definite(const Eigen::MatrixBase<Derived>& m,
                           typename Derived::RealScalar rel_tol =
                               default_check_tolerance<typename Derived::RealScalar>()) {
   if (m.size() == 0 || !is_symmetric(m, rel_tol)) return false;
+  if (detail::certified_positive_definite(m, rel_tol)) return true;
   const auto ev = symmetric_eigenvalues(m);
   const auto s = ev.cwiseAbs().maxCoeff();
   return s > 0 && ev.minCoeff() > rel_tol * s;
