@@ -166,6 +166,8 @@ TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic
   const auto dd = ctrl::dlqr(Ad, Bd, Qd, Rd, Nd);
   const auto cd = ctrl::lqr(Ad, Bd, Qd, Rd);
   REQUIRE((dd.ok() && cd.ok()));
-  CHECK((dd->K - s1.K).cwiseAbs().maxCoeff() < 1e-12);
-  CHECK((cd->K - s2.K).cwiseAbs().maxCoeff() < 1e-12);
+  // Fixed sizes invert by Gauss–Jordan with lazy products, dynamic sizes solve with LU and
+  // blocked products: the same iteration with different rounding.
+  CHECK((dd->K - s1.K).norm() < 1e-12 * s1.K.norm());
+  CHECK((cd->K - s2.K).norm() < 1e-12 * s2.K.norm());
 }

@@ -23,8 +23,14 @@
 /// algorithm for continuous-time algebraic Riccati equations", Linear Algebra Appl. 396, 2005):
 /// with A_γ = Ā − γI and W_γ = A_γᵀ + Q̄ A_γ⁻¹ G,
 ///   A_0 = I + 2γ W_γ⁻ᵀ,  G_0 = 2γ A_γ⁻¹ G W_γ⁻¹,  H_0 = 2γ W_γ⁻¹ Q̄ A_γ⁻¹.
-/// Each step costs one n×n LU factorization and a few n×n products; with fixed sizes nothing is
-/// allocated on the heap.
+/// Each step costs one n×n inversion (or LU factorization) and a few n×n products; with fixed
+/// sizes nothing is allocated on the heap. The CARE solution is then refined by up to two
+/// defect-correction steps (the correction Δ solves a CARE of the same form in the closed loop,
+/// by the same iteration), kept only when they lower the residual.
+///
+/// Final checks, always run: P is symmetric by construction (every iterate is symmetrized); the
+/// closed loop is stable, certified by ρ(M) ≤ ‖M^(2^j)‖^(1/2^j) < 1 for M = A − BK (discrete)
+/// or its Cayley transform (continuous); and the residual is small relative to its terms.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -48,7 +54,10 @@ struct AreOptions {
   /// Run the precondition checks (symmetry of Q and R, R > 0, Q − N R⁻¹ Nᵀ ≥ 0, the PBH
   /// stabilizability and detectability tests). Turn off only for data known to satisfy them,
   /// e.g. in a hot loop. Sizes and finiteness are always checked, and the result always
-  /// passes the final checks (finite, symmetric, stabilizing, small residual).
+  /// passes the final checks (finite, symmetric, stabilizing, small residual). When
+  /// Q − N R⁻¹ Nᵀ is certified positive definite, detectability holds and the stabilizability
+  /// test runs only if the solve fails (a certified stabilizing P proves it), so checked solves
+  /// of such data cost little more than unchecked ones.
   bool check_preconditions = true;
   /// Bound on the number of doubling steps; each squares the convergence factor, so 64 covers
   /// any closed loop that is stable in floating point.
@@ -78,8 +87,62 @@ typename Derived::RealScalar norm1(const Eigen::MatrixBase<Derived>& m) {
   return m.cwiseAbs().colwise().sum().maxCoeff();
 }
 
+/// dst = a·b, or dst += a·b with Accumulate, without aliasing. Fixed sizes up to 16 use Eigen's
+/// coefficient-based (lazy) product: at these sizes the blocked GEMM Eigen otherwise picks spends
+/// most of its time packing, and the lazy product makes the doubling step about twice as fast.
+/// Dynamic sizes keep the blocked product.
+template <bool Accumulate = false, class Dst, class Lhs, class Rhs>
+void multiply(Dst& dst, const Lhs& a, const Rhs& b) {
+  constexpr int rows = Dst::RowsAtCompileTime;
+  if constexpr (rows != Dynamic && rows <= 16) {
+    if constexpr (Accumulate)
+      dst.noalias() += a.lazyProduct(b);
+    else
+      dst.noalias() = a.lazyProduct(b);
+  } else {
+    if constexpr (Accumulate)
+      dst.noalias() += a * b;
+    else
+      dst.noalias() = a * b;
+  }
+}
+
+/// Inverts a fixed-size matrix in place by Gauss–Jordan elimination with partial pivoting: n
+/// rank-one updates of the whole matrix (column operations, contiguous in Eigen's column-major
+/// storage), about n³ multiply-adds, where LU followed by two triangular solves with n
+/// right-hand sides is slower at these sizes. False on a zero pivot or a non-finite result.
+template <typename Scalar, int Nx>
+bool invert_in_place(SquareMatrix<Scalar, Nx>& M) {
+  static_assert(Nx != Dynamic, "fixed sizes only");
+  Eigen::Matrix<int, Nx, 1> pivots;
+  Vector<Scalar, Nx> multipliers;
+  RowVector<Scalar, Nx> pivot_row;
+  for (int k = 0; k < Nx; ++k) {
+    Index p = k;
+    M.col(k).tail(Nx - k).cwiseAbs().maxCoeff(&p);
+    p += k;
+    pivots(k) = int(p);
+    if (M(p, k) == Scalar(0)) return false;
+    if (p != k) M.row(k).swap(M.row(p));
+    const Scalar d = Scalar(1) / M(k, k);
+    pivot_row = d * M.row(k);
+    pivot_row(k) = d;
+    multipliers = M.col(k);
+    multipliers(k) = Scalar(0);
+    M.col(k).setZero();
+    M.noalias() -= multipliers * pivot_row;
+    M.row(k) = pivot_row;
+  }
+  for (int k = Nx - 1; k >= 0; --k)
+    if (pivots(k) != k) M.col(k).swap(M.col(pivots(k)));
+  return M.allFinite();
+}
+
 /// Runs the doubling iteration from s until H converges; returns the number of steps or −1 when
-/// the cap was reached, −2 on a non-finite iterate.
+/// the cap was reached, −2 on a non-finite iterate. For small fixed sizes W = I + G_k H_k is
+/// inverted explicitly by invert_in_place, whose inverse and two products cost less than two
+/// LU solves with n right-hand sides each (W stays well conditioned along the iteration,
+/// G_k, H_k ≥ 0); dynamic sizes solve with the LU factors.
 template <typename Scalar, int Nx>
 int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options) {
   using Square = SquareMatrix<Scalar, Nx>;
@@ -87,16 +150,23 @@ int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options) {
   Eigen::PartialPivLU<Square> lu(n);
   Square W(n, n), X1(n, n), X2(n, n), HX1(n, n);
   for (int k = 0; k < options.max_iterations; ++k) {
-    W.noalias() = s.G * s.H;
+    multiply(W, s.G, s.H);
     W.diagonal().array() += Scalar(1);
-    lu.compute(W);
-    X1 = lu.solve(s.A);        // W⁻¹ A_k
-    X2 = lu.solve(s.G);        // W⁻¹ G_k
-    HX1.noalias() = s.H * X1;  // H_k W⁻¹ A_k
-    W.noalias() = X2 * s.A.transpose();
-    s.G.noalias() += s.A * W;             // G_k + A_k W⁻¹ G_k A_kᵀ
-    W.noalias() = s.A.transpose() * HX1;  // A_kᵀ H_k W⁻¹ A_k
-    X2.noalias() = s.A * X1;              // A_k W⁻¹ A_k
+    if constexpr (Nx != Dynamic && Nx <= 16) {
+      Square Wi = W;
+      if (!invert_in_place(Wi)) return -2;
+      multiply(X1, Wi, s.A);  // W⁻¹ A_k
+      multiply(X2, Wi, s.G);  // W⁻¹ G_k
+    } else {
+      lu.compute(W);
+      X1 = lu.solve(s.A);
+      X2 = lu.solve(s.G);
+    }
+    multiply(HX1, s.H, X1);  // H_k W⁻¹ A_k
+    multiply(W, X2, s.A.transpose());
+    multiply<true>(s.G, s.A, W);        // G_k + A_k W⁻¹ G_k A_kᵀ
+    multiply(W, s.A.transpose(), HX1);  // A_kᵀ H_k W⁻¹ A_k
+    multiply(X2, s.A, X1);              // A_k W⁻¹ A_k
     s.A = X2;
     s.G = (s.G + s.G.transpose()) / Scalar(2);
     const Scalar change = norm1(W + W.transpose()) / Scalar(2);
@@ -237,21 +307,42 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
   }
   d.Q = (d.Q + d.Q.transpose()) / Scalar(2);
 
-  if (check) {
+  // Stabilizability is proven by success (a certified stable A − BK) and needs the eigenvalues
+  // of A only to name the failure; a certified Q̄ > 0 makes (Ā, Q̄) detectable at once. So with
+  // Q̄ > 0, the common case, the checks cost two small Cholesky factorizations, and the PBH tests
+  // run only when the solve fails.
+  const char* detect_message = N != nullptr ? "(A - B R^-1 N^T, Q - N R^-1 N^T) is not detectable"
+                                            : "(A, Q) is not detectable";
+  const auto pbh_failure = [&](bool test_detectability) -> Status {
+    const Eigen::EigenSolver<Square> eig(d.A, false);
+    if (eig.info() != Eigen::Success) return Status::NumericalFailure;
+    const Vector<std::complex<Scalar>, Nx> ev = eig.eigenvalues();
+    if (!pbh_stabilizable(d.A, B, ev, domain, tol)) return Status::NotStabilizable;
+    if (test_detectability && !pbh_detectable<Scalar, Nx, Nu, Nx>(d.A, d.Q, ev, domain, tol))
+      return Status::NotDetectable;
+    return Status::Ok;
+  };
+  const auto pbh_message = [&](Status status) {
+    return status == Status::NotStabilizable ? "(A, B) is not stabilizable"
+           : status == Status::NotDetectable ? detect_message
+                                             : "the eigenvalues of A could not be computed";
+  };
+  const bool q_definite = check && detail::certified_positive_definite(d.Q, tol);
+  if (check && !q_definite) {
     if (!is_positive_semidefinite(d.Q, tol))
       return fail(Status::NotConvex, N != nullptr ? "Q - N R^-1 N^T is not positive semidefinite"
                                                   : "Q is not positive semidefinite");
-    const Eigen::EigenSolver<Square> eig(d.A, false);
-    if (eig.info() != Eigen::Success)
-      return fail(Status::NumericalFailure, "the eigenvalues of A could not be computed");
-    const Vector<std::complex<Scalar>, Nx> ev = eig.eigenvalues();
-    if (!pbh_stabilizable(d.A, B, ev, domain, tol))
-      return fail(Status::NotStabilizable, "(A, B) is not stabilizable");
-    if (!pbh_detectable<Scalar, Nx, Nu, Nx>(d.A, d.Q, ev, domain, tol))
-      return fail(Status::NotDetectable, N != nullptr
-                                             ? "(A - B R^-1 N^T, Q - N R^-1 N^T) is not detectable"
-                                             : "(A, Q) is not detectable");
+    const Status pbh = pbh_failure(true);
+    if (pbh != Status::Ok) return fail(pbh, pbh_message(pbh));
   }
+  // A failed solve of checked data with Q̄ > 0: the PBH test says whether (A, B) was the cause.
+  const auto diagnose = [&](Out failed) {
+    if (q_definite) {
+      const Status pbh = pbh_failure(false);
+      if (pbh != Status::Ok) return fail(pbh, pbh_message(pbh));
+    }
+    return failed;
+  };
 
   SdaState<Scalar, Nx> s;
   Scalar gamma = Scalar(0);
@@ -262,13 +353,16 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
   } else {
     gamma = care_shift(d.A, d.G, d.Q);
     if (!care_start(d.A, d.G, d.Q, gamma, s))
-      return fail(Status::NumericalFailure, "the Cayley transform of the CARE broke down");
+      return diagnose(
+          fail(Status::NumericalFailure, "the Cayley transform of the CARE broke down"));
   }
 
   const int steps = sda_iterate(s, options);
-  if (steps == -2) return fail(Status::NumericalFailure, "the doubling iteration broke down");
+  if (steps == -2)
+    return diagnose(fail(Status::NumericalFailure, "the doubling iteration broke down"));
   if (steps == -1)
-    return Out(Status::MaxIterations, "the doubling iteration reached max_iterations", s.H);
+    return diagnose(
+        Out(Status::MaxIterations, "the doubling iteration reached max_iterations", s.H));
   Square P = s.H;
 
   // Final checks: closed loop stable and residual small. Continuous: A − BK = Ā − GP;
@@ -320,9 +414,10 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
     stable = powers_vanish<Scalar, Nx>(lu.solve(plus));
   }
   if (!stable)
-    return Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P);
+    return diagnose(
+        Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P));
   if (!(norm1(residual) <= options.residual_tolerance * terms))
-    return Out(Status::NumericalFailure, "the residual of the solution is too large", P);
+    return diagnose(Out(Status::NumericalFailure, "the residual of the solution is too large", P));
   return Out(P);
 }
 
