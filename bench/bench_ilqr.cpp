@@ -1,22 +1,18 @@
 // Cart-pole swing-up of exercise 3 (Euler dt = 0.1, N = 99, Q = diag(10, 10, 2, 2), R = 0.01,
-// QN = 100 I, from rest hanging down, guess u = 0): time to converge for iLQR and DDP, and the
-// time per iteration against the flop count of one backward pass. The peer is
+// QN = 100 I, from rest hanging down, guess u = 0): time to converge for iLQR and DDP, with the
+// Jacobians by AutoDiff and, as the numpy peer has them, in closed form; and the time per
+// iteration against the flop count of one backward pass. The peer is
 // bench/ilqr_numpy_peer.py (plain numpy, the same textbook algorithm), run separately with
 // /usr/bin/python3; docs/ilqr.md reports both from one session.
 
-// GCC 12 at -O3 -march=native reports false -W(maybe-)uninitialized warnings inside its own AVX-512
-// intrinsics when Eigen vectorizes the 4x4 products; the warning is about compiler headers.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
-
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctrl/ilqr/ilqr.hpp>
 #include <ctrl/model/discretize.hpp>
+#include <ctrl/model/linearize.hpp>
 #include <ctrl/models/cartpole.hpp>
 
 namespace {
@@ -38,8 +34,61 @@ constexpr double stage_flops() {
   return hamiltonian + gains + update;
 }
 
-void swing_up(benchmark::State& state, bool second_order) {
-  const auto f = ctrl::discretize(ctrl::models::CartPole{}, 0.1, ctrl::Integrator::Euler);
+// The Euler-discretized cart-pole with its Jacobians in closed form (the derivatives of the
+// model in models/cartpole.hpp), which Ilqr uses instead of AutoDiff.
+struct EulerCartPole {
+  ctrl::DiscreteModel<ctrl::models::CartPole> f =
+      ctrl::discretize(ctrl::models::CartPole{}, 0.1, ctrl::Integrator::Euler);
+
+  template <class T>
+  ctrl::Vector<T, 4> operator()(const ctrl::Vector<T, 4>& s, const ctrl::Vector<T, 1>& u) const {
+    return f(s, u);
+  }
+
+  void jacobians(const X& s, const ctrl::Vector<double, 1>& u, ctrl::Matrix<double, 4, 4>& A,
+                 ctrl::Matrix<double, 4, 1>& B) const {
+    const auto& p = f.model.params;
+    const double dt = f.dt;
+    const double st = std::sin(s(1)), ct = std::cos(s(1)), w = s(3);
+    const double den = p.mc + p.mp * st * st;
+    const double dden = 2 * p.mp * st * ct;
+    const double n1 = p.mp * st * (p.l * w * w + p.g * ct) + u(0);
+    const double dn1 = p.mp * ct * (p.l * w * w + p.g * ct) - p.mp * p.g * st * st;
+    const double n2 = (p.mc + p.mp) * p.g * st + p.mp * p.l * w * w * st * ct + u(0) * ct;
+    const double dn2 =
+        (p.mc + p.mp) * p.g * ct + p.mp * p.l * w * w * (ct * ct - st * st) - u(0) * st;
+    A.setIdentity();
+    A(0, 2) = dt;
+    A(1, 3) = dt;
+    A(2, 1) = dt * (dn1 * den - n1 * dden) / (den * den);
+    A(2, 3) = dt * 2 * p.mp * st * p.l * w / den;
+    A(3, 1) = -dt * (dn2 * den - n2 * dden) / (p.l * den * den);
+    A(3, 3) += -dt * 2 * p.mp * w * st * ct / den;
+    B(0) = 0;
+    B(1) = 0;
+    B(2) = dt / den;
+    B(3) = -dt * ct / (p.l * den);
+  }
+};
+
+// Largest difference between the closed-form and the AutoDiff Jacobians at a few states.
+double jacobian_mismatch() {
+  const EulerCartPole g;
+  double worst = 0;
+  for (int i = 0; i < 8; ++i) {
+    const X s(0.3 * i - 1, 0.8 * i, 0.5 - 0.2 * i, 1.5 - 0.4 * i);
+    const ctrl::Vector<double, 1> u(10.0 * i - 35);
+    ctrl::Matrix<double, 4, 4> A;
+    ctrl::Matrix<double, 4, 1> B;
+    g.jacobians(s, u, A, B);
+    const auto ad = ctrl::linearize(g.f, s, u);
+    worst = std::max({worst, (A - ad.A).cwiseAbs().maxCoeff(), (B - ad.B).cwiseAbs().maxCoeff()});
+  }
+  return worst;
+}
+
+template <class Map>
+void swing_up(benchmark::State& state, const Map& f, bool second_order) {
   const X goal(0.0, M_PI, 0.0, 0.0);
   const ctrl::QuadraticCost<double, 4, 1> cost(X(10, 10, 2, 2).asDiagonal().toDenseMatrix(),
                                                ctrl::Matrix<double, 1, 1>::Constant(0.01),
@@ -68,15 +117,25 @@ void swing_up(benchmark::State& state, bool second_order) {
   state.SetLabel(label);
 }
 
+const auto autodiff_map = ctrl::discretize(ctrl::models::CartPole{}, 0.1, ctrl::Integrator::Euler);
+
 void BM_ilqr_swing_up(benchmark::State& state) {
-  swing_up(state, false);
+  swing_up(state, autodiff_map, false);
+}
+void BM_ilqr_swing_up_closed_form_jacobians(benchmark::State& state) {
+  if (jacobian_mismatch() > 1e-12) {
+    state.SkipWithError("closed-form Jacobians disagree with AutoDiff");
+    return;
+  }
+  swing_up(state, EulerCartPole{}, false);
 }
 void BM_ddp_swing_up(benchmark::State& state) {
-  swing_up(state, true);
+  swing_up(state, autodiff_map, true);
 }
 
 }  // namespace
 
 BENCHMARK(BM_ilqr_swing_up)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ilqr_swing_up_closed_form_jacobians)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ddp_swing_up)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

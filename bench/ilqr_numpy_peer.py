@@ -3,8 +3,8 @@
 The textbook algorithm a student writes: Euler-discretized cart-pole, closed-form Jacobians,
 Riccati backward pass on the deviations (eqs. 3.46-3.47), forward rollout with
 u = u_bar + alpha*k + K (s - s_bar) and a halving line search on the cost, until the cost
-change is below 1e-10 relative. Prints iterations, final cost and the best wall time of a few
-repetitions. Run with /usr/bin/python3.
+change is below 1e-10 relative. Prints iterations, final cost and the median and minimum CPU
+and wall times over the repetitions (argument, default 5). Run with /usr/bin/python3.
 """
 import time
 
@@ -106,11 +106,17 @@ def ilqr(tol=1e-10, max_iters=1000):
 
 
 if __name__ == "__main__":
-    best = float("inf")
-    for _ in range(3):
-        start = time.perf_counter()
+    import sys
+
+    repetitions = int(sys.argv[1]) if len(sys.argv) > 1 else 5
+    wall, cpu = [], []
+    for _ in range(repetitions):
+        start, start_cpu = time.perf_counter(), time.process_time()
         iters, J, s_bar, u_bar = ilqr()
-        best = min(best, time.perf_counter() - start)
-    print(f"numpy iLQR: {iters} iterations, cost {J:.12g}, best of 3 {best:.3f} s, "
-          f"{1e3 * best / iters:.2f} ms/iteration")
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    med_wall, med_cpu = float(np.median(wall)), float(np.median(cpu))
+    print(f"numpy iLQR: {iters} iterations, cost {J:.12g}; over {repetitions} runs CPU median "
+          f"{med_cpu:.3f} s (min {min(cpu):.3f}), wall median {med_wall:.3f} s (min {min(wall):.3f}), "
+          f"{1e3 * med_cpu / iters:.2f} ms CPU/iteration")
     print("final state", s_bar[-1])
