@@ -103,7 +103,8 @@ class DenseQpSolver {
   /// Statuses: `Optimal` (z, y, w satisfy the KKT conditions), `Infeasible` (the certificate
   /// holds), `MaxIterations`, `TimeLimit` (z is then the last dual-feasible iterate),
   /// `InvalidInput` (setup missing, wrong sizes, NaN, l > u, a lower bound of +∞ or an upper
-  /// bound of −∞). The arguments are never modified.
+  /// bound of −∞), `NumericalFailure` (the result is not finite). The arguments are never
+  /// modified.
   Outcome solve(const VectorZ& g, const VectorC& l, const VectorC& u, const VectorZ& zl,
                 const VectorZ& zu, QpStart start = QpStart::Warm) {
     iterations_ = 0;
