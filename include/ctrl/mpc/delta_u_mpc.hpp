@@ -215,14 +215,9 @@ class DeltaUMpc {
 
   void shift_working_set() {
     ws_ = qp_.working_set();
-    auto shift_block = [&](int first, int per_stage) {
-      for (int k = 0; k < N; ++k)
-        for (int r = 0; r < per_stage; ++r)
-          ws_(first + k * per_stage + r) = k + 1 < N ? ws_(first + (k + 1) * per_stage + r) : 0;
-    };
-    shift_block(0, Nu);
-    shift_block(N * Nu, Nx);
-    shift_block(Nc, Nu);
+    detail::shift_stage_block(ws_, 0, Nu, N);
+    detail::shift_stage_block(ws_, N * Nu, Nx, N);
+    detail::shift_stage_block(ws_, Nc, Nu, N);
     qp_.set_working_set(ws_);
   }
 

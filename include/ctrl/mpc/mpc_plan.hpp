@@ -39,4 +39,18 @@ struct MpcPlan {
   Vector<Scalar, Nu> u0() const { return inputs.col(0); }
 };
 
+namespace detail {
+
+/// Moves the working-set entries of one stage-indexed block of a condensed MPC QP (`stages`
+/// stages of `per_stage` entries starting at `first`) one stage earlier; the last stage starts
+/// inactive. The shifted warm start of `LinearMpc` and `DeltaUMpc`.
+template <class WorkingSet>
+void shift_stage_block(WorkingSet& ws, int first, int per_stage, int stages) {
+  for (int k = 0; k < stages; ++k)
+    for (int r = 0; r < per_stage; ++r)
+      ws(first + k * per_stage + r) = k + 1 < stages ? ws(first + (k + 1) * per_stage + r) : 0;
+}
+
+}  // namespace detail
+
 }  // namespace ctrl
