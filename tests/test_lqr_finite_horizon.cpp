@@ -11,27 +11,13 @@
 
 #include "ctrl/lqr/finite_horizon.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/random_matrices.hpp"
 
 namespace {
 
-template <int R, int C>
-using Mat = ctrl::Matrix<double, R, C>;
-
-template <int R, int C>
-Mat<R, C> random_matrix(std::mt19937& rng, double scale = 1.0) {
-  std::normal_distribution<double> normal(0.0, scale);
-  Mat<R, C> m;
-  for (int i = 0; i < R; ++i)
-    for (int j = 0; j < C; ++j)
-      m(i, j) = normal(rng);
-  return m;
-}
-
-template <int N>
-Mat<N, N> random_spd(std::mt19937& rng, double shift) {
-  const Mat<N, N> L = random_matrix<N, N>(rng);
-  return L * L.transpose() / double(N) + shift * Mat<N, N>::Identity();
-}
+using ctrl_test::Mat;
+using ctrl_test::random_matrix;
+using ctrl_test::random_spd;
 
 double max_abs(const Eigen::MatrixXd& m) {
   return m.cwiseAbs().maxCoeff();
