@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace ctrl {
 
@@ -24,6 +25,30 @@ constexpr T default_check_tolerance() {
 template <typename Derived>
 bool is_finite(const Eigen::DenseBase<Derived>& m) {
   return m.allFinite();
+}
+
+namespace detail {
+
+/// Σ 0·x over the entries of m (0 when all are finite, NaN otherwise); for scalars, 0·x.
+template <typename Derived>
+double zero_times_sum(const Eigen::DenseBase<Derived>& m) {
+  using Scalar = typename Derived::Scalar;
+  return static_cast<double>((m.derived().array() * Scalar(0)).sum());
+}
+template <typename T, typename = std::enable_if_t<std::is_arithmetic_v<T>>>
+double zero_times_sum(T x) {
+  return static_cast<double>(x * T(0));
+}
+
+}  // namespace detail
+
+/// True when every entry of every argument (Eigen matrices or arithmetic scalars) is finite.
+/// Branch-free for hot loops: 0·x is 0 for finite x and NaN for ±∞ and NaN, so the sum of all
+/// 0·x is 0 exactly when every entry is finite, and it cannot overflow. Eigen's `allFinite`
+/// gives the same answer with a compare and an early-exit branch per entry.
+template <typename... Args>
+bool all_finite(const Args&... args) {
+  return (detail::zero_times_sum(args) + ... + 0.0) == 0.0;
 }
 
 /// Largest absolute entry of m, the scale every relative tolerance here refers to; 0 for an

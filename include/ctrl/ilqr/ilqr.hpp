@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/ilqr/box_qp.hpp"
@@ -220,7 +221,7 @@ class Ilqr {
         x_bar_[size(t)] = x;
         J += cost.stage(t, x, u_bar_[size(t)]);
         x = f(x, u_bar_[size(t)]);
-        finite = x.allFinite() && std::isfinite(J);
+        finite = all_finite(x, J);
       }
       if (finite) {
         x_bar_.back() = x;
@@ -538,7 +539,7 @@ class Ilqr {
       u_new_[i] = u;
       J += cost.stage(t, x, u);
       x = f(x, u);
-      if (!x.allFinite() || !std::isfinite(J)) return false;
+      if (!all_finite(x, J)) return false;
     }
     x_new_.back() = x;
     J += cost.terminal(x);

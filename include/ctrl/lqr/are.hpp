@@ -135,7 +135,7 @@ bool invert_in_place(SquareMatrix<Scalar, Nx>& M) {
   }
   for (int k = Nx - 1; k >= 0; --k)
     if (pivots(k) != k) M.col(k).swap(M.col(pivots(k)));
-  return M.allFinite();
+  return all_finite(M);
 }
 
 /// Runs the doubling iteration from s until H converges; returns the number of steps or −1 when
@@ -171,7 +171,7 @@ int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options) {
     s.G = (s.G + s.G.transpose()) / Scalar(2);
     const Scalar change = norm1(W + W.transpose()) / Scalar(2);
     s.H += (W + W.transpose()) / Scalar(2);
-    if (!(change == change) || !s.H.allFinite()) return -2;
+    if (!all_finite(change, s.H)) return -2;
     if (change <= options.tolerance * norm1(s.H)) return k + 1;
   }
   return -1;

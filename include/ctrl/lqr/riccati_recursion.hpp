@@ -11,6 +11,7 @@
 #include <limits>
 #include <vector>
 
+#include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
 
@@ -166,7 +167,7 @@ class RiccatiRecursion {
     if (!valid_) return {Status::InvalidInput, "the recursion was built with invalid sizes"};
     if (Qf.rows() != nx_ || Qf.cols() != nx_ || qf.size() != nx_)
       return {Status::InvalidInput, "Qf or qf has the wrong size"};
-    if (!Qf.allFinite() || !qf.allFinite() || !std::isfinite(alpha_f))
+    if (!all_finite(Qf, qf, alpha_f))
       return {Status::InvalidInput, "the terminal cost has a non-finite entry"};
     P_.back() = Scalar(0.5) * (Qf + Qf.transpose());
     p_.back() = qf;
@@ -182,16 +183,15 @@ class RiccatiRecursion {
       const StateVector& pn = p_[i + 1];
       form_hamiltonian(s, Pn, pn, beta_[i + 1]);
       modify(t, H_, Pn, pn);
-      if (!H_.Hxx.allFinite() || !H_.Hxu.allFinite() || !H_.Huu.allFinite() || !H_.hx.allFinite() ||
-          !H_.hu.allFinite() || !std::isfinite(H_.eta))
+      if (!all_finite(H_.Hxx, H_.Hxu, H_.Huu, H_.hx, H_.hu, H_.eta))
         return {Status::NumericalFailure, "the local quadratic model H is not finite"};
       const Hamiltonian& H = H_;
       const Outcome gains = gain_step(t, H, K_[i], k_[i]);
       if (!gains.ok()) return gains;
-      if (!K_[i].allFinite() || !k_[i].allFinite())
+      if (!all_finite(K_[i], k_[i]))
         return {Status::NumericalFailure, "the gain step returned non-finite gains"};
       update_cost_to_go(i);
-      if (!P_[i].allFinite() || !p_[i].allFinite() || !std::isfinite(beta_[i]))
+      if (!all_finite(P_[i], p_[i], beta_[i]))
         return {Status::NumericalFailure, "the cost-to-go became non-finite"};
     }
     failed_stage_ = -1;
@@ -246,9 +246,7 @@ class RiccatiRecursion {
 
   template <class S>
   static bool finite(const S& s) {
-    return s.A.allFinite() && s.B.allFinite() && s.c.allFinite() && s.Q.allFinite() &&
-           s.R.allFinite() && s.S.allFinite() && s.q.allFinite() && s.r.allFinite() &&
-           std::isfinite(s.alpha);
+    return all_finite(s.A, s.B, s.c, s.Q, s.R, s.S, s.q, s.r, s.alpha);
   }
 
   // Eq. 3.29 with P, p, beta of the next stage; products go into preallocated workspace.
