@@ -92,12 +92,11 @@ Residual dare_residual(const Case& k, const MatrixXd& Xd) {
   return {double(res.norm()), double(AXA.norm() + X.norm() + FHF.norm() + Q.norm())};
 }
 
-// Examples where our residual is known to exceed scipy's, with the factor we guarantee instead:
-// CAREX 2.2 (R nearly singular, cond(R) ≈ 4e8: forming G = BR⁻¹Bᵀ costs accuracy that scipy's
-// extended pencil keeps) and CAREX 4.1 (Laub's ill-conditioned n = 20 example, ‖X‖ ≈ 8e8).
+// The example where our residual is known to exceed scipy's, with the factor we guarantee
+// instead: CAREX 2.2 (R nearly singular, cond(R) ≈ 4e8: forming G = BR⁻¹Bᵀ costs accuracy that
+// scipy's extended pencil keeps).
 double allowed_factor(const std::string& file, const Case& k) {
   if (file == "carex_cases.txt" && k.group == 2 && k.number == 2) return 30;
-  if (file == "carex_cases.txt" && k.group == 4 && k.number == 1) return 3;
   return 1;
 }
 

@@ -236,12 +236,31 @@ bool care_start(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar, Nx
 }
 
 /// Cayley shift for care_start: γ = ‖A‖_F + √(‖G‖_F ‖H‖_F) > ρ(A) keeps A_γ invertible; its size
-/// only changes the number of doubling steps logarithmically.
+/// only changes the number of doubling steps logarithmically. Used for the defect correction
+/// (where hamiltonian_shift made CAREX 2.2 and 2.8 less accurate) and as the fallback.
 template <typename Scalar, int Nx>
 Scalar care_shift(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar, Nx>& G,
                   const SquareMatrix<Scalar, Nx>& H) {
   const Scalar gamma = A.norm() + std::sqrt(G.norm() * H.norm());
   return gamma > Scalar(0) ? gamma : Scalar(1);
+}
+
+/// Cayley shift for the CARE's main iteration: the doubling converges fastest when γ sits near
+/// the geometric mean of the extreme moduli of the Hamiltonian's eigenvalues ±λ, estimated by
+/// γ = √(‖Ham‖_F / ‖Ham⁻¹‖_F) with Ham = [[A, −G], [−H, −Aᵀ]] (one LU of order 2n, small next to
+/// the doubling steps). Falls back to care_shift when Ham is numerically singular.
+template <typename Scalar, int Nx>
+Scalar hamiltonian_shift(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar, Nx>& G,
+                         const SquareMatrix<Scalar, Nx>& H) {
+  constexpr int N2 = Nx == Dynamic ? Dynamic : 2 * Nx;
+  using Hamiltonian = SquareMatrix<Scalar, N2>;
+  const Index n = A.rows();
+  Hamiltonian ham(2 * n, 2 * n);
+  ham << A, -G, -H, -A.transpose();
+  const Eigen::PartialPivLU<Hamiltonian> lu(ham);
+  const Scalar gamma = std::sqrt(ham.norm() / lu.inverse().norm());
+  return gamma > Scalar(0) && gamma < std::numeric_limits<Scalar>::infinity() ? gamma
+                                                                              : care_shift(A, G, H);
 }
 
 /// CARE residual ĀᵀP + PĀ − PGP + Q̄ into `residual`, the closed loop Ā − GP into `closed`;
@@ -351,10 +370,15 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
     s.G = d.G;
     s.H = d.Q;
   } else {
-    gamma = care_shift(d.A, d.G, d.Q);
-    if (!care_start(d.A, d.G, d.Q, gamma, s))
-      return diagnose(
-          fail(Status::NumericalFailure, "the Cayley transform of the CARE broke down"));
+    // The estimated shift may fall on an eigenvalue of Ā; the conservative one, γ > ρ(Ā),
+    // cannot.
+    gamma = hamiltonian_shift(d.A, d.G, d.Q);
+    if (!care_start(d.A, d.G, d.Q, gamma, s)) {
+      gamma = care_shift(d.A, d.G, d.Q);
+      if (!care_start(d.A, d.G, d.Q, gamma, s))
+        return diagnose(
+            fail(Status::NumericalFailure, "the Cayley transform of the CARE broke down"));
+    }
   }
 
   const int steps = sda_iterate(s, options);
@@ -398,10 +422,13 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
       Square res2(n, n), closed2(n, n);
       const Scalar terms2 = care_residual(d, corrected, res2, closed2);
       if (!(norm1(res2) < norm1(residual))) break;
+      // A step that gains less than a factor 10 has reached the rounding floor.
+      const bool at_floor = norm1(res2) > Scalar(0.1) * norm1(residual);
       P = corrected;
       residual = res2;
       closed = closed2;
       terms = terms2;
+      if (at_floor) break;
     }
     // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
     // (γI − A_c)⁻¹(γI + A_c) has its spectrum in the unit disc.
