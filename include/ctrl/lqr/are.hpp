@@ -19,7 +19,8 @@
 /// Int. J. Control 77, 2004; W.-W. Lin, S.-F. Xu, "Convergence analysis of structure-preserving
 /// doubling algorithms for Riccati-type matrix equations", SIAM J. Matrix Anal. Appl. 28, 2006).
 /// The DARE starts from (A_0, G_0, H_0) = (Ā, G, Q̄). The CARE starts from its Cayley transform
-/// with a shift γ > ρ(Ā) (E. K.-W. Chu, H.-Y. Fan, W.-W. Lin, "A structure-preserving doubling
+/// with a shift γ (estimated from the Hamiltonian, or γ > ρ(Ā) when that fails; see
+/// hamiltonian_shift) (E. K.-W. Chu, H.-Y. Fan, W.-W. Lin, "A structure-preserving doubling
 /// algorithm for continuous-time algebraic Riccati equations", Linear Algebra Appl. 396, 2005):
 /// with A_γ = Ā − γI and W_γ = A_γᵀ + Q̄ A_γ⁻¹ G,
 ///   A_0 = I + 2γ W_γ⁻ᵀ,  G_0 = 2γ A_γ⁻¹ G W_γ⁻¹,  H_0 = 2γ W_γ⁻¹ Q̄ A_γ⁻¹.
