@@ -356,6 +356,24 @@ TEST_CASE("failure statuses of the recursion", "[riccati][failure]") {
     CHECK(std::string(out.message()) == "refused");
     CHECK(rec.failed_stage() == N - 1);
   }
+  SECTION("non-finite or overflowing gains are named with their stage") {
+    for (const Eigen::Index bad : {Eigen::Index(3), Eigen::Index(0)}) {
+      for (const double value : {nan, 1e200}) {
+        auto gains = [&](Eigen::Index t, const ctrl::StageHamiltonian<double, 2, 1>& H,
+                         ctrl::Matrix<double, 1, 2>& K, ctrl::Vector<double, 1>& k) {
+          const ctrl::Outcome out = ctrl::CholeskyGainStep{}(t, H, K, k);
+          if (t == bad) K(0, 1) = value;
+          return out;
+        };
+        const auto out = rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f, ctrl::NoModification{}, gains);
+        CHECK(out.status() == ctrl::Status::NumericalFailure);
+        CHECK(std::string(out.message()) == (std::isnan(value)
+                                                 ? "the gain step returned non-finite gains"
+                                                 : "the cost-to-go became non-finite"));
+        CHECK(rec.failed_stage() == bad);
+      }
+    }
+  }
   SECTION("a failed solve followed by a good one succeeds") {
     pb.stages[0].A(0, 0) = nan;
     CHECK_FALSE(rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());

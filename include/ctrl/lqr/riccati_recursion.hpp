@@ -177,23 +177,18 @@ class RiccatiRecursion {
       failed_stage_ = t;
       const auto& s = stage(t);
       if (!sizes_match(s)) return {Status::InvalidInput, "stage data has the wrong size"};
-      if (!finite(s)) return {Status::InvalidInput, "stage data has a non-finite entry"};
       const auto i = static_cast<std::size_t>(t);
       const StateMatrix& Pn = P_[i + 1];
       const StateVector& pn = p_[i + 1];
       form_hamiltonian(s, Pn, pn, beta_[i + 1]);
       modify(t, H_, Pn, pn);
-      if (!all_finite(H_.Hxx, H_.Hxu, H_.Huu, H_.hx, H_.hu, H_.eta))
-        return {Status::NumericalFailure, "the local quadratic model H is not finite"};
+      if (!all_finite(H_.Hxx, H_.Hxu, H_.Huu, H_.hx, H_.hu, H_.eta)) return non_finite(t, s);
       const Hamiltonian& H = H_;
       const Outcome gains = gain_step(t, H, K_[i], k_[i]);
       if (!gains.ok()) return gains;
-      if (!all_finite(K_[i], k_[i]))
-        return {Status::NumericalFailure, "the gain step returned non-finite gains"};
       update_cost_to_go(i);
-      if (!all_finite(P_[i], p_[i], beta_[i]))
-        return {Status::NumericalFailure, "the cost-to-go became non-finite"};
     }
+    if (horizon_ > 0 && !all_finite(P_[0], p_[0], beta_[0])) return non_finite(-1, stage(0));
     failed_stage_ = -1;
     return {};
   }
@@ -244,6 +239,32 @@ class RiccatiRecursion {
            s.r.size() == nu_;
   }
 
+  // dst = ½(src + srcᵀ), column by column (src and dst distinct).
+  template <class Src, class Dst>
+  static void symmetric_part(const Src& src, Dst& dst) {
+    const Index n = src.rows();
+    for (Index j = 0; j < n; ++j)
+      for (Index i = 0; i < n; ++i)
+        dst(i, j) = Scalar(0.5) * (src(i, j) + src(j, i));
+  }
+
+  // The failure when H of stage t (t = −1: the cost-to-go of stage 0) is not finite. One check
+  // per stage finds every non-finite value: each entry of the stage data reaches H (0·∞ and
+  // 0·NaN are NaN), and each entry of the gains and the cost-to-go of stage t + 1 reaches P,
+  // p or beta of that stage and from there H of stage t. The culprit is named here.
+  template <class S>
+  Outcome non_finite(Index t, const S& s) {
+    if (t >= 0 && !finite(s)) return {Status::InvalidInput, "stage data has a non-finite entry"};
+    const auto next = static_cast<std::size_t>(t + 1);
+    if (t + 1 < horizon_ && !all_finite(P_[next], p_[next], beta_[next])) {
+      failed_stage_ = t + 1;
+      if (!all_finite(K_[next], k_[next]))
+        return {Status::NumericalFailure, "the gain step returned non-finite gains"};
+      return {Status::NumericalFailure, "the cost-to-go became non-finite"};
+    }
+    return {Status::NumericalFailure, "the local quadratic model H is not finite"};
+  }
+
   template <class S>
   static bool finite(const S& s) {
     return all_finite(s.A, s.B, s.c, s.Q, s.R, s.S, s.q, s.r, s.alpha);
@@ -254,14 +275,14 @@ class RiccatiRecursion {
   void form_hamiltonian(const S& s, const StateMatrix& Pn, const StateVector& pn, Scalar bn) {
     AtP_.noalias() = s.A.transpose() * Pn;
     BtP_.noalias() = s.B.transpose() * Pn;
-    W_.noalias() = AtP_ * s.A;
-    W_ += s.Q;
-    H_.Hxx = Scalar(0.5) * (W_ + W_.transpose());
+    W_ = s.Q;
+    W_.noalias() += AtP_ * s.A;
+    symmetric_part(W_, H_.Hxx);
     H_.Hxu = s.S;
     H_.Hxu.noalias() += AtP_ * s.B;
-    U_.noalias() = BtP_ * s.B;
-    U_ += s.R;
-    H_.Huu = Scalar(0.5) * (U_ + U_.transpose());
+    U_ = s.R;
+    U_.noalias() += BtP_ * s.B;
+    symmetric_part(U_, H_.Huu);
     pc_.noalias() = Pn * s.c;
     const Scalar cPc = s.c.dot(pc_);
     pc_ += pn;
@@ -277,12 +298,12 @@ class RiccatiRecursion {
     const GainMatrix& K = K_[i];
     const InputVector& k = k_[i];
     StateMatrix& P = P_[i];
-    W_.noalias() = H_.Hxu * K;
+    // P is the symmetric part of Hxx − 2 Hxu K + KᵀHuu K.
     HuuK_.noalias() = H_.Huu * K;
-    P = H_.Hxx - W_ - W_.transpose();
-    P.noalias() += K.transpose() * HuuK_;
-    W_ = Scalar(0.5) * (P + P.transpose());
-    P = W_;
+    W_ = H_.Hxx;
+    W_.noalias() -= Scalar(2) * H_.Hxu * K;
+    W_.noalias() += K.transpose() * HuuK_;
+    symmetric_part(W_, P);
     Huuk_.noalias() = H_.Huu * k;
     StateVector& p = p_[i];
     p = H_.hx;
