@@ -1,4 +1,6 @@
-# One Google Benchmark program per bench/bench_<name>.cpp, optimized and without assertions.
+# One Google Benchmark program per bench/bench_<name>.cpp, optimized and without assertions; the
+# .cpp files in bench/<name>/, when there are any, are further translation units of that program
+# (a heavy benchmark split so that a parallel build shares it out).
 # SLICOT (Debian libslicot-dev), when found with LAPACK and BLAS, is linked as the Riccati peer
 # and announced to the sources as CTRL_HAVE_SLICOT.
 
@@ -9,7 +11,10 @@ find_package(LAPACK QUIET)
 file(GLOB CTRL_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
 foreach(source IN LISTS CTRL_BENCH_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
-  add_executable(${name} "${source}")
+  string(REGEX REPLACE "^bench_" "" short "${name}")
+  file(GLOB parts CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${short}/*.cpp")
+  add_executable(${name} "${source}" ${parts})
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE ctrl::ctrl benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE NDEBUG EIGEN_NO_DEBUG)
   target_compile_options(${name} PRIVATE -O3 -march=native)

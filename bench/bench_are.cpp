@@ -5,6 +5,8 @@
 // benchmark reports as counters the residual of its own solution, ‖Res‖_F / ‖P‖_F with Res the
 // Riccati residual, computed once outside the timed loop.
 //
+// The ctrl solves are compiled in bench/are/*.cpp (see are/problem.hpp).
+//
 // Run: bench_are --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
@@ -17,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "ctrl/lqr/are.hpp"
+#include "are/problem.hpp"
 #include "ctrl/model/discretize.hpp"
 #include "ctrl/model/linearize.hpp"
 #include "ctrl/models/cartpole.hpp"
@@ -35,15 +37,32 @@ extern "C" void sb02od_(const char* dico, const char* jobb, const char* fact, co
                         std::size_t, std::size_t, std::size_t, std::size_t, std::size_t);
 #endif
 
-namespace {
+namespace are_bench {
 
 using Eigen::MatrixXd;
 
-struct Problem {
-  std::string name;
-  bool discrete = true;
-  MatrixXd A, B, Q, R;
-};
+// ‖Res‖_F / ‖P‖_F of the Riccati equation of p at P.
+double relative_residual(const Problem& p, const MatrixXd& P) {
+  MatrixXd res;
+  if (p.discrete) {
+    const MatrixXd F = p.A.transpose() * P * p.B;
+    const MatrixXd H = p.R + p.B.transpose() * P * p.B;
+    res = p.A.transpose() * P * p.A - P - F * H.llt().solve(F.transpose()) + p.Q;
+  } else {
+    const MatrixXd F = P * p.B;
+    res = p.A.transpose() * P + P * p.A - F * p.R.llt().solve(F.transpose()) + p.Q;
+  }
+  return res.norm() / P.norm();
+}
+
+}  // namespace are_bench
+
+namespace {
+
+using are_bench::bench_ctrl;
+using are_bench::CtrlBench;
+using are_bench::Problem;
+using Eigen::MatrixXd;
 
 // A random problem: A Gaussian, scaled to spectral-radius order 1.2 (discrete; some modes
 // unstable) or to ‖A‖ of order 1 (continuous), B Gaussian, Q = I, R = I.
@@ -83,44 +102,6 @@ Problem cartpole_problem(bool discrete) {
   p.Q = MatrixXd::Identity(4, 4);
   p.R = MatrixXd::Identity(1, 1);
   return p;
-}
-
-// ‖Res‖_F / ‖P‖_F of the Riccati equation of p at P.
-double relative_residual(const Problem& p, const MatrixXd& P) {
-  MatrixXd res;
-  if (p.discrete) {
-    const MatrixXd F = p.A.transpose() * P * p.B;
-    const MatrixXd H = p.R + p.B.transpose() * P * p.B;
-    res = p.A.transpose() * P * p.A - P - F * H.llt().solve(F.transpose()) + p.Q;
-  } else {
-    const MatrixXd F = P * p.B;
-    res = p.A.transpose() * P + P * p.A - F * p.R.llt().solve(F.transpose()) + p.Q;
-  }
-  return res.norm() / P.norm();
-}
-
-template <int N, int M>
-void bench_ctrl(benchmark::State& state, const Problem& p, bool checks) {
-  using SqN = Eigen::Matrix<double, N, N>;
-  using SqM = Eigen::Matrix<double, M, M>;
-  const SqN A = p.A, Q = p.Q;
-  const Eigen::Matrix<double, N, M> B = p.B;
-  const SqM R = p.R;
-  ctrl::AreOptions<double> options;
-  options.check_preconditions = checks;
-  const auto solve = [&] {
-    return p.discrete ? ctrl::dare(A, B, Q, R, options) : ctrl::care(A, B, Q, R, options);
-  };
-  const auto first = solve();
-  if (!first.ok()) {
-    state.SkipWithError(first.message());
-    return;
-  }
-  for (auto _ : state) {
-    auto r = solve();
-    benchmark::DoNotOptimize(r);
-  }
-  state.counters["residual"] = relative_residual(p, first.value());
 }
 
 #ifdef CTRL_HAVE_SLICOT
@@ -178,11 +159,9 @@ void bench_slicot(benchmark::State& state, const Problem& p) {
   const MatrixXd P = (solver.X + solver.X.transpose()) / 2;
   for (auto _ : state)
     benchmark::DoNotOptimize(solver.solve());
-  state.counters["residual"] = relative_residual(p, P);
+  state.counters["residual"] = are_bench::relative_residual(p, P);
 }
 #endif
-
-using CtrlBench = void (*)(benchmark::State&, const Problem&, bool);
 
 // Registers ctrl with and without the checks, and SB02OD, on the problem p (which must outlive
 // the run).
