@@ -1,6 +1,8 @@
 // Cart-pole swing-up by iLQR and DDP (exercise 3 of section 3.6): plan on the Euler-discretized
 // model, then run the plan open loop and closed loop (eq. 3.48) on the continuous cart-pole
-// integrated by RK4, without and with the control limit |u| <= 50.
+// integrated by RK4, without and with the control limit |u| <= 50. The limited Euler plan leans
+// on energy the Euler model invents and fails on the true plant; a last case plans with the same
+// limit on the RK4-discretized model, multi-started from energy-pumping guesses, and succeeds.
 //
 // Usage: cartpole_swingup [output_dir]   (writes cartpole_swingup_<case>.csv there)
 
@@ -24,12 +26,54 @@ constexpr int N = 99;  // t = arange(0, 10, 0.1) has 100 samples, so 99 transiti
 struct Case {
   const char* name;
   bool second_order;
-  double limit;  // |u| <= limit, infinity for none
+  double limit;            // |u| <= limit, infinity for none
+  ctrl::Integrator model;  // the planner's discretization of the cart-pole
+  bool pumping_guess;      // multi-start from the pumping inputs below instead of u = 0
 };
+
+// u_t = limit · sin(ω t) for t < duration, then 0: a push on the cart that pumps energy into
+// the swing. A weak actuator cannot lift the pole in one go, and from u = 0 the RK4 planner
+// stops in a local optimum that never swings up.
+Solver::Inputs pumping_guess(double limit, double omega, double duration) {
+  Solver::Inputs guess(N, U::Zero());
+  for (int t = 0; t < N && t * dt < duration; ++t)
+    guess[static_cast<std::size_t>(t)](0) = limit * std::sin(omega * t * dt);
+  return guess;
+}
+
+// Multi-start over pumping guesses: frequencies up to the small-oscillation frequency
+// ω0 = √(g (mc + mp) / (l mc)) = 3.43 rad/s of the hanging pendulum (a large swing is slower),
+// durations 3, 4, 5 s. Each start is a full solve; the solver is left at the cheapest plan.
+template <class Map, class Cost>
+ctrl::Result<ctrl::IlqrSummary<double>> solve_multistart(Solver& solver, const Map& f,
+                                                         const Cost& cost, const X& s0,
+                                                         double limit) {
+  double best_cost = INFINITY, best_omega = 0, best_duration = 0;
+  int starts = 0, found = 0;
+  for (const double omega : {2.6, 2.8, 3.0, 3.2, 3.4})
+    for (const double duration : {3.0, 4.0, 5.0}) {
+      const auto r = solver.solve(f, cost, s0, pumping_guess(limit, omega, duration));
+      ++starts;
+      if (!r.ok()) continue;
+      if (!(r->cost >= (1 - 1e-6) * best_cost)) {  // a new cheapest plan (best_cost starts at ∞)
+        best_cost = r->cost;
+        best_omega = omega;
+        best_duration = duration;
+        found = 1;
+      } else if (r->cost <= (1 + 1e-6) * best_cost) {
+        ++found;
+      }
+    }
+  std::printf(
+      "  %d pumping starts; the cheapest plan (from %d of them) starts at %.1f rad/s for "
+      "%.0f s\n",
+      starts, found, best_omega, best_duration);
+  return solver.solve(f, cost, s0, pumping_guess(limit, best_omega, best_duration));
+}
 
 bool run(const Case& c, const std::string& dir) {
   const ctrl::models::CartPole plant;
-  const auto f = ctrl::discretize(plant, dt, ctrl::Integrator::Euler);
+  const auto f = ctrl::discretize(plant, dt, c.model);
   const X goal(0.0, M_PI, 0.0, 0.0);
   const X s0 = X::Zero();
   const ctrl::QuadraticCost<double, 4, 1> cost(X(10, 10, 2, 2).asDiagonal().toDenseMatrix(),
@@ -37,11 +81,15 @@ bool run(const Case& c, const std::string& dir) {
                                                100 * ctrl::Matrix<double, 4, 4>::Identity(), goal);
   ctrl::IlqrOptions<double> options;
   options.second_order = c.second_order;
+  if (c.pumping_guess) options.max_iterations = 1000;
   Solver solver(N, options);
   if (std::isfinite(c.limit)) solver.set_input_bounds(U(-c.limit), U(c.limit));
-  const auto result = solver.solve(f, cost, s0);
-  std::printf("%s: %s (%s) after %d iterations, cost %.6g\n", c.name,
-              ctrl::to_string(result.status()), result.message(), result->iterations, result->cost);
+  const auto result =
+      c.pumping_guess ? solve_multistart(solver, f, cost, s0, c.limit) : solver.solve(f, cost, s0);
+  std::printf("%s (%s model, guess %s): %s (%s) after %d iterations, cost %.6g\n", c.name,
+              c.model == ctrl::Integrator::Euler ? "Euler" : "RK4",
+              c.pumping_guess ? "pumping" : "u = 0", ctrl::to_string(result.status()),
+              result.message(), result->iterations, result->cost);
   if (!result.ok()) return false;
   const X& sN = solver.x_bar(N);
   double peak = 0;
@@ -93,8 +141,11 @@ int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : ".";
   const double inf = INFINITY;
   bool ok = true;
+  const auto euler = ctrl::Integrator::Euler;
   for (const Case& c :
-       {Case{"ilqr", false, inf}, Case{"ddp", true, inf}, Case{"ilqr_limited", false, 50.0}})
+       {Case{"ilqr", false, inf, euler, false}, Case{"ddp", true, inf, euler, false},
+        Case{"ilqr_limited", false, 50.0, euler, false},
+        Case{"ilqr_limited_rk4", false, 50.0, ctrl::Integrator::RK4, true}})
     ok = run(c, dir) && ok;
   return ok ? 0 : 1;
 }

@@ -9,15 +9,16 @@ import numpy as np  # noqa: E402
 
 
 def plot(csv_dir, png_dir):
-    for case in ("ilqr", "ddp", "ilqr_limited"):
+    for case in ("ilqr", "ddp", "ilqr_limited", "ilqr_limited_rk4"):
         path = os.path.join(csv_dir, f"cartpole_swingup_{case}.csv")
         if not os.path.exists(path):
             continue
         d = np.genfromtxt(path, delimiter=",", names=True)
+        model = "RK4" if case.endswith("_rk4") else "Euler"
         fig, axes = plt.subplots(5, 1, figsize=(7, 10), sharex=True)
         labels = [("x", "x [m]"), ("theta", "θ [rad]"), ("v", "ẋ [m/s]"), ("omega", "θ̇ [rad/s]")]
         for ax, (key, label) in zip(axes, labels):
-            ax.plot(d["t"], d[key + "_plan"], "k--", label="plan (Euler model)")
+            ax.plot(d["t"], d[key + "_plan"], "k--", label=f"plan ({model} model)")
             ax.plot(d["t"], d[key + "_open"], label="open loop")
             ax.plot(d["t"], d[key + "_closed"], label="closed loop")
             ax.set_ylabel(label)
