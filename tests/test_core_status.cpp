@@ -86,7 +86,7 @@ TEST_CASE("checks use tolerances relative to the matrix scale") {
 
   Eigen::Matrix2d nan = s;
   nan(1, 1) = std::numeric_limits<double>::quiet_NaN();
-  CHECK_FALSE(is_finite(nan));
+  CHECK_FALSE(all_finite(nan));
   CHECK_FALSE(is_symmetric(nan));
   CHECK_FALSE(is_positive_semidefinite(nan));
 

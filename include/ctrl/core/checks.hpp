@@ -21,12 +21,6 @@ constexpr T default_check_tolerance() {
   return std::numeric_limits<T>::epsilon() >= T(1e-10) ? T(1e-4) : T(1e-10);
 }
 
-/// True when every entry of m is finite (no NaN, no infinity).
-template <typename Derived>
-bool is_finite(const Eigen::DenseBase<Derived>& m) {
-  return m.allFinite();
-}
-
 namespace detail {
 
 /// Σ 0·x over the entries of m (0 when all are finite, NaN otherwise); for scalars, 0·x.

@@ -64,8 +64,7 @@ class DeltaUMpc {
   Outcome setup(const Problem& p) {
     ready_ = false;
     has_plan_ = false;
-    if (!is_finite(p.A) || !is_finite(p.B) || !is_finite(p.C) || !is_finite(p.Qy) ||
-        !is_finite(p.R))
+    if (!all_finite(p.A, p.B, p.C, p.Qy, p.R))
       return {Status::InvalidInput, "A, B, C, Qy or R is not finite"};
     if (!is_symmetric(p.Qy) || !is_symmetric(p.R))
       return {Status::InvalidInput, "Qy or R is not symmetric"};
@@ -136,7 +135,7 @@ class DeltaUMpc {
   /// shifted by one stage (`fallback`), re-predicted from x. `InvalidInput` when setup has not
   /// succeeded or x, u_prev or the reference is not finite.
   const Plan& solve(const StateVector& x, const InputVector& u_prev, const Reference& reference) {
-    if (!ready_ || !is_finite(x) || !is_finite(u_prev) || !is_finite(reference))
+    if (!ready_ || !all_finite(x, u_prev, reference))
       return fall_back(x, u_prev, reference, Status::InvalidInput,
                        "setup has not succeeded or x, u_prev or r is not finite", 0);
     for (int k = 0; k < N; ++k)
@@ -205,7 +204,7 @@ class DeltaUMpc {
       for (int k = 0; k < N; ++k)
         plan_.inputs.col(k) = u_prev;  // hold the last input
     }
-    if (is_finite(x) && is_finite(u_prev) && is_finite(reference)) predict(x, u_prev, reference);
+    if (all_finite(x, u_prev, reference)) predict(x, u_prev, reference);
     plan_.status = status;
     plan_.message = message;
     plan_.iterations = iterations;

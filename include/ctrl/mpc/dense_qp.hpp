@@ -67,7 +67,7 @@ class DenseQpSolver {
     ready_ = false;
     if (H.rows() != H.cols() || C.cols() != H.rows() || H.rows() == 0)
       return {Status::InvalidInput, "H must be square and non-empty, C must have H's columns"};
-    if (!is_finite(H) || !is_finite(C)) return {Status::InvalidInput, "H or C is not finite"};
+    if (!all_finite(H, C)) return {Status::InvalidInput, "H or C is not finite"};
     // The checks and the factorization run on run-time sized copies: setup may allocate, and
     // the code is shared by every fixed size.
     const DynMatrix h_copy = H;
@@ -112,7 +112,7 @@ class DenseQpSolver {
     const Index n = n_, m = m_;
     if (g.size() != n || l.size() != m || u.size() != m || zl.size() != n || zu.size() != n)
       return fail(Status::InvalidInput, "g, l, u, zl, zu have the wrong sizes");
-    if (!is_finite(g)) return fail(Status::InvalidInput, "g is not finite");
+    if (!all_finite(g)) return fail(Status::InvalidInput, "g is not finite");
     for (Index i = 0; i < m; ++i)
       if (!bounds_valid(l(i), u(i))) return fail(Status::InvalidInput, "bad bounds l, u on Cz");
     for (Index j = 0; j < n; ++j)

@@ -80,8 +80,7 @@ class LinearMpc {
     ready_ = false;
     has_plan_ = false;
     const Scalar inf = std::numeric_limits<Scalar>::infinity();
-    if (!is_finite(p.A) || !is_finite(p.B) || !is_finite(p.Q) || !is_finite(p.R) ||
-        !is_finite(p.Qf) || !is_finite(p.F) || !is_finite(p.G))
+    if (!all_finite(p.A, p.B, p.Q, p.R, p.Qf, p.F, p.G))
       return {Status::InvalidInput, "A, B, Q, R, Qf, F or G is not finite"};
     if (!is_symmetric(p.Q) || !is_symmetric(p.R) || !is_symmetric(p.Qf))
       return {Status::InvalidInput, "Q, R or Qf is not symmetric"};
@@ -179,7 +178,7 @@ class LinearMpc {
   /// Statuses: `Optimal`; `Infeasible`, `MaxIterations`, `TimeLimit` from the QP;
   /// `InvalidInput` when setup has not succeeded or x is not finite.
   const Plan& solve(const StateVector& x) {
-    if (!ready_ || !is_finite(x))
+    if (!ready_ || !all_finite(x))
       return fall_back(x, Status::InvalidInput, "setup has not succeeded or x is not finite", 0);
     g_.noalias() = gx_ * x;
     g_ += g0_;
@@ -239,7 +238,7 @@ class LinearMpc {
       for (int k = 0; k < N; ++k)
         plan_.inputs.col(k) = InputVector::Zero().cwiseMax(problem_.u_min).cwiseMin(problem_.u_max);
     }
-    if (is_finite(x)) predict(x);
+    if (all_finite(x)) predict(x);
     plan_.status = status;
     plan_.message = message;
     plan_.iterations = iterations;
