@@ -143,8 +143,10 @@ class RiccatiRecursion {
   /// `stage(t)` returns (a const reference to) the `AffineQuadraticStage` of stage t, so a
   /// time-invariant problem returns one stage for every t. `modify(t, H, P_next, p_next)` is
   /// called after H is formed and before the gain step (DDP adds its second-order dynamics
-  /// terms Σ_i p_{t+1,i} ∇²f_i there, eq. 3.49); it returns void. `gain_step(t, H, K, k)` fills
-  /// the gains from H and returns an `Outcome`; the default `CholeskyGainStep` is eq. 3.31.
+  /// terms Σ_i p_{t+1,i} ∇²f_i there, eq. 3.49); it returns void, and it may be handed
+  /// non-finite values, which the finiteness check of H right after it then reports.
+  /// `gain_step(t, H, K, k)` fills the gains from a finite H and returns an `Outcome`; the
+  /// default `CholeskyGainStep` is eq. 3.31.
   ///
   /// After the gain step the cost-to-go follows from applying u = −Kx − k to the quadratic
   /// model H, a formula valid for any gains:
