@@ -25,6 +25,13 @@ double max_abs(const Eigen::MatrixXd& m) {
   return m.cwiseAbs().maxCoeff();
 }
 
+// The algebraic Riccati solutions are the references of this file; they are solved with dynamic
+// sizes, one instantiation of the solver for all of them (fixed sizes are tested in
+// test_lqr_are and test_lqr_lqr), which keeps this file quick to compile.
+Eigen::MatrixXd dyn(const Eigen::MatrixXd& m) {
+  return m;
+}
+
 }  // namespace
 
 TEST_CASE("a long time-invariant horizon converges to dare", "[finite_horizon][dare]") {
@@ -34,9 +41,9 @@ TEST_CASE("a long time-invariant horizon converges to dare", "[finite_horizon][d
     const Mat<4, 2> B = random_matrix<4, 2>(rng);
     const Mat<4, 4> Q = random_spd<4>(rng, 0.1);
     const Mat<2, 2> R = random_spd<2>(rng, 0.5);
-    const auto are = ctrl::dare(A, B, Q, R);
+    const auto are = ctrl::dare(dyn(A), dyn(B), dyn(Q), dyn(R));
     REQUIRE(are.ok());
-    const Mat<4, 4>& Pinf = are.value();
+    const Mat<4, 4> Pinf = are.value();
     ctrl::RiccatiRecursion<double, 4, 2> rec(400);
     REQUIRE(ctrl::finite_horizon_lqr(rec, A, B, Q, R, Mat<4, 4>::Zero().eval()).ok());
     CHECK(max_abs(rec.P(0) - Pinf) < 1e-9 * max_abs(Pinf));
@@ -47,7 +54,7 @@ TEST_CASE("a long time-invariant horizon converges to dare", "[finite_horizon][d
 
     // With a cross weight the recursion converges to dare with N.
     const Mat<4, 2> S = 0.1 * random_matrix<4, 2>(rng);
-    const auto are_n = ctrl::dare(A, B, Q, R, S);
+    const auto are_n = ctrl::dare(dyn(A), dyn(B), dyn(Q), dyn(R), dyn(S));
     REQUIRE(are_n.ok());
     REQUIRE(ctrl::finite_horizon_lqr(rec, A, B, Q, R, S, Mat<4, 4>::Zero().eval()).ok());
     CHECK(max_abs(rec.P(0) - are_n.value()) < 1e-9 * max_abs(are_n.value()));
@@ -61,7 +68,7 @@ TEST_CASE("iterating the recursion from P = 0 reaches dare", "[finite_horizon][i
   const Mat<3, 1> B = random_matrix<3, 1>(rng);
   const Mat<3, 3> Q = Mat<3, 3>::Identity();
   const Mat<1, 1> R = Mat<1, 1>::Identity();
-  const auto are = ctrl::dare(A, B, Q, R);
+  const auto are = ctrl::dare(dyn(A), dyn(B), dyn(Q), dyn(R));
   REQUIRE(are.ok());
   const auto it = ctrl::iterate_riccati(A, B, Q, R, Mat<3, 3>::Zero().eval(), 1e-12);
   REQUIRE(it.ok());
@@ -86,7 +93,7 @@ const M3 kQf = M3(ctrl::Vector<double, 3>(3.0, 1.0, 2.0).asDiagonal());
 }  // namespace
 
 TEST_CASE("DRE converges to care as tf grows", "[dre][care]") {
-  const auto care = ctrl::care(kA, kB, kQ, kR);
+  const auto care = ctrl::care(dyn(kA), dyn(kB), dyn(kQ), dyn(kR));
   REQUIRE(care.ok());
   const Eigen::MatrixXd scipy_care = ctrl_test::read_matrix("care_reference.csv");
   CHECK(max_abs(care.value() - scipy_care) < 1e-10 * max_abs(scipy_care));

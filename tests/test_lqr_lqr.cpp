@@ -51,12 +51,13 @@ MatrixXd cost_of_gain(bool discrete, const MatrixXd& A, const MatrixXd& B, const
 
 }  // namespace
 
+// Fixed sizes are tested at 4×1 below; the other tests use dynamic sizes, so that this file
+// compiles two instantiations of the solvers, not one per size.
 TEST_CASE("lqr of the double integrator: K = [1, sqrt 3], eigenvalues (-sqrt 3 ± i)/2", "[lqr]") {
-  SquareMatrix<double, 2> A;
+  MatrixXd A(2, 2);
   A << 0, 1, 0, 0;
-  const Matrix<double, 2, 1> B(0, 1);
-  const auto res =
-      ctrl::lqr(A, B, SquareMatrix<double, 2>::Identity(), Matrix<double, 1, 1>::Constant(1));
+  const MatrixXd B = Eigen::Vector2d(0, 1);
+  const auto res = ctrl::lqr(A, B, MatrixXd::Identity(2, 2), MatrixXd::Constant(1, 1, 1));
   REQUIRE(res.ok());
   CHECK(res->K(0, 0) == Approx(1).epsilon(1e-13));
   CHECK(res->K(0, 1) == Approx(std::sqrt(3.0)).epsilon(1e-13));
@@ -117,19 +118,16 @@ TEST_CASE("K minimizes the cost among perturbed gains, with and without N", "[lq
 }
 
 TEST_CASE("lqr passes on the Riccati solver's failure", "[lqr]") {
-  SquareMatrix<double, 2> A;
+  MatrixXd A(2, 2);
   A << 2, 0, 0, -0.5;
-  const Matrix<double, 2, 1> B(0, 1);
-  const auto c =
-      ctrl::lqr(A, B, SquareMatrix<double, 2>::Identity(), Matrix<double, 1, 1>::Constant(1));
+  const MatrixXd B = Eigen::Vector2d(0, 1);
+  const auto c = ctrl::lqr(A, B, MatrixXd::Identity(2, 2), MatrixXd::Constant(1, 1, 1));
   CHECK(c.status() == Status::NotStabilizable);
   CHECK(std::string(c.message()) == "(A, B) is not stabilizable");
-  const auto d =
-      ctrl::dlqr(A, B, SquareMatrix<double, 2>::Identity(), Matrix<double, 1, 1>::Constant(-1));
+  const auto d = ctrl::dlqr(A, B, MatrixXd::Identity(2, 2), MatrixXd::Constant(1, 1, -1));
   CHECK(d.status() == Status::NotConvex);
-  const MatrixXd Ad = A;
   const auto wrong =
-      ctrl::dlqr(Ad, MatrixXd::Ones(3, 1), MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+      ctrl::dlqr(A, MatrixXd::Ones(3, 1), MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
   CHECK(wrong.status() == Status::InvalidInput);
 }
 
