@@ -94,6 +94,16 @@ bool certified_positive_definite(const Eigen::MatrixBase<Derived>& m,
          Real(1) / inverse_norm > rel_tol * sym.norm();
 }
 
+/// The eigenvalue test of `is_positive_semidefinite` alone, for a symmetric, non-empty m that
+/// certified_positive_definite did not certify.
+template <typename Derived>
+bool semidefinite_by_eigenvalues(const Eigen::MatrixBase<Derived>& m,
+                                 typename Derived::RealScalar rel_tol) {
+  const auto ev = symmetric_eigenvalues(m);
+  const auto s = ev.cwiseAbs().maxCoeff();
+  return ev.minCoeff() >= -rel_tol * s;
+}
+
 }  // namespace detail
 
 /// True when m is symmetric (see `is_symmetric`) and its smallest eigenvalue is at least
@@ -104,9 +114,7 @@ bool is_positive_semidefinite(const Eigen::MatrixBase<Derived>& m,
                                   default_check_tolerance<typename Derived::RealScalar>()) {
   if (!is_symmetric(m, rel_tol)) return false;
   if (m.size() == 0 || detail::certified_positive_definite(m, rel_tol)) return true;
-  const auto ev = symmetric_eigenvalues(m);
-  const auto s = ev.cwiseAbs().maxCoeff();
-  return ev.minCoeff() >= -rel_tol * s;
+  return detail::semidefinite_by_eigenvalues(m, rel_tol);
 }
 
 /// True when m is symmetric and its smallest eigenvalue exceeds rel_tol times its largest

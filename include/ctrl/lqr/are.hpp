@@ -349,7 +349,9 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
   };
   const bool q_definite = check && detail::certified_positive_definite(d.Q, tol);
   if (check && !q_definite) {
-    if (!is_positive_semidefinite(d.Q, tol))
+    // Q̄ is exactly symmetric and was just found not certifiably definite: the eigenvalues
+    // decide.
+    if (n > 0 && (!all_finite(d.Q) || !detail::semidefinite_by_eigenvalues(d.Q, tol)))
       return fail(Status::NotConvex, N != nullptr ? "Q - N R^-1 N^T is not positive semidefinite"
                                                   : "Q is not positive semidefinite");
     const Status pbh = pbh_failure(true);
