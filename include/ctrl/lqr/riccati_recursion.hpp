@@ -190,7 +190,10 @@ class RiccatiRecursion {
       if (!gains.ok()) return gains;
       update_cost_to_go(i);
     }
-    if (horizon_ > 0 && !all_finite(P_[0], p_[0], beta_[0])) return non_finite(-1, stage(0));
+    if (horizon_ > 0) {
+      const Outcome first = non_finite_cost_to_go(0);
+      if (!first.ok()) return first;
+    }
     failed_stage_ = -1;
     return {};
   }
@@ -250,21 +253,28 @@ class RiccatiRecursion {
         dst(i, j) = Scalar(0.5) * (src(i, j) + src(j, i));
   }
 
-  // The failure when H of stage t (t = −1: the cost-to-go of stage 0) is not finite. One check
-  // per stage finds every non-finite value: each entry of the stage data reaches H (0·∞ and
-  // 0·NaN are NaN), and each entry of the gains and the cost-to-go of stage t + 1 reaches P,
-  // p or beta of that stage and from there H of stage t. The culprit is named here.
+  // The failure when H of stage t is not finite. One check per stage finds every non-finite
+  // value: each entry of the stage data reaches H (0·∞ and 0·NaN are NaN), and each entry of
+  // the gains and the cost-to-go of stage t + 1 reaches P, p or beta of that stage and from
+  // there H of stage t. The culprit is named here.
   template <class S>
   Outcome non_finite(Index t, const S& s) {
-    if (t >= 0 && !finite(s)) return {Status::InvalidInput, "stage data has a non-finite entry"};
-    const auto next = static_cast<std::size_t>(t + 1);
-    if (t + 1 < horizon_ && !all_finite(P_[next], p_[next], beta_[next])) {
-      failed_stage_ = t + 1;
-      if (!all_finite(K_[next], k_[next]))
-        return {Status::NumericalFailure, "the gain step returned non-finite gains"};
-      return {Status::NumericalFailure, "the cost-to-go became non-finite"};
+    if (!finite(s)) return {Status::InvalidInput, "stage data has a non-finite entry"};
+    if (t + 1 < horizon_) {
+      const Outcome next = non_finite_cost_to_go(t + 1);
+      if (!next.ok()) return next;
     }
     return {Status::NumericalFailure, "the local quadratic model H is not finite"};
+  }
+
+  // The failure when P, p or beta of stage t is not finite (Ok when they are).
+  Outcome non_finite_cost_to_go(Index t) {
+    const auto i = static_cast<std::size_t>(t);
+    if (all_finite(P_[i], p_[i], beta_[i])) return {};
+    failed_stage_ = t;
+    if (!all_finite(K_[i], k_[i]))
+      return {Status::NumericalFailure, "the gain step returned non-finite gains"};
+    return {Status::NumericalFailure, "the cost-to-go became non-finite"};
   }
 
   template <class S>
