@@ -6,6 +6,7 @@
 //
 // Usage: cartpole_swingup [output_dir]   (writes cartpole_swingup_<case>.csv there)
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctrl/ilqr/ilqr.hpp>
@@ -29,6 +30,7 @@ struct Case {
   double limit;            // |u| <= limit, infinity for none
   ctrl::Integrator model;  // the planner's discretization of the cart-pole
   bool pumping_guess;      // multi-start from the pumping inputs below instead of u = 0
+  bool must_reach_goal;    // the closed loop must end within 0.01 of the goal (exit status)
 };
 
 // u_t = limit · sin(ω t) for t < duration, then 0: a push on the cart that pumps energy into
@@ -107,10 +109,18 @@ bool run(const Case& c, const std::string& dir) {
     std::printf("  simulation failed: %s %s\n", open.message(), closed.message());
     return false;
   }
+  const double closed_distance = (closed->x.back() - goal).norm();
   std::printf(
       "  on the continuous cart-pole (RK4): final distance to the goal open loop %.3f, "
       "closed loop %.4f\n",
-      (open->x.back() - goal).norm(), (closed->x.back() - goal).norm());
+      (open->x.back() - goal).norm(), closed_distance);
+  double closed_peak = 0;
+  for (const auto& u : closed->u)
+    closed_peak = std::max(closed_peak, std::abs(u(0)));
+  if ((c.must_reach_goal && !(closed_distance < 0.01)) || closed_peak > c.limit) {
+    std::printf("  the closed loop missed the goal or left the input box\n");
+    return false;
+  }
 
   const std::string path = dir + "/cartpole_swingup_" + c.name + ".csv";
   std::FILE* out = std::fopen(path.c_str(), "w");
@@ -143,9 +153,9 @@ int main(int argc, char** argv) {
   bool ok = true;
   const auto euler = ctrl::Integrator::Euler;
   for (const Case& c :
-       {Case{"ilqr", false, inf, euler, false}, Case{"ddp", true, inf, euler, false},
-        Case{"ilqr_limited", false, 50.0, euler, false},
-        Case{"ilqr_limited_rk4", false, 50.0, ctrl::Integrator::RK4, true}})
+       {Case{"ilqr", false, inf, euler, false, true}, Case{"ddp", true, inf, euler, false, true},
+        Case{"ilqr_limited", false, 50.0, euler, false, false},
+        Case{"ilqr_limited_rk4", false, 50.0, ctrl::Integrator::RK4, true, true}})
     ok = run(c, dir) && ok;
   return ok ? 0 : 1;
 }
