@@ -2,9 +2,8 @@
 // and Benner 1999): for every example that meets the preconditions, the residual of our P is no
 // larger than the residual of scipy's solution, both evaluated here by the same code in long
 // double (so the comparison is not blurred by the rounding of the evaluation itself), or below
-// the rounding floor 4ε·(sum of the norms of the residual's terms). Two CAREX examples are known
-// exceptions, bounded by the factors stated below. The cases and scipy's solutions come from
-// tests/data/make_are_benchmarks.py.
+// the rounding floor 4ε·(sum of the norms of the residual's terms). The cases and scipy's
+// solutions come from tests/data/make_are_benchmarks.py.
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -92,14 +91,6 @@ Residual dare_residual(const Case& k, const MatrixXd& Xd) {
   return {double(res.norm()), double(AXA.norm() + X.norm() + FHF.norm() + Q.norm())};
 }
 
-// The example where our residual is known to exceed scipy's, with the factor we guarantee
-// instead: CAREX 2.2 (R nearly singular, cond(R) ≈ 4e8: forming G = BR⁻¹Bᵀ costs accuracy that
-// scipy's extended pencil keeps).
-double allowed_factor(const std::string& file, const Case& k) {
-  if (file == "carex_cases.txt" && k.group == 2 && k.number == 2) return 30;
-  return 1;
-}
-
 template <class Solve, class ResidualFn>
 void check_collection(const std::string& file, Solve solve, ResidualFn residual) {
   const std::vector<Case> cases = read_cases(file);
@@ -115,7 +106,7 @@ void check_collection(const std::string& file, Solve solve, ResidualFn residual)
     const Residual theirs = residual(k, k.X);
     INFO("our residual " << ours.norm << ", scipy's " << theirs.norm << " (scipy reported "
                          << k.scipy_residual << "), rounding floor " << 4 * eps * theirs.terms);
-    CHECK(ours.norm <= std::max(allowed_factor(file, k) * theirs.norm, 4 * eps * theirs.terms));
+    CHECK(ours.norm <= std::max(theirs.norm, 4 * eps * theirs.terms));
   }
 }
 

@@ -27,7 +27,10 @@
 /// Each step costs one n×n inversion (or LU factorization) and a few n×n products; with fixed
 /// sizes nothing is allocated on the heap. The CARE solution is then refined by up to two
 /// defect-correction steps (the correction Δ solves a CARE of the same form in the closed loop,
-/// by the same iteration), kept only when they lower the residual.
+/// by the same iteration), kept only when they lower the residual. When R is ill-conditioned
+/// (cond(R) > 10⁴ by its Cholesky factor) that residual is evaluated from Ā, Q̄ and G formed in
+/// the wider type (long double for double): in working precision its error, about cond(R)·ε,
+/// would stall the correction (CAREX 2.2, cond(R) ≈ 4·10⁸: residual 1.3e-4 before, 3.0e-8 now).
 ///
 /// Final checks, always run: P is symmetric by construction (every iterate is symmetrized); the
 /// closed loop is stable, certified by ρ(M) ≤ ‖M^(2^j)‖^(1/2^j) < 1 for M = A − BK (discrete)
@@ -178,11 +181,55 @@ int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options) {
   return -1;
 }
 
-/// The input data after the cross term has been folded in: Ā, Q̄ and G = B R⁻¹ Bᵀ.
+/// The next wider floating-point type (long double for double on most compilers; the type
+/// itself when there is none).
+template <typename Scalar>
+struct Wider {
+  using type = Scalar;
+};
+template <>
+struct Wider<float> {
+  using type = double;
+};
+template <>
+struct Wider<double> {
+  using type = long double;
+};
+
+/// The input data after the cross term has been folded in: Ā, Q̄ and G = B R⁻¹ Bᵀ. With an
+/// ill-conditioned R, the CARE residual evaluated in working precision carries errors of about
+/// cond(R)·ε relative (both in forming G and in applying R⁻¹), which stall the defect correction
+/// far from the solution; then `wide` is set and A_wide, Q_wide, G_wide hold the same matrices
+/// formed in the wider type, in which care_residual evaluates the residual.
 template <typename Scalar, int Nx>
 struct ReducedAre {
+  using Wide = typename Wider<Scalar>::type;
   SquareMatrix<Scalar, Nx> A, Q, G;
+  bool wide = false;
+  SquareMatrix<Wide, Nx> A_wide, Q_wide, G_wide;
 };
+
+/// Ā = A − B R⁻¹ Nᵀ, Q̄ = Q − N R⁻¹ Nᵀ (symmetrized) and G = B R⁻¹ Bᵀ from the Cholesky factor of
+/// R, in the scalar type of `llt`; N may be null.
+template <typename Scalar, int Nx, int Nu, typename Real>
+void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
+             const SquareMatrix<Real, Nx>& Q, const Matrix<Real, Nx, Nu>* N,
+             const Eigen::LLT<SquareMatrix<Scalar, Nu>>& llt, SquareMatrix<Scalar, Nx>& Abar,
+             SquareMatrix<Scalar, Nx>& Qbar, SquareMatrix<Scalar, Nx>& G) {
+  // With R = LLᵀ, Y = L⁻¹Bᵀ and Z = L⁻¹Nᵀ: G = YᵀY, Ā = A − YᵀZ, Q̄ = Q − ZᵀZ.
+  Matrix<Scalar, Nu, Nx> Y = B.transpose().template cast<Scalar>();
+  llt.matrixL().solveInPlace(Y);
+  G.noalias() = Y.transpose() * Y;
+  Abar = A.template cast<Scalar>();
+  Qbar = Q.template cast<Scalar>();
+  if (N != nullptr) {
+    Matrix<Scalar, Nu, Nx> Z = N->transpose().template cast<Scalar>();
+    llt.matrixL().solveInPlace(Z);
+    Abar.noalias() -= Y.transpose() * Z;
+    Qbar.noalias() -= Z.transpose() * Z;
+  }
+  Qbar = (Qbar + Qbar.transpose()) / Scalar(2);
+}
 
 /// True when every eigenvalue of M lies in the open unit disc, by Gelfand's bound
 /// ρ(M) ≤ ‖M^(2^j)‖₁^(1/2^j): M is squared (normalized each time, so nothing overflows) until
@@ -266,20 +313,31 @@ Scalar hamiltonian_shift(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<S
 
 /// CARE residual ĀᵀP + PĀ − PGP + Q̄ into `residual`, the closed loop Ā − GP into `closed`;
 /// returns the sum of the 1-norms of the residual's terms (the scale of its rounding error).
+/// Evaluated in the scalar type T: Scalar, or the wider type of d.A_wide etc.
+template <typename T, typename Scalar, int Nx>
+Scalar care_residual_in(const SquareMatrix<T, Nx>& A, const SquareMatrix<T, Nx>& G,
+                        const SquareMatrix<T, Nx>& Q, const SquareMatrix<Scalar, Nx>& P,
+                        SquareMatrix<Scalar, Nx>& residual, SquareMatrix<Scalar, Nx>& closed) {
+  using Square = SquareMatrix<T, Nx>;
+  const Index n = P.rows();
+  const Square Pt = P.template cast<T>();
+  Square GP(n, n);
+  GP.noalias() = G * Pt;
+  closed = (A - GP).template cast<Scalar>();
+  Square PA(n, n);
+  PA.noalias() = Pt * A;
+  Square PGP(n, n);
+  PGP.noalias() = Pt * GP;
+  const T terms = T(2) * norm1(PA) + norm1(PGP) + norm1(Q);
+  residual = (PA + PA.transpose() - PGP + Q).template cast<Scalar>();
+  return Scalar(terms);
+}
+
 template <typename Scalar, int Nx>
 Scalar care_residual(const ReducedAre<Scalar, Nx>& d, const SquareMatrix<Scalar, Nx>& P,
                      SquareMatrix<Scalar, Nx>& residual, SquareMatrix<Scalar, Nx>& closed) {
-  using Square = SquareMatrix<Scalar, Nx>;
-  const Index n = P.rows();
-  Square GP(n, n);
-  GP.noalias() = d.G * P;
-  closed = d.A - GP;
-  Square PA(n, n);
-  PA.noalias() = P * d.A;
-  residual.noalias() = P * GP;
-  const Scalar terms = Scalar(2) * norm1(PA) + norm1(residual) + norm1(d.Q);
-  residual = PA + PA.transpose() - residual + d.Q;
-  return terms;
+  if (d.wide) return care_residual_in(d.A_wide, d.G_wide, d.Q_wide, P, residual, closed);
+  return care_residual_in(d.A, d.G, d.Q, P, residual, closed);
 }
 
 template <typename Scalar, int Nx>
@@ -310,22 +368,25 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
     if (!is_positive_definite(R, tol)) return fail(Status::NotConvex, "R is not positive definite");
   }
 
-  // Fold R and N in: with R = LLᵀ, Y = L⁻¹Bᵀ and Z = L⁻¹Nᵀ, G = YᵀY, Ā = A − YᵀZ, Q̄ = Q − ZᵀZ.
+  // Fold R and N in.
   const Eigen::LLT<SquareMatrix<Scalar, Nu>> llt(R);
   if (llt.info() != Eigen::Success) return fail(Status::NotConvex, "R is not positive definite");
   ReducedAre<Scalar, Nx> d;
-  Matrix<Scalar, Nu, Nx> Y = B.transpose();
-  llt.matrixL().solveInPlace(Y);
-  d.G.noalias() = Y.transpose() * Y;
-  d.A = A;
-  d.Q = Q;
-  if (N != nullptr) {
-    Matrix<Scalar, Nu, Nx> Z = N->transpose();
-    llt.matrixL().solveInPlace(Z);
-    d.A.noalias() -= Y.transpose() * Z;
-    d.Q.noalias() -= Z.transpose() * Z;
+  fold_in(A, B, Q, N, llt, d.A, d.Q, d.G);
+  using Wide = typename ReducedAre<Scalar, Nx>::Wide;
+  if (domain == TimeDomain::Continuous &&
+      std::numeric_limits<Wide>::digits > std::numeric_limits<Scalar>::digits) {
+    // cond(R) ≥ (max Lᵢᵢ / min Lᵢᵢ)²; from 10⁴ on, the residual's rounding matters.
+    const auto diagonal = llt.matrixLLT().diagonal().cwiseAbs();
+    const Scalar ratio = diagonal.maxCoeff() / diagonal.minCoeff();
+    if (ratio * ratio > Scalar(1e4)) {
+      const Eigen::LLT<SquareMatrix<Wide, Nu>> llt_wide(R.template cast<Wide>());
+      if (llt_wide.info() == Eigen::Success) {
+        fold_in(A, B, Q, N, llt_wide, d.A_wide, d.Q_wide, d.G_wide);
+        d.wide = true;
+      }
+    }
   }
-  d.Q = (d.Q + d.Q.transpose()) / Scalar(2);
 
   // Stabilizability is proven by success (a certified stable A − BK) and needs the eigenvalues
   // of A only to name the failure; a certified Q̄ > 0 makes (Ā, Q̄) detectable at once. So with
