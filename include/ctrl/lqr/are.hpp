@@ -26,11 +26,15 @@
 ///   A_0 = I + 2γ W_γ⁻ᵀ,  G_0 = 2γ A_γ⁻¹ G W_γ⁻¹,  H_0 = 2γ W_γ⁻¹ Q̄ A_γ⁻¹.
 /// Each step costs one n×n inversion (or LU factorization) and a few n×n products; with fixed
 /// sizes nothing is allocated on the heap. The CARE solution is then refined by up to two
-/// defect-correction steps (the correction Δ solves a CARE of the same form in the closed loop,
-/// by the same iteration), kept only when they lower the residual. When R is ill-conditioned
-/// (cond(R) > 10⁴ by its Cholesky factor) that residual is evaluated from Ā, Q̄ and G formed in
-/// the wider type (long double for double): in working precision its error, about cond(R)·ε,
-/// would stall the correction (CAREX 2.2, cond(R) ≈ 4·10⁸: residual 1.3e-4 before, 3.0e-8 now).
+/// defect-correction steps, kept only when they lower the residual: the correction Δ solves a
+/// CARE of the same form in the closed loop, by the same iteration, or, once the residual is
+/// small, the Lyapunov equation of a Newton–Kleinman step (D. L. Kleinman, "On an iterative
+/// technique for Riccati equation computations", IEEE Trans. Automat. Control 13, 1968) by
+/// Smith's doubling (R. A. Smith, "Matrix equation XA + BX = C", SIAM J. Appl. Math. 16, 1968).
+/// When R is ill-conditioned (cond(R) > 10⁴ by its Cholesky factor) that residual is evaluated
+/// from Ā, Q̄ and G formed in the wider type (long double for double): in working precision its
+/// error, about cond(R)·ε, would stall the correction (CAREX 2.2, cond(R) ≈ 4·10⁸: residual
+/// 1.3e-4 before, 3.0e-8 now).
 ///
 /// Final checks, always run: P is symmetric by construction (every iterate is symmetrized); the
 /// closed loop is stable, certified by ρ(M) ≤ ‖M^(2^j)‖^(1/2^j) < 1 for M = A − BK (discrete)
@@ -91,6 +95,16 @@ typename Derived::RealScalar norm1(const Eigen::MatrixBase<Derived>& m) {
   return m.cwiseAbs().colwise().sum().maxCoeff();
 }
 
+/// M = ½(M + Mᵀ) in place, each pair of entries averaged once. (Assigning the Eigen expression
+/// (M + Mᵀ)/2 to M would read entries it has already overwritten.)
+template <class Derived>
+void symmetrize(Eigen::MatrixBase<Derived>& M) {
+  using Scalar = typename Derived::Scalar;
+  for (Index j = 0; j < M.cols(); ++j)
+    for (Index i = 0; i < j; ++i)
+      M(i, j) = M(j, i) = (M(i, j) + M(j, i)) / Scalar(2);
+}
+
 /// dst = a·b, or dst += a·b with Accumulate, without aliasing. Fixed sizes up to 16 use Eigen's
 /// coefficient-based (lazy) product: at these sizes the blocked GEMM Eigen otherwise picks spends
 /// most of its time packing, and the lazy product makes the doubling step about twice as fast.
@@ -142,6 +156,19 @@ bool invert_in_place(SquareMatrix<Scalar, Nx>& M) {
   return all_finite(M);
 }
 
+/// inverse = M⁻¹: invert_in_place for fixed sizes up to 16, LU otherwise. False when M is
+/// singular or the inverse not finite.
+template <typename Scalar, int Nx>
+bool invert(const SquareMatrix<Scalar, Nx>& M, SquareMatrix<Scalar, Nx>& inverse) {
+  if constexpr (Nx != Dynamic && Nx <= 16) {
+    inverse = M;
+    return invert_in_place(inverse);
+  } else {
+    inverse = Eigen::PartialPivLU<SquareMatrix<Scalar, Nx>>(M).inverse();
+    return all_finite(inverse);
+  }
+}
+
 /// Runs the doubling iteration from s until H converges; returns the number of steps or −1 when
 /// the cap was reached, −2 on a non-finite iterate. For small fixed sizes W = I + G_k H_k is
 /// inverted explicitly by invert_in_place, whose inverse and two products cost less than two
@@ -172,7 +199,7 @@ int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options) {
     multiply(W, s.A.transpose(), HX1);  // A_kᵀ H_k W⁻¹ A_k
     multiply(X2, s.A, X1);              // A_k W⁻¹ A_k
     s.A = X2;
-    s.G = (s.G + s.G.transpose()) / Scalar(2);
+    symmetrize(s.G);
     const Scalar change = norm1(W + W.transpose()) / Scalar(2);
     s.H += (W + W.transpose()) / Scalar(2);
     if (!all_finite(change, s.H)) return -2;
@@ -228,7 +255,7 @@ void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
     Abar.noalias() -= Y.transpose() * Z;
     Qbar.noalias() -= Z.transpose() * Z;
   }
-  Qbar = (Qbar + Qbar.transpose()) / Scalar(2);
+  symmetrize(Qbar);
 }
 
 /// True when every eigenvalue of M lies in the open unit disc, by Gelfand's bound
@@ -246,7 +273,7 @@ bool powers_vanish(SquareMatrix<Scalar, Nx> M) {
     const Scalar log_bound = log_scale + std::log(norm);
     if (log_bound < log_half) return true;
     M /= norm;
-    square.noalias() = M * M;
+    multiply(square, M, M);
     M = square;
     log_scale = Scalar(2) * log_bound;
   }
@@ -278,14 +305,15 @@ bool care_start(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar, Nx
   s.G = (Scalar(2) * gamma) * T.transpose();
   T = lu_w.solve(HAgi);
   s.H = (Scalar(2) * gamma) * T;
-  s.G = (s.G + s.G.transpose()) / Scalar(2);
-  s.H = (s.H + s.H.transpose()) / Scalar(2);
+  symmetrize(s.G);
+  symmetrize(s.H);
   return s.A.allFinite() && s.G.allFinite() && s.H.allFinite();
 }
 
 /// Cayley shift for care_start: γ = ‖A‖_F + √(‖G‖_F ‖H‖_F) > ρ(A) keeps A_γ invertible; its size
 /// only changes the number of doubling steps logarithmically. Used for the defect correction
-/// (where hamiltonian_shift made CAREX 2.2 and 2.8 less accurate) and as the fallback.
+/// (where hamiltonian_shift, or the main iteration's shift, cost accuracy on CAREX 2.8 and on
+/// random problems) and as the fallback.
 template <typename Scalar, int Nx>
 Scalar care_shift(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar, Nx>& G,
                   const SquareMatrix<Scalar, Nx>& H) {
@@ -305,8 +333,9 @@ Scalar hamiltonian_shift(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<S
   const Index n = A.rows();
   Hamiltonian ham(2 * n, 2 * n);
   ham << A, -G, -H, -A.transpose();
-  const Eigen::PartialPivLU<Hamiltonian> lu(ham);
-  const Scalar gamma = std::sqrt(ham.norm() / lu.inverse().norm());
+  Hamiltonian inverse(2 * n, 2 * n);
+  if (!invert(ham, inverse)) return care_shift(A, G, H);
+  const Scalar gamma = std::sqrt(ham.norm() / inverse.norm());
   return gamma > Scalar(0) && gamma < std::numeric_limits<Scalar>::infinity() ? gamma
                                                                               : care_shift(A, G, H);
 }
@@ -338,6 +367,40 @@ Scalar care_residual(const ReducedAre<Scalar, Nx>& d, const SquareMatrix<Scalar,
                      SquareMatrix<Scalar, Nx>& residual, SquareMatrix<Scalar, Nx>& closed) {
   if (d.wide) return care_residual_in(d.A_wide, d.G_wide, d.Q_wide, P, residual, closed);
   return care_residual_in(d.A, d.G, d.Q, P, residual, closed);
+}
+
+/// Solves the Lyapunov equation AᵀX + XA + Q = 0 for a stable A by Smith's doubling on its Cayley
+/// transform: with U = (A − γI)⁻¹(A + γI) (spectrum in the unit disc for γ > 0) X solves the
+/// Stein equation X = UᵀXU + X_0, X_0 = 2γ (A − γI)⁻ᵀ Q (A − γI)⁻¹, and
+/// X_{k+1} = X_k + U_kᵀ X_k U_k, U_{k+1} = U_k², converges quadratically. Returns the number of
+/// steps, −1 at the cap, −2 on a non-finite iterate.
+template <typename Scalar, int Nx>
+int smith_lyapunov(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar, Nx>& Q,
+                   Scalar gamma, SquareMatrix<Scalar, Nx>& X, const AreOptions<Scalar>& options) {
+  using Square = SquareMatrix<Scalar, Nx>;
+  const Index n = A.rows();
+  Square Ag = A;
+  Ag.diagonal().array() -= gamma;
+  Square U(n, n), T(n, n), step(n, n);
+  if (!invert(Ag, U)) return -2;  // (A − γI)⁻¹
+  multiply(T, Q, U);
+  multiply(X, U.transpose(), T);
+  X *= Scalar(2) * gamma;
+  symmetrize(X);
+  U *= Scalar(2) * gamma;
+  U.diagonal().array() += Scalar(1);  // I + 2γ(A − γI)⁻¹ = (A − γI)⁻¹(A + γI)
+  if (!all_finite(U, X)) return -2;
+  for (int k = 0; k < options.max_iterations; ++k) {
+    multiply(T, X, U);
+    multiply(step, U.transpose(), T);
+    multiply(T, U, U);
+    U = T;
+    const Scalar change = norm1(step + step.transpose()) / Scalar(2);
+    X += (step + step.transpose()) / Scalar(2);
+    if (!all_finite(change, X)) return -2;
+    if (change <= options.tolerance * norm1(X)) return k + 1;
+  }
+  return -1;
 }
 
 template <typename Scalar, int Nx>
@@ -457,8 +520,10 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
   // discrete: A − BK = (I + GP)⁻¹Ā.
   Square closed(n, n);
   Square residual(n, n);
-  // Residuals above this fraction of their terms' size are refined (CARE).
+  // CARE residuals above this fraction of their terms' size are refined; below the second the
+  // correction is a Newton–Kleinman step (see below).
   const Scalar refine_above = std::numeric_limits<Scalar>::epsilon();
+  const Scalar newton_below = std::sqrt(refine_above);
   Scalar terms = Scalar(0);
   bool stable = false;
   if (domain == TimeDomain::Discrete) {
@@ -474,35 +539,47 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
     stable = powers_vanish(closed);
   } else {
     terms = care_residual(d, P, residual, closed);
-    // Defect correction: P + Δ solves the CARE when Δ solves A_cᵀΔ + ΔA_c − ΔGΔ + Res(P) = 0
-    // with A_c = Ā − GP, a CARE of the same form, solved by the same iteration. A correction is
-    // kept only when it lowers the residual.
+    // Defect correction: P + Δ solves the CARE when Δ solves the CARE of the same form
+    // A_cᵀΔ + ΔA_c − ΔGΔ + Res(P) = 0 with A_c = Ā − GP. When the residual is below √ε of its
+    // terms, Δ is taken from the Lyapunov equation A_cᵀΔ + ΔA_c + Res(P) = 0 instead (a
+    // Newton–Kleinman step, whose new residual −ΔGΔ is quadratically small), by Smith's
+    // doubling, which costs a third of the Riccati doubling. Otherwise, or when Smith's
+    // iteration fails (A_c not stable in floating point), Δ comes from the CARE for Δ by the
+    // doubling iteration. A correction is kept only when it lowers the residual.
+    Square delta(n, n), corrected(n, n), residual2(n, n), closed2(n, n);
     for (int step = 0; step < 2 && norm1(residual) > refine_above * terms; ++step) {
-      SdaState<Scalar, Nx> c;
-      if (!care_start(closed, d.G, residual, care_shift(closed, d.G, residual), c) ||
-          sda_iterate(c, options) < 0)
-        break;
-      Square corrected = P + c.H;
-      Square res2(n, n), closed2(n, n);
-      const Scalar terms2 = care_residual(d, corrected, res2, closed2);
-      if (!(norm1(res2) < norm1(residual))) break;
+      const Scalar correction_shift = care_shift(closed, d.G, residual);
+      bool solved = norm1(residual) <= newton_below * terms &&
+                    smith_lyapunov(closed, residual, correction_shift, delta, options) >= 0;
+      if (!solved) {
+        SdaState<Scalar, Nx> c;
+        solved =
+            care_start(closed, d.G, residual, correction_shift, c) && sda_iterate(c, options) >= 0;
+        delta = c.H;
+      }
+      if (!solved) break;
+      corrected = P + delta;
+      const Scalar terms2 = care_residual(d, corrected, residual2, closed2);
+      if (!(norm1(residual2) < norm1(residual))) break;
       // A step that gains less than a factor 10 has reached the rounding floor.
-      const bool at_floor = norm1(res2) > Scalar(0.1) * norm1(residual);
+      const bool at_floor = norm1(residual2) > Scalar(0.1) * norm1(residual);
       P = corrected;
-      residual = res2;
+      residual = residual2;
       closed = closed2;
       terms = terms2;
       if (at_floor) break;
     }
     // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
-    // (γI − A_c)⁻¹(γI + A_c) has its spectrum in the unit disc.
+    // (γI − A_c)⁻¹(γI + A_c) = 2γ(γI − A_c)⁻¹ − I has its spectrum in the unit disc.
     const Scalar shift = std::max(gamma, norm1(closed));
     Square minus = -closed;
     minus.diagonal().array() += shift;
-    Square plus = closed;
-    plus.diagonal().array() += shift;
-    const Eigen::PartialPivLU<Square> lu(minus);
-    stable = powers_vanish<Scalar, Nx>(lu.solve(plus));
+    Square cayley(n, n);
+    if (invert(minus, cayley)) {
+      cayley *= Scalar(2) * shift;
+      cayley.diagonal().array() -= Scalar(1);
+      stable = powers_vanish(cayley);
+    }
   }
   if (!stable)
     return diagnose(
