@@ -70,7 +70,9 @@ struct AreOptions {
   /// Bound on the number of doubling steps; each squares the convergence factor, so 64 covers
   /// any closed loop that is stable in floating point.
   int max_iterations = 64;
-  /// The iteration stops when ‖H_{k+1} − H_k‖₁ ≤ tolerance · ‖H_{k+1}‖₁.
+  /// The iteration stops when the relative change r_k = ‖H_{k+1} − H_k‖₁ / ‖H_{k+1}‖₁ is at
+  /// most this, or when the next change, predicted from quadratic convergence, would be (see
+  /// doubling_converged).
   Scalar tolerance = Scalar(4) * std::numeric_limits<Scalar>::epsilon();
   /// Relative tolerance of the symmetry, definiteness and PBH rank checks.
   Scalar check_tolerance = default_check_tolerance<Scalar>();
@@ -169,17 +171,37 @@ bool invert(const SquareMatrix<Scalar, Nx>& M, SquareMatrix<Scalar, Nx>& inverse
   }
 }
 
+/// Stopping rule of the Riccati doubling, whose relative changes r_k = change / norm shrink
+/// quadratically, r_{k+1} ≈ r_k²/C: stop when r_k ≤ tol, or when r_k ≤ √tol and the next change
+/// predicted from the last two, r_k³/r_{k−1}², is at most tol (the step it saves would change the
+/// result by about rounding). Under linear convergence the prediction is about r_k, so the plain
+/// rule decides. `previous` holds r_{k−1} (0 before the first step, which never predicts) and is
+/// updated; `predicted` tells which rule stopped. Near the stability boundary the changes can
+/// fall quadratically, then grow again as slow modes take over (CAREX 2.8): a predicted stop is
+/// therefore continued under the plain rule when its solution fails the final checks.
+template <typename Scalar>
+bool doubling_converged(Scalar change, Scalar norm, Scalar tol, Scalar& previous, bool& predicted) {
+  if (change <= tol * norm) return true;
+  const Scalar r = change / norm;
+  predicted = r * r <= tol && r * r * r <= tol * previous * previous;
+  previous = r;
+  return predicted;
+}
+
 /// Runs the doubling iteration from s until H converges; returns the number of steps or −1 when
-/// the cap was reached, −2 on a non-finite iterate. For small fixed sizes W = I + G_k H_k is
-/// inverted explicitly by invert_in_place, whose inverse and two products cost less than two
-/// LU solves with n right-hand sides each (W stays well conditioned along the iteration,
-/// G_k, H_k ≥ 0); dynamic sizes solve with the LU factors.
+/// the cap was reached, −2 on a non-finite iterate. With `predicted` non-null the stop may be
+/// predicted (see doubling_converged), and *predicted says whether it was. For small fixed
+/// sizes W = I + G_k H_k is inverted explicitly by invert_in_place, whose inverse and two
+/// products cost less than two LU solves with n right-hand sides each (W stays well conditioned
+/// along the iteration, G_k, H_k ≥ 0); dynamic sizes solve with the LU factors.
 template <typename Scalar, int Nx>
-int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options) {
+int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options,
+                bool* predicted = nullptr) {
   using Square = SquareMatrix<Scalar, Nx>;
   const Index n = s.A.rows();
   Eigen::PartialPivLU<Square> lu(n);
   Square W(n, n), X1(n, n), X2(n, n), HX1(n, n);
+  Scalar previous_change = Scalar(0);
   for (int k = 0; k < options.max_iterations; ++k) {
     multiply(W, s.G, s.H);
     W.diagonal().array() += Scalar(1);
@@ -203,7 +225,10 @@ int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options) {
     const Scalar change = norm1(W + W.transpose()) / Scalar(2);
     s.H += (W + W.transpose()) / Scalar(2);
     if (!all_finite(change, s.H)) return -2;
-    if (change <= options.tolerance * norm1(s.H)) return k + 1;
+    if (predicted == nullptr ? change <= options.tolerance * norm1(s.H)
+                             : doubling_converged(change, norm1(s.H), options.tolerance,
+                                                  previous_change, *predicted))
+      return k + 1;
   }
   return -1;
 }
@@ -508,85 +533,97 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
     }
   }
 
-  const int steps = sda_iterate(s, options);
-  if (steps == -2)
-    return diagnose(fail(Status::NumericalFailure, "the doubling iteration broke down"));
-  if (steps == -1)
-    return diagnose(
-        Out(Status::MaxIterations, "the doubling iteration reached max_iterations", s.H));
-  Square P = s.H;
-
-  // Final checks: closed loop stable and residual small. Continuous: A − BK = Ā − GP;
-  // discrete: A − BK = (I + GP)⁻¹Ā.
-  Square closed(n, n);
-  Square residual(n, n);
-  // CARE residuals above this fraction of their terms' size are refined; below the second the
-  // correction is a Newton–Kleinman step (see below).
-  const Scalar refine_above = std::numeric_limits<Scalar>::epsilon();
-  const Scalar newton_below = std::sqrt(refine_above);
-  Scalar terms = Scalar(0);
-  bool stable = false;
-  if (domain == TimeDomain::Discrete) {
-    Square IGP = Square::Identity(n, n);
-    IGP.noalias() += d.G * P;
-    const Eigen::PartialPivLU<Square> lu(IGP);
-    closed.noalias() = lu.solve(d.A);
-    Square PAc(n, n);
-    PAc.noalias() = P * closed;
-    residual.noalias() = d.A.transpose() * PAc;
-    terms = norm1(residual) + norm1(d.Q) + norm1(P);
-    residual += d.Q - P;
-    stable = powers_vanish(closed);
-  } else {
-    terms = care_residual(d, P, residual, closed);
-    // Defect correction: P + Δ solves the CARE when Δ solves the CARE of the same form
-    // A_cᵀΔ + ΔA_c − ΔGΔ + Res(P) = 0 with A_c = Ā − GP. When the residual is below √ε of its
-    // terms, Δ is taken from the Lyapunov equation A_cᵀΔ + ΔA_c + Res(P) = 0 instead (a
-    // Newton–Kleinman step, whose new residual −ΔGΔ is quadratically small), by Smith's
-    // doubling, which costs a third of the Riccati doubling. Otherwise, or when Smith's
-    // iteration fails (A_c not stable in floating point), Δ comes from the CARE for Δ by the
-    // doubling iteration. A correction is kept only when it lowers the residual.
-    Square delta(n, n), corrected(n, n), residual2(n, n), closed2(n, n);
-    for (int step = 0; step < 2 && norm1(residual) > refine_above * terms; ++step) {
-      const Scalar correction_shift = care_shift(closed, d.G, residual);
-      bool solved = norm1(residual) <= newton_below * terms &&
-                    smith_lyapunov(closed, residual, correction_shift, delta, options) >= 0;
-      if (!solved) {
-        SdaState<Scalar, Nx> c;
-        solved =
-            care_start(closed, d.G, residual, correction_shift, c) && sda_iterate(c, options) >= 0;
-        delta = c.H;
+  // Final checks of P: closed loop stable and residual small. Continuous: A − BK = Ā − GP;
+  // discrete: A − BK = (I + GP)⁻¹Ā. The CARE's P is refined first.
+  const auto finish = [&](Square P) -> Out {
+    Square closed(n, n);
+    Square residual(n, n);
+    // CARE residuals above this fraction of their terms' size are refined; below the second the
+    // correction is a Newton–Kleinman step (see below).
+    const Scalar refine_above = std::numeric_limits<Scalar>::epsilon();
+    const Scalar newton_below = std::sqrt(refine_above);
+    Scalar terms = Scalar(0);
+    bool stable = false;
+    if (domain == TimeDomain::Discrete) {
+      Square IGP = Square::Identity(n, n);
+      multiply<true>(IGP, d.G, P);
+      Square inverse(n, n);
+      if (invert(IGP, inverse)) {
+        multiply(closed, inverse, d.A);
+        Square PAc(n, n);
+        multiply(PAc, P, closed);
+        multiply(residual, d.A.transpose(), PAc);
+        terms = norm1(residual) + norm1(d.Q) + norm1(P);
+        residual += d.Q - P;
+        stable = powers_vanish(closed);
       }
-      if (!solved) break;
-      corrected = P + delta;
-      const Scalar terms2 = care_residual(d, corrected, residual2, closed2);
-      if (!(norm1(residual2) < norm1(residual))) break;
-      // A step that gains less than a factor 10 has reached the rounding floor.
-      const bool at_floor = norm1(residual2) > Scalar(0.1) * norm1(residual);
-      P = corrected;
-      residual = residual2;
-      closed = closed2;
-      terms = terms2;
-      if (at_floor) break;
+    } else {
+      terms = care_residual(d, P, residual, closed);
+      // Defect correction: P + Δ solves the CARE when Δ solves the CARE of the same form
+      // A_cᵀΔ + ΔA_c − ΔGΔ + Res(P) = 0 with A_c = Ā − GP. When the residual is below √ε of its
+      // terms, Δ is taken from the Lyapunov equation A_cᵀΔ + ΔA_c + Res(P) = 0 instead (a
+      // Newton–Kleinman step, whose new residual −ΔGΔ is quadratically small), by Smith's
+      // doubling, which costs a third of the Riccati doubling. Otherwise, or when Smith's
+      // iteration fails (A_c not stable in floating point), Δ comes from the CARE for Δ by the
+      // doubling iteration. A correction is kept only when it lowers the residual.
+      Square delta(n, n), corrected(n, n), residual2(n, n), closed2(n, n);
+      for (int step = 0; step < 2 && norm1(residual) > refine_above * terms; ++step) {
+        const Scalar correction_shift = care_shift(closed, d.G, residual);
+        bool solved = norm1(residual) <= newton_below * terms &&
+                      smith_lyapunov(closed, residual, correction_shift, delta, options) >= 0;
+        if (!solved) {
+          SdaState<Scalar, Nx> c;
+          solved = care_start(closed, d.G, residual, correction_shift, c) &&
+                   sda_iterate(c, options) >= 0;
+          delta = c.H;
+        }
+        if (!solved) break;
+        corrected = P + delta;
+        const Scalar terms2 = care_residual(d, corrected, residual2, closed2);
+        if (!(norm1(residual2) < norm1(residual))) break;
+        // A step that gains less than a factor 10 has reached the rounding floor.
+        const bool at_floor = norm1(residual2) > Scalar(0.1) * norm1(residual);
+        P = corrected;
+        residual = residual2;
+        closed = closed2;
+        terms = terms2;
+        if (at_floor) break;
+      }
+      // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
+      // (γI − A_c)⁻¹(γI + A_c) = 2γ(γI − A_c)⁻¹ − I has its spectrum in the unit disc.
+      const Scalar shift = std::max(gamma, norm1(closed));
+      Square minus = -closed;
+      minus.diagonal().array() += shift;
+      Square cayley(n, n);
+      if (invert(minus, cayley)) {
+        cayley *= Scalar(2) * shift;
+        cayley.diagonal().array() -= Scalar(1);
+        stable = powers_vanish(cayley);
+      }
     }
-    // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
-    // (γI − A_c)⁻¹(γI + A_c) = 2γ(γI − A_c)⁻¹ − I has its spectrum in the unit disc.
-    const Scalar shift = std::max(gamma, norm1(closed));
-    Square minus = -closed;
-    minus.diagonal().array() += shift;
-    Square cayley(n, n);
-    if (invert(minus, cayley)) {
-      cayley *= Scalar(2) * shift;
-      cayley.diagonal().array() -= Scalar(1);
-      stable = powers_vanish(cayley);
-    }
+    if (!stable)
+      return Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P);
+    if (!(norm1(residual) <= options.residual_tolerance * terms))
+      return Out(Status::NumericalFailure, "the residual of the solution is too large", P);
+    return Out(P);
+  };
+
+  const auto stopped = [&](int steps) {
+    return steps == -2
+               ? fail(Status::NumericalFailure, "the doubling iteration broke down")
+               : Out(Status::MaxIterations, "the doubling iteration reached max_iterations", s.H);
+  };
+  bool predicted = false;
+  if (const int steps = sda_iterate(s, options, &predicted); steps < 0)
+    return diagnose(stopped(steps));
+  Out out = finish(s.H);
+  if (!out.ok() && predicted) {
+    // The predicted stop may have come before slow modes took over; continue the iteration
+    // from where it stopped under the plain rule.
+    if (const int steps = sda_iterate(s, options); steps < 0) return diagnose(stopped(steps));
+    out = finish(s.H);
   }
-  if (!stable)
-    return diagnose(
-        Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P));
-  if (!(norm1(residual) <= options.residual_tolerance * terms))
-    return diagnose(Out(Status::NumericalFailure, "the residual of the solution is too large", P));
-  return Out(P);
+  return out.ok() ? out : diagnose(out);
 }
 
 /// Copies the inputs into plain matrices after checking their sizes; calls solve_are.
