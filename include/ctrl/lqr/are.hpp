@@ -206,8 +206,8 @@ int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options,
     multiply(W, s.G, s.H);
     W.diagonal().array() += Scalar(1);
     if constexpr (Nx != Dynamic && Nx <= 16) {
-      Square Wi = W;
-      if (!invert_in_place(Wi)) return -2;
+      Square Wi(n, n);
+      if (!invert(W, Wi)) return -2;
       multiply(X1, Wi, s.A);  // W⁻¹ A_k
       multiply(X2, Wi, s.G);  // W⁻¹ G_k
     } else {
@@ -222,8 +222,9 @@ int sda_iterate(SdaState<Scalar, Nx>& s, const AreOptions<Scalar>& options,
     multiply(X2, s.A, X1);              // A_k W⁻¹ A_k
     s.A = X2;
     symmetrize(s.G);
-    const Scalar change = norm1(W + W.transpose()) / Scalar(2);
-    s.H += (W + W.transpose()) / Scalar(2);
+    symmetrize(W);
+    const Scalar change = norm1(W);
+    s.H += W;
     if (!all_finite(change, s.H)) return -2;
     if (predicted == nullptr ? change <= options.tolerance * norm1(s.H)
                              : doubling_converged(change, norm1(s.H), options.tolerance,
@@ -420,8 +421,9 @@ int smith_lyapunov(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar,
     multiply(step, U.transpose(), T);
     multiply(T, U, U);
     U = T;
-    const Scalar change = norm1(step + step.transpose()) / Scalar(2);
-    X += (step + step.transpose()) / Scalar(2);
+    symmetrize(step);
+    const Scalar change = norm1(step);
+    X += step;
     if (!all_finite(change, X)) return -2;
     if (change <= options.tolerance * norm1(X)) return k + 1;
   }
