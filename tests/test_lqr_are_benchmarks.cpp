@@ -102,6 +102,8 @@ void check_collection(const std::string& file, Solve solve, ResidualFn residual)
     INFO(file << " example " << k.group << "." << k.number << " (n = " << k.A.rows() << ", m = "
               << k.B.cols() << "): " << ctrl::to_string(res.status()) << " " << res.message());
     REQUIRE(res.ok());
+    // Every iterate is symmetrized, so P is exactly symmetric.
+    CHECK(res.value() == res.value().transpose());
     const Residual ours = residual(k, res.value());
     const Residual theirs = residual(k, k.X);
     INFO("our residual " << ours.norm << ", scipy's " << theirs.norm << " (scipy reported "
