@@ -433,10 +433,12 @@ int smith_lyapunov(const SquareMatrix<Scalar, Nx>& A, const SquareMatrix<Scalar,
 template <typename Scalar, int Nx>
 using AreResult = Result<SquareMatrix<Scalar, Nx>>;
 
-/// The whole solver for either domain; N may be null (no cross term).
-template <typename Scalar, int Nx, int Nu>
-AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx>& A,
-                                const Matrix<Scalar, Nx, Nu>& B, const SquareMatrix<Scalar, Nx>& Q,
+/// The whole solver for either domain; N may be null (no cross term). The domain is a template
+/// argument so that a program solving only DAREs does not compile the CARE's Cayley transform,
+/// defect correction and wide-precision residual, and vice versa.
+template <TimeDomain domain, typename Scalar, int Nx, int Nu>
+AreResult<Scalar, Nx> solve_are(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
+                                const SquareMatrix<Scalar, Nx>& Q,
                                 const SquareMatrix<Scalar, Nu>& R, const Matrix<Scalar, Nx, Nu>* N,
                                 const AreOptions<Scalar>& options) {
   using Square = SquareMatrix<Scalar, Nx>;
@@ -446,6 +448,7 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
     return AreResult<Scalar, Nx>(status, message, Square::Zero(n, n));
   };
   using Out = AreResult<Scalar, Nx>;
+  constexpr bool continuous = domain == TimeDomain::Continuous;
   const bool check = options.check_preconditions;
   const Scalar tol = options.check_tolerance;
 
@@ -464,8 +467,8 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
   ReducedAre<Scalar, Nx> d;
   fold_in(A, B, Q, N, llt, d.A, d.Q, d.G);
   using Wide = typename ReducedAre<Scalar, Nx>::Wide;
-  if (domain == TimeDomain::Continuous &&
-      std::numeric_limits<Wide>::digits > std::numeric_limits<Scalar>::digits) {
+  if constexpr (continuous &&
+                std::numeric_limits<Wide>::digits > std::numeric_limits<Scalar>::digits) {
     // cond(R) ≥ (max Lᵢᵢ / min Lᵢᵢ)²; from 10⁴ on, the residual's rounding matters.
     const auto diagonal = llt.matrixLLT().diagonal().cwiseAbs();
     const Scalar ratio = diagonal.maxCoeff() / diagonal.minCoeff();
@@ -519,7 +522,7 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
 
   SdaState<Scalar, Nx> s;
   Scalar gamma = Scalar(0);
-  if (domain == TimeDomain::Discrete) {
+  if constexpr (!continuous) {
     s.A = d.A;
     s.G = d.G;
     s.H = d.Q;
@@ -540,13 +543,9 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
   const auto finish = [&](Square P) -> Out {
     Square closed(n, n);
     Square residual(n, n);
-    // CARE residuals above this fraction of their terms' size are refined; below the second the
-    // correction is a Newton–Kleinman step (see below).
-    const Scalar refine_above = std::numeric_limits<Scalar>::epsilon();
-    const Scalar newton_below = std::sqrt(refine_above);
     Scalar terms = Scalar(0);
     bool stable = false;
-    if (domain == TimeDomain::Discrete) {
+    if constexpr (!continuous) {
       Square IGP = Square::Identity(n, n);
       multiply<true>(IGP, d.G, P);
       Square inverse(n, n);
@@ -560,6 +559,10 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
         stable = powers_vanish(closed);
       }
     } else {
+      // Residuals above this fraction of their terms' size are refined; below the second the
+      // correction is a Newton–Kleinman step (see below).
+      const Scalar refine_above = std::numeric_limits<Scalar>::epsilon();
+      const Scalar newton_below = std::sqrt(refine_above);
       terms = care_residual(d, P, residual, closed);
       // Defect correction: P + Δ solves the CARE when Δ solves the CARE of the same form
       // A_cᵀΔ + ΔA_c − ΔGΔ + Res(P) = 0 with A_c = Ā − GP. When the residual is below √ε of its
@@ -629,10 +632,10 @@ AreResult<Scalar, Nx> solve_are(TimeDomain domain, const SquareMatrix<Scalar, Nx
 }
 
 /// Copies the inputs into plain matrices after checking their sizes; calls solve_are.
-template <class DA, class DB, class DQ, class DR, class DN>
-auto solve_are_checked(TimeDomain domain, const Eigen::MatrixBase<DA>& A,
-                       const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DQ>& Q,
-                       const Eigen::MatrixBase<DR>& R, const Eigen::MatrixBase<DN>* N,
+template <TimeDomain domain, class DA, class DB, class DQ, class DR, class DN>
+auto solve_are_checked(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+                       const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+                       const Eigen::MatrixBase<DN>* N,
                        const AreOptions<typename DA::Scalar>& options) {
   using Scalar = typename DA::Scalar;
   constexpr int Nx = DA::RowsAtCompileTime;
@@ -649,9 +652,9 @@ auto solve_are_checked(TimeDomain domain, const Eigen::MatrixBase<DA>& A,
   const Matrix<Scalar, Nx, Nu> b = B;
   const SquareMatrix<Scalar, Nx> q = Q;
   const SquareMatrix<Scalar, Nu> r = R;
-  if (N == nullptr) return solve_are<Scalar, Nx, Nu>(domain, a, b, q, r, nullptr, options);
+  if (N == nullptr) return solve_are<domain, Scalar, Nx, Nu>(a, b, q, r, nullptr, options);
   const Matrix<Scalar, Nx, Nu> cross = *N;
-  return solve_are<Scalar, Nx, Nu>(domain, a, b, q, r, &cross, options);
+  return solve_are<domain, Scalar, Nx, Nu>(a, b, q, r, &cross, options);
 }
 
 }  // namespace detail
@@ -668,8 +671,8 @@ template <class DA, class DB, class DQ, class DR>
 auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
           const AreOptions<typename DA::Scalar>& options = {}) {
-  return detail::solve_are_checked<DA, DB, DQ, DR, DB>(TimeDomain::Continuous, A, B, Q, R, nullptr,
-                                                       options);
+  return detail::solve_are_checked<TimeDomain::Continuous, DA, DB, DQ, DR, DB>(A, B, Q, R, nullptr,
+                                                                               options);
 }
 
 /// CARE with the cross weight N of the cost xᵀQx + 2xᵀNu + uᵀRu:
@@ -680,7 +683,7 @@ template <class DA, class DB, class DQ, class DR, class DN>
 auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
           const Eigen::MatrixBase<DN>& N, const AreOptions<typename DA::Scalar>& options = {}) {
-  return detail::solve_are_checked(TimeDomain::Continuous, A, B, Q, R, &N, options);
+  return detail::solve_are_checked<TimeDomain::Continuous>(A, B, Q, R, &N, options);
 }
 
 /// Stabilizing solution P of the discrete-time algebraic Riccati equation (eq. 3.22)
@@ -692,8 +695,8 @@ template <class DA, class DB, class DQ, class DR>
 auto dare(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
           const AreOptions<typename DA::Scalar>& options = {}) {
-  return detail::solve_are_checked<DA, DB, DQ, DR, DB>(TimeDomain::Discrete, A, B, Q, R, nullptr,
-                                                       options);
+  return detail::solve_are_checked<TimeDomain::Discrete, DA, DB, DQ, DR, DB>(A, B, Q, R, nullptr,
+                                                                             options);
 }
 
 /// DARE with the cross weight N of the stage cost xᵀQx + 2xᵀNu + uᵀRu (eqs. 3.24–3.26):
@@ -703,7 +706,7 @@ template <class DA, class DB, class DQ, class DR, class DN>
 auto dare(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
           const Eigen::MatrixBase<DN>& N, const AreOptions<typename DA::Scalar>& options = {}) {
-  return detail::solve_are_checked(TimeDomain::Discrete, A, B, Q, R, &N, options);
+  return detail::solve_are_checked<TimeDomain::Discrete>(A, B, Q, R, &N, options);
 }
 
 }  // namespace ctrl
