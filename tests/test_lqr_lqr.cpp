@@ -169,3 +169,28 @@ TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic
   CHECK((dd->K - s1.K).norm() < 1e-12 * s1.K.norm());
   CHECK((cd->K - s2.K).norm() < 1e-12 * s2.K.norm());
 }
+
+TEST_CASE("the precondition checks of fixed sizes do not allocate when they run the PBH tests",
+          "[lqr][are]") {
+  // Q = e₁e₁ᵀ is only semidefinite, so the checks compute the eigenvalues of A and run the PBH
+  // rank tests before solving; a mode that B does not reach makes them fail.
+  SquareMatrix<double, 4> A;
+  A << 1, 0.1, 0, 0, 0, 1, 0.1, 0, 0, 0, 1, 0.1, 0.05, 0, 0, 1;
+  const Matrix<double, 4, 1> B(0, 0, 0.005, 0.1);
+  SquareMatrix<double, 4> Q = SquareMatrix<double, 4>::Zero();
+  Q(0, 0) = 1;
+  const Matrix<double, 1, 1> R = Matrix<double, 1, 1>::Constant(1);
+  SquareMatrix<double, 4> Au = SquareMatrix<double, 4>::Zero();
+  Au.diagonal() << 2, 0.5, 0.5, 0.5;
+  const Matrix<double, 4, 1> Bu(0, 1, 1, 1);
+  Status dare_status{}, care_status{}, unreached{};
+  const long allocations = ctrl_test::count_allocations([&] {
+    dare_status = ctrl::dare(A, B, Q, R).status();
+    care_status = ctrl::care(A, B, Q, R).status();
+    unreached = ctrl::dare(Au, Bu, Q, R).status();
+  });
+  CHECK(dare_status == Status::Ok);
+  CHECK(care_status == Status::Ok);
+  CHECK(unreached == Status::NotStabilizable);
+  CHECK(allocations == 0);
+}
