@@ -546,12 +546,20 @@ AreResult<Scalar, Nx> solve_are(const SquareMatrix<Scalar, Nx>& A, const Matrix<
     Scalar terms = Scalar(0);
     bool stable = false;
     if constexpr (!continuous) {
-      Square IGP = Square::Identity(n, n);
-      multiply<true>(IGP, d.G, P);
-      Square inverse(n, n);
-      if (invert(IGP, inverse)) {
-        multiply(closed, inverse, d.A);
-        Square PAc(n, n);
+      // A − BK = (I + GP)⁻¹Ā = Ā − B(R + BᵀPB)⁻¹BᵀPĀ (the cross term is folded into Ā): an m × m
+      // Cholesky factorization instead of an n × n inversion.
+      Matrix<Scalar, Nx, Nu> PB(n, B.cols());
+      multiply(PB, P, B);
+      SquareMatrix<Scalar, Nu> S = R;
+      multiply<true>(S, B.transpose(), PB);
+      const Eigen::LLT<SquareMatrix<Scalar, Nu>> llt_s(S);
+      if (llt_s.info() == Eigen::Success) {
+        Matrix<Scalar, Nu, Nx> K(B.cols(), n);
+        multiply(K, PB.transpose(), d.A);
+        llt_s.solveInPlace(K);
+        Square BK(n, n), PAc(n, n);
+        multiply(BK, B, K);
+        closed = d.A - BK;
         multiply(PAc, P, closed);
         multiply(residual, d.A.transpose(), PAc);
         terms = norm1(residual) + norm1(d.Q) + norm1(P);
