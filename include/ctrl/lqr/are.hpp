@@ -285,23 +285,33 @@ void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
 }
 
 /// True when every eigenvalue of M lies in the open unit disc, by Gelfand's bound
-/// ρ(M) ≤ ‖M^(2^j)‖₁^(1/2^j): M is squared (normalized each time, so nothing overflows) until
-/// ‖M^(2^j)‖₁ < 1/2. False when that does not happen within 64 squarings.
+/// ρ(M) ≤ ‖M^(2^j)‖₁^(1/2^j): M is squared until ‖M^(2^j)‖₁ < 1/2. To keep the squares from
+/// overflowing or underflowing, M is scaled by a power of two (exactly) whenever its norm leaves
+/// [2^−e, 2^e], e a quarter of the exponent range; the scale is carried in the threshold the
+/// norm is compared with. Rescaling is rare, so each step costs one product and one norm. False
+/// when the bound does not fall below ½ within 64 squarings.
 template <typename Scalar, int Nx>
 bool powers_vanish(SquareMatrix<Scalar, Nx> M) {
   SquareMatrix<Scalar, Nx> square(M.rows(), M.cols());
-  const Scalar log_half = std::log(Scalar(0.5));
-  Scalar log_scale = Scalar(0);  // M^(2^j) = exp(log_scale) · M
+  const Scalar high = std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 4);
+  const Scalar low = Scalar(1) / high;
+  Scalar log2_scale = Scalar(0);  // M^(2^j) = 2^log2_scale · M
+  Scalar threshold = Scalar(0.5);  // 2^(−1 − log2_scale): ‖M^(2^j)‖₁ < ½ ⇔ ‖M‖₁ < threshold
   for (int j = 0; j < 64; ++j) {
     const Scalar norm = norm1(M);
     if (!(norm < std::numeric_limits<Scalar>::infinity())) return false;
-    if (norm == Scalar(0)) return true;
-    const Scalar log_bound = log_scale + std::log(norm);
-    if (log_bound < log_half) return true;
-    M /= norm;
+    if (norm == Scalar(0) || norm < threshold) return true;
+    if (norm > high || norm < low) {
+      int exponent = 0;
+      std::frexp(norm, &exponent);
+      M *= std::ldexp(Scalar(1), -exponent);
+      log2_scale += Scalar(exponent);
+      threshold = std::exp2(Scalar(-1) - log2_scale);
+    }
     multiply(square, M, M);
     M = square;
-    log_scale = Scalar(2) * log_bound;
+    log2_scale *= Scalar(2);
+    threshold = Scalar(2) * threshold * threshold;
   }
   return false;
 }
