@@ -4,7 +4,6 @@
 // 10) by the differential Riccati equation, shows K(t) approaching K as t moves away from tf, and
 // simulates both policies from x0 = (1, 0). Writes double_integrator_lqr.csv.
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
 #include <complex>
@@ -12,6 +11,7 @@
 #include <fstream>
 #include <string>
 
+#include "ctrl/linalg/eigenvalues.hpp"
 #include "ctrl/lqr/are.hpp"
 #include "ctrl/lqr/finite_horizon.hpp"
 #include "ctrl/model/simulate.hpp"
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   } s;
   s.P = care.value();
   s.K = R.inverse() * B.transpose() * s.P;  // eq. 3.12
-  s.eigenvalues = Eigen::EigenSolver<M2>(A - B * s.K, false).eigenvalues();
+  s.eigenvalues = ctrl::eigenvalues(M2(A - B * s.K)).value();
   const double r3 = std::sqrt(3.0);
   const M2 P_closed = (M2() << r3, 1.0, 1.0, r3).finished();
   const ctrl::Matrix<double, 1, 2> K_closed(1.0, r3);

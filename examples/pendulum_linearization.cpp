@@ -3,9 +3,9 @@
 //
 // Usage: pendulum_linearization [output_dir]   (writes pendulum_linearization.csv)
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
+#include <ctrl/linalg/eigenvalues.hpp>
 #include <ctrl/model/discretize.hpp>
 #include <ctrl/model/linearize.hpp>
 #include <ctrl/model/simulate.hpp>
@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   const ctrl::Vector<double, 1> no_torque = ctrl::Vector<double, 1>::Zero();
 
   const auto lin = ctrl::linearize(pendulum, upright, no_torque);
-  const Eigen::Vector2cd eig = lin.A.eigenvalues();
+  const Eigen::Vector2cd eig = ctrl::eigenvalues(lin.A).value();
   std::printf("Inverted pendulum linearized at upright (Example 3.3.1), AutoDiff:\n");
   std::printf("  A = [%6.3f %6.3f; %6.3f %6.3f]   (g/l = %.2f)\n", lin.A(0, 0), lin.A(0, 1),
               lin.A(1, 0), lin.A(1, 1), pendulum.params.g / pendulum.params.l);

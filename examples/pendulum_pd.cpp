@@ -3,7 +3,6 @@
 // pairs, simulates the nonlinear closed loop for 30 s from θ0 = 80° (the state-feedback PD, and
 // ctrl::Pid sampling θ only, its derivative filtered), and writes pendulum_pd.csv.
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -11,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "ctrl/linalg/eigenvalues.hpp"
 #include "ctrl/model/linearize.hpp"
 #include "ctrl/model/simulate.hpp"
 #include "ctrl/models/pendulum.hpp"
@@ -38,8 +38,8 @@ Eigen2 closed_loop_eigenvalues(double kp, double kd) {
   const PdClosedLoop loop{kp, kd, {}};
   const auto lin = ctrl::linearize(loop, ctrl::Vector<double, 2>::Zero().eval(),
                                    ctrl::Vector<double, 1>::Zero().eval());
-  const Eigen::EigenSolver<ctrl::SquareMatrix<double, 2>> es(lin.A);
-  return {es.eigenvalues()(0), es.eigenvalues()(1)};
+  const auto es = ctrl::eigenvalues(lin.A);
+  return {es.value()(0), es.value()(1)};
 }
 
 std::string show(std::complex<double> z) {

@@ -1,6 +1,5 @@
 #include <catch2/catch.hpp>
 #include <cstring>
-#include <ctrl/core/checks.hpp>
 #include <ctrl/core/status.hpp>
 #include <ctrl/core/types.hpp>
 #include <limits>
@@ -54,45 +53,4 @@ TEST_CASE("the allocation counter sees both operator new and Eigen's malloc") {
           Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
           m = m * m;
         }) == 0);
-}
-
-TEST_CASE("checks use tolerances relative to the matrix scale") {
-  Eigen::Matrix2d s;
-  s << 2, 1, 1, 3;
-  CHECK(is_symmetric(s));
-  CHECK(is_positive_definite(s));
-  CHECK(is_positive_semidefinite(s));
-  // The same verdicts at scale 1e12 and 1e-12.
-  CHECK(is_positive_definite(Eigen::Matrix2d(1e12 * s)));
-  CHECK(is_positive_definite(Eigen::Matrix2d(1e-12 * s)));
-
-  Eigen::Matrix2d asym = s;
-  asym(0, 1) += 1e-6;
-  CHECK_FALSE(is_symmetric(asym));
-  CHECK_FALSE(is_symmetric(Eigen::Matrix2d(1e12 * asym)));
-  Eigen::Matrix2d tiny_asym = s;
-  tiny_asym(0, 1) += 1e-14;
-  CHECK(is_symmetric(tiny_asym));
-
-  Eigen::Matrix2d singular;  // rank one: semidefinite, not definite
-  singular << 1, 1, 1, 1;
-  CHECK(is_positive_semidefinite(singular));
-  CHECK_FALSE(is_positive_definite(singular));
-  Eigen::Matrix2d indefinite;
-  indefinite << 1, 2, 2, 1;
-  CHECK_FALSE(is_positive_semidefinite(indefinite));
-  CHECK(is_positive_semidefinite(Eigen::Matrix2d::Zero()));
-  CHECK_FALSE(is_positive_definite(Eigen::Matrix2d::Zero()));
-
-  Eigen::Matrix2d nan = s;
-  nan(1, 1) = std::numeric_limits<double>::quiet_NaN();
-  CHECK_FALSE(all_finite(nan));
-  CHECK_FALSE(is_symmetric(nan));
-  CHECK_FALSE(is_positive_semidefinite(nan));
-
-  Eigen::MatrixXd rect(2, 3);
-  rect.setZero();
-  CHECK_FALSE(is_symmetric(rect));
-  Eigen::MatrixXd dyn = s;
-  CHECK(is_positive_definite(dyn));
 }

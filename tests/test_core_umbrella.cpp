@@ -1,10 +1,10 @@
 // The umbrella header compiles on its own with every public header together (no clashes between
 // folders), and one pipeline through several of them gives what the math says: the double
 // integrator linearized by AutoDiff, discretized exactly, and designed by dlqr has closed-loop
-// eigenvalues equal to those of A_d − B_d K computed here, all inside the unit disc.
+// eigenvalues that are the roots of the characteristic polynomial of A_d − B_d K computed here,
+// all inside the unit disc.
 #include <ctrl/ctrl.hpp>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <complex>
@@ -26,8 +26,10 @@ TEST_CASE("the umbrella header gives a working linearize-discretize-dlqr pipelin
                                  ctrl::Matrix<double, 1, 1>::Constant(0.1));
   REQUIRE(design.ok());
   const ctrl::Matrix<double, 2, 2> closed = d.A - d.B * design.value().K;
-  const Eigen::EigenSolver<ctrl::Matrix<double, 2, 2>> eig(closed, false);
-  std::vector<std::complex<double>> mine(eig.eigenvalues().data(), eig.eigenvalues().data() + 2);
+  // Roots of λ² − tr λ + det.
+  const double tr = closed.trace(), det = closed.determinant();
+  const std::complex<double> root = std::sqrt(std::complex<double>(tr * tr - 4 * det));
+  std::vector<std::complex<double>> mine{(tr + root) / 2.0, (tr - root) / 2.0};
   std::vector<std::complex<double>> theirs(design.value().eigenvalues.data(),
                                            design.value().eigenvalues.data() + 2);
   const auto by_parts = [](std::complex<double> a, std::complex<double> b) {

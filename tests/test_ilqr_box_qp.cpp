@@ -1,3 +1,4 @@
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -138,7 +138,7 @@ TEST_CASE("Box limits hold at every step and cost at least the unlimited optimum
       const auto lin = linearize(pendulum, limited.x_bar(t), limited.u_bar(t));
       const Matrix<double, 1, 1> S =
           Matrix<double, 1, 1>::Constant(0.05) + lin.B.transpose() * P * lin.B;
-      const Matrix<double, 1, 2> K = S.inverse() * (lin.B.transpose() * P * lin.A);
+      const Matrix<double, 1, 2> K = (lin.B.transpose() * P * lin.A) / S(0, 0);
       P = X(1.0, 0.1).asDiagonal().toDenseMatrix() + lin.A.transpose() * P * (lin.A - lin.B * K);
       P = 0.5 * (P + P.transpose()).eval();
       gain_error = std::max(gain_error, (limited.policy_gain(t) - K).norm() / K.norm());

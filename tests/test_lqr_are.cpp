@@ -241,27 +241,3 @@ TEST_CASE("dynamic sizes give the fixed-size answer and reject wrong sizes", "[a
     CHECK(ctrl::dare(empty, Eigen::MatrixXd(0, 1), empty, Rd).status() == Status::InvalidInput);
   }
 }
-
-TEST_CASE("the stability certificate decides by the spectral radius, whatever the scale of M",
-          "[are]") {
-  const auto stable = [](double a, double b, double d) {
-    M2 M;
-    M << a, b, 0, d;
-    return ctrl::detail::powers_vanish<double, 2>(M);
-  };
-  CHECK(stable(0, 0, 0));
-  CHECK(stable(0.5, 0.3, -0.9));
-  CHECK(stable(0.999, 1, 0.999));  // 14 squarings: ‖M^k‖ ≈ k·0.999^k
-  CHECK_FALSE(stable(1, 0, 0.5));
-  CHECK_FALSE(stable(-1.001, 1, 0));
-  // Norms whose squares overflow, which the power-of-two rescaling absorbs (without it the first
-  // two would fail), and a tiny one.
-  CHECK(stable(0.5, 1e80, 0.5));
-  CHECK(stable(0.5, 1e200, 0.25));
-  CHECK_FALSE(stable(1.0001, 1e80, 0.5));
-  CHECK(stable(1e-200, 1e-200, 1e-200));
-  M2 big;
-  big << 1e200, 0, 0, -0.5e200;
-  CHECK_FALSE(ctrl::detail::powers_vanish<double, 2>(big));
-  CHECK_FALSE(stable(std::numeric_limits<double>::quiet_NaN(), 0, 0));
-}

@@ -5,6 +5,7 @@
 // the rounding floor 4ε·(sum of the norms of the residual's terms). The cases and scipy's
 // solutions come from tests/data/make_are_benchmarks.py.
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstddef>

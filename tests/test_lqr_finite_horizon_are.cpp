@@ -27,9 +27,15 @@ double max_abs(const Eigen::MatrixXd& m) {
 
 // The algebraic Riccati solutions are the references of this file; they are solved with dynamic
 // sizes, one instantiation of the solver for all of them (fixed sizes are tested in
-// test_lqr_are and test_lqr_lqr), which keeps this file quick to compile.
-Eigen::MatrixXd dyn(const Eigen::MatrixXd& m) {
-  return m;
+// test_lqr_are and test_lqr_lqr), which keeps this file quick to compile. The copy is entry by
+// entry: GCC 12 takes Eigen's vectorized copy of a 1 × 1 matrix for an out-of-bounds read.
+template <class M>
+Eigen::MatrixXd dyn(const M& m) {
+  Eigen::MatrixXd d(m.rows(), m.cols());
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      d(i, j) = m(i, j);
+  return d;
 }
 
 }  // namespace

@@ -1,12 +1,14 @@
 // lqr and dlqr: closed forms, optimality of K against perturbed gains (costs from Lyapunov
 // equations solved here by Kronecker products), the cross weight, statuses and allocations.
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <complex>
 #include <random>
 
+#include "ctrl/linalg/symmetric_eigenvalues.hpp"
 #include "ctrl/lqr/lqr.hpp"
 #include "support/allocation_counter.hpp"
 
@@ -110,9 +112,10 @@ TEST_CASE("K minimizes the cost among perturbed gains, with and without N", "[lq
     for (int k = 0; k < 5; ++k) {
       const MatrixXd K2 = res->K + 1e-3 * random(m, n);
       const MatrixXd X2 = cost_of_gain(discrete, A, B, Q, R, N, K2);
-      const Eigen::SelfAdjointEigenSolver<MatrixXd> gap(X2 - X);
-      CHECK(gap.eigenvalues().minCoeff() > -1e-10);
-      CHECK(gap.eigenvalues().maxCoeff() > 0);
+      const auto gap = ctrl::symmetric_eigenvalues(X2 - X);
+      REQUIRE(gap.ok());
+      CHECK(gap->minCoeff() > -1e-10);
+      CHECK(gap->maxCoeff() > 0);
     }
   }
 }
@@ -160,7 +163,9 @@ TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic
   CHECK(allocations == 0);
   // Skipping the checks does not change the answer.
   CHECK(p_on == p_off);
-  const MatrixXd Ad = A, Bd = B, Qd = Q, Rd = R, Nd = N;
+  // Rd is built from R's entry: GCC 12 takes Eigen's vectorized copy of a 1 × 1 matrix for an
+  // out-of-bounds read.
+  const MatrixXd Ad = A, Bd = B, Qd = Q, Rd = MatrixXd::Constant(1, 1, R(0, 0)), Nd = N;
   const auto dd = ctrl::dlqr(Ad, Bd, Qd, Rd, Nd);
   const auto cd = ctrl::lqr(Ad, Bd, Qd, Rd);
   REQUIRE((dd.ok() && cd.ok()));

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <ctrl/linalg/eigenvalues.hpp>
 #include <ctrl/model/discretize.hpp>
 #include <ctrl/model/linearize.hpp>
 #include <ctrl/models/cartpole.hpp>
@@ -40,7 +41,7 @@ TEST_CASE("pendulum Jacobian at upright equals Example 3.3.1's closed form") {
   CHECK((J.A - A).cwiseAbs().maxCoeff() < 1e-14);
   CHECK((J.B - B).cwiseAbs().maxCoeff() < 1e-14);
   // One eigenvalue in the right half-plane: +sqrt(g/l).
-  const Eigen::Vector2cd ev = J.A.eigenvalues();
+  const Eigen::Vector2cd ev = ctrl::eigenvalues(J.A).value();
   CHECK(std::max(ev(0).real(), ev(1).real()) == Approx(std::sqrt(9.81 / 0.5)));
 }
 

@@ -2,11 +2,11 @@
 // functor templated on the scalar; its Jacobian by AutoDiff (through model and controller) has
 // the eigenvalues λ = −kd/2 ± ½√(kd² − 4kp).
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <complex>
 
+#include "ctrl/linalg/eigenvalues.hpp"
 #include "ctrl/model/linearize.hpp"
 #include "ctrl/models/double_integrator.hpp"
 #include "ctrl/pid/pid.hpp"
@@ -54,8 +54,9 @@ TEST_CASE("Example 3.1.1: eigenvalues of the PD closed loop by AutoDiff") {
     CHECK(lin.A(0, 1) == 1.0);
     CHECK(lin.A(1, 0) == -g.kp);
     CHECK(lin.A(1, 1) == -g.kd);
-    const Eigen::EigenSolver<ctrl::SquareMatrix<double, 2>> es(lin.A);
-    const auto got = sorted_pair(es.eigenvalues()(0), es.eigenvalues()(1));
+    const auto es = ctrl::eigenvalues(lin.A);
+    REQUIRE(es.ok());
+    const auto got = sorted_pair(es.value()(0), es.value()(1));
     const std::complex<double> root = std::sqrt(std::complex<double>(g.kd * g.kd - 4 * g.kp));
     const auto want = sorted_pair(-g.kd / 2 + root / 2.0, -g.kd / 2 - root / 2.0);
     CHECK(std::abs(got.first - want.first) < 1e-7);

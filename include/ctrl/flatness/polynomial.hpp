@@ -4,7 +4,6 @@
 /// with the monomial basis ψ_i(t) = t^i, i = 0 … Nc−1, and the coefficients c_i ∈ ℝ^Nz found
 /// from boundary conditions on z and its derivatives by solving one linear system.
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <iterator>
@@ -12,6 +11,7 @@
 
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/lu.hpp"
 
 namespace ctrl {
 
@@ -116,10 +116,17 @@ auto fit_polynomial(const Conditions& conditions) {
     rhs.row(row) = std::pow(scale, Scalar(bc.order)) * bc.value.transpose();
     ++row;
   }
-  const Eigen::FullPivLU<Matrix<Scalar, Nc, Nc>> lu(m);
-  if (lu.rank() < n)
+  // The conditions determine the coefficients when no pivot of the LU factorization is
+  // negligible against the matrix scale (n·ε relative, the rank threshold of a pivoted LU).
+  const Scalar floor = Scalar(n) * std::numeric_limits<Scalar>::epsilon() * m.cwiseAbs().maxCoeff();
+  Vector<Index, Nc> pivots(n);
+  bool determined = lu_in_place(m, pivots);
+  for (Index i = 0; determined && i < n; ++i)
+    determined = std::abs(m(i, i)) > floor;
+  if (!determined)
     return R(Status::InvalidInput, "boundary conditions do not determine the coefficients");
-  Matrix<Scalar, Nc, Nz> c = lu.solve(rhs);
+  Matrix<Scalar, Nc, Nz> c = rhs;
+  lu_solve_in_place(m, pivots, c);
   for (Index i = 0; i < n; ++i)
     c.row(i) /= std::pow(scale, Scalar(i));  // back to t
   if (!c.allFinite()) return R(Status::NumericalFailure, "polynomial coefficients not finite");

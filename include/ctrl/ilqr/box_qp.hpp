@@ -11,12 +11,11 @@
 /// block at the solution is kept, so the caller can form the feedback gain on the free
 /// directions only (the clamped rows of the gain are zero).
 
-#include <Eigen/Cholesky>
 #include <cmath>
 
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
-#include "ctrl/ilqr/cholesky_solve.hpp"
+#include "ctrl/linalg/cholesky.hpp"
 
 namespace ctrl {
 
@@ -42,11 +41,10 @@ class BoxQp {
   explicit BoxQp(Index n = N)
       : x_(VectorN::Zero(n)),
         free_(VectorN::Zero(n)),
-        masked_(MatrixN::Identity(n, n)),
         grad_(n),
         search_(n),
         trial_(n),
-        llt_(n) {}
+        factor_(n, n) {}
 
   /// Minimizes ½xᵀHx + gᵀx over the box from the start point x0 (projected into the box).
   /// H must be symmetric; it need only be positive definite on the free coordinates.
@@ -99,7 +97,7 @@ class BoxQp {
       trial_.noalias() = H * search_;
       trial_ += g;
       trial_ = -trial_.cwiseProduct(free_);
-      cholesky_solve_in_place(llt_.matrixLLT(), trial_);
+      cholesky_solve_in_place(factor_, trial_);
       search_ = (trial_ - x_).cwiseProduct(free_);
       const Scalar slope = search_.dot(grad_);
       if (!(slope < 0)) return {};  // no descent left: at the minimizer to rounding
@@ -133,7 +131,7 @@ class BoxQp {
   void solve_free(Eigen::MatrixBase<Rhs>& rhs) const {
     for (Index i = 0; i < x_.size(); ++i)
       if (free_(i) == Scalar(0)) rhs.row(i).setZero();
-    if (free_.sum() > Scalar(0)) cholesky_solve_in_place(llt_.matrixLLT(), rhs);
+    if (free_.sum() > Scalar(0)) cholesky_solve_in_place(factor_, rhs);
   }
 
  private:
@@ -147,18 +145,16 @@ class BoxQp {
     const Index n = x_.size();
     for (Index j = 0; j < n; ++j)
       for (Index i = 0; i < n; ++i)
-        masked_(i, j) = free_(i) * free_(j) * H(i, j) + (i == j ? Scalar(1) - free_(i) : Scalar(0));
-    llt_.compute(masked_);
-    return llt_.info() == Eigen::Success;
+        factor_(i, j) = free_(i) * free_(j) * H(i, j) + (i == j ? Scalar(1) - free_(i) : Scalar(0));
+    return cholesky_in_place(factor_);
   }
 
   VectorN x_;
   VectorN free_;
-  MatrixN masked_;
   VectorN grad_;
   VectorN search_;
   VectorN trial_;
-  Eigen::LLT<MatrixN> llt_;
+  MatrixN factor_;  // Cholesky factor of the masked free block (see factor)
   int iterations_ = 0;
 };
 

@@ -21,6 +21,7 @@
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/model/linearize.hpp"
 
 namespace ctrl {

@@ -19,7 +19,6 @@
 /// bounded solve takes its feedback from a time-varying LQR along the limited trajectory
 /// instead, so that it corrects model error on saturated arcs too (see `Ilqr::policy`).
 
-#include <Eigen/Cholesky>
 #include <Eigen/StdVector>
 #include <algorithm>
 #include <cmath>
@@ -33,24 +32,15 @@
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/ilqr/box_qp.hpp"
-#include "ctrl/ilqr/cholesky_solve.hpp"
 #include "ctrl/ilqr/cost.hpp"
+#include "ctrl/ilqr/dynamics_curvature.hpp"
 #include "ctrl/ilqr/policy.hpp"
+#include "ctrl/linalg/cholesky.hpp"
 #include "ctrl/lqr/riccati_recursion.hpp"
+#include "ctrl/model/jacobians.hpp"
 #include "ctrl/model/linearize.hpp"
 
 namespace ctrl {
-
-namespace detail {
-/// True when the map f has a member `f.jacobians(x, u, A, B)` filling A = ∂f/∂x, B = ∂f/∂u.
-template <class F, class X, class U, class A, class B, class = void>
-struct has_jacobians : std::false_type {};
-template <class F, class X, class U, class A, class B>
-struct has_jacobians<F, X, U, A, B,
-                     std::void_t<decltype(std::declval<const F&>().jacobians(
-                         std::declval<const X&>(), std::declval<const U&>(), std::declval<A&>(),
-                         std::declval<B&>()))>> : std::true_type {};
-}  // namespace detail
 
 /// Where the regularization μ enters the backward pass (Tassa, Erez and Todorov 2012).
 enum class Regularization {
@@ -117,8 +107,8 @@ struct IlqrSummary {
 /// differences, `options.differentiation`) unless f has a member
 /// `void jacobians(const StateVector& x, const InputVector& u, Matrix<Scalar, Nx, Nx>& A,
 /// Matrix<Scalar, Nx, Nu>& B) const` giving exact A = ∂f/∂x, B = ∂f/∂u, which is then used
-/// instead (closed-form derivatives are cheaper than AutoDiff). DDP's second derivatives
-/// always come from `ctrl::weighted_hessian`.
+/// instead (closed-form derivatives are cheaper than AutoDiff). DDP's second-order term comes
+/// from `ctrl::dynamics_curvature`: central differences of those same Jacobians.
 ///
 /// All storage — nominal and trial trajectories, stage expansions, the Riccati recursion, the
 /// box QP and the log (capacity max_iterations) — is allocated at construction, so a solve
@@ -232,19 +222,18 @@ class Ilqr {
       summary_.cost = J;
     }
 
-    mu_ = options_.mu_initial;
-    delta_ = Scalar(1);
+    schedule_ = MuSchedule{options_.mu_initial, Scalar(1)};
     for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
       expand(f, cost);
       if (const Outcome back = backward(f); !back.ok()) return fail(back.status(), back.message());
       IlqrIteration<Scalar> entry;
       entry.iteration = iteration;
-      entry.regularization = mu_;
+      entry.regularization = schedule_.mu;
       entry.cost = summary_.cost;
       const Scalar scale = std::max(Scalar(1), std::abs(summary_.cost));
       const Scalar full = expected_reduction(Scalar(1));
       entry.expected_reduction = full;
-      if (mu_ <= options_.mu_min && full <= options_.cost_tolerance * scale) {
+      if (schedule_.mu <= options_.mu_min && full <= options_.cost_tolerance * scale) {
         log_.push_back(entry);
         return finish(Status::Ok, "expected reduction below tolerance",
                       StopReason::ExpectedReduction);
@@ -264,8 +253,8 @@ class Ilqr {
       }
       if (!accepted) {
         log_.push_back(entry);
-        increase_mu();
-        if (mu_ > options_.mu_max)
+        schedule_.increase(options_);
+        if (schedule_.mu > options_.mu_max)
           return fail(Status::NumericalFailure,
                       "no step decreased the cost up to the largest regularization");
         continue;
@@ -282,7 +271,7 @@ class Ilqr {
       std::swap(u_bar_, u_new_);
       summary_.cost = J_new;
       ++summary_.iterations;
-      decrease_mu();
+      schedule_.decrease(options_);
       entry.cost = J_new;
       entry.step = alpha;
       entry.accepted = true;
@@ -367,7 +356,7 @@ class Ilqr {
 
   Result<IlqrSummary<Scalar>> fail(Status status, const char* message) {
     summary_.reason = StopReason::Failure;
-    summary_.regularization = mu_;
+    summary_.regularization = schedule_.mu;
     return Result<IlqrSummary<Scalar>>(status, message, summary_);
   }
 
@@ -379,7 +368,7 @@ class Ilqr {
     }
     tracking_from_lqr_ = bounded_;
     summary_.reason = reason;
-    summary_.regularization = mu_;
+    summary_.regularization = schedule_.mu;
     return Result<IlqrSummary<Scalar>>(status, message, summary_);
   }
 
@@ -400,15 +389,7 @@ class Ilqr {
   void expand(const Dynamics& f, const Cost& cost) {
     for (Index t = 0; t < horizon_; ++t) {
       Stage& s = stages_[size(t)];
-      if constexpr (detail::has_jacobians<Dynamics, StateVector, InputVector,
-                                          Matrix<Scalar, Nx, Nx>, Matrix<Scalar, Nx, Nu>>::value) {
-        f.jacobians(x_bar_[size(t)], u_bar_[size(t)], s.A, s.B);
-      } else {
-        const LinearModel<Scalar, Nx, Nu> J =
-            linearize(f, x_bar_[size(t)], u_bar_[size(t)], options_.differentiation);
-        s.A = J.A;
-        s.B = J.B;
-      }
+      jacobians(f, x_bar_[size(t)], u_bar_[size(t)], options_.differentiation, s.A, s.B);
       cost.stage_expansion(t, x_bar_[size(t)], u_bar_[size(t)], stage_cost_);
       s.Q = stage_cost_.Q;
       s.R = stage_cost_.R;
@@ -420,31 +401,61 @@ class Ilqr {
     cost.terminal_expansion(x_bar_.back(), terminal_cost_);
   }
 
+  // The three hooks of the Riccati recursion for both of its uses here (the backward pass and
+  // the tracking LQR of bounded solves), as named types, so that the recursion is compiled once.
+  // The stage data of the last expansion:
+  struct StageAt {
+    const Ilqr* solver;
+    const Stage& operator()(Index t) const { return solver->stages_[size(t)]; }
+  };
+  // DDP's second-order dynamics terms Σ_i p_{t+1,i} ∇²f_i added to H (eq. 3.49) through a
+  // pointer to the code for the dynamics type, or nothing when `add` is null:
+  struct SecondOrderTerm {
+    Ilqr* solver;
+    const void* dynamics;
+    void (*add)(Ilqr&, const void*, Index, Hamiltonian&, const StateVector&);
+    template <class NextP>
+    void operator()(Index t, Hamiltonian& H, const NextP&, const StateVector& p) const {
+      if (add != nullptr) add(*solver, dynamics, t, H, p);
+    }
+  };
+  // The gain step: the regularized one of the backward pass, or the Cholesky step with μI of the
+  // tracking LQR:
+  struct GainStep {
+    Ilqr* solver;
+    bool tracking;
+    Scalar mu;
+    Outcome operator()(Index t, const Hamiltonian& H, GainMatrix& K, InputVector& k) const {
+      return tracking ? solver->tracking_gains(H, mu, K, k) : solver->gain_step(t, H, K, k);
+    }
+  };
+
+  template <class Dynamics>
+  static void add_second_order(Ilqr& self, const void* dynamics, Index t, Hamiltonian& H,
+                               const StateVector& p) {
+    const Dynamics& f = *static_cast<const Dynamics*>(dynamics);
+    self.ddp_hessian_ = dynamics_curvature(f, self.x_bar_[size(t)], self.u_bar_[size(t)], p,
+                                           self.options_.differentiation);
+    H.Hxx += self.ddp_hessian_.template topLeftCorner<Nx, Nx>();
+    H.Hxu += self.ddp_hessian_.template topRightCorner<Nx, Nu>();
+    H.Huu += self.ddp_hessian_.template bottomRightCorner<Nu, Nu>();
+  }
+
   // Eq. 3.47 through the Riccati recursion, raising μ until the gain step succeeds.
   template <class Dynamics>
   Outcome backward(const Dynamics& f) {
-    const auto stage = [this](Index t) -> const Stage& { return stages_[size(t)]; };
-    const auto second_order = [this, &f](Index t, Hamiltonian& H, const auto&, const auto& p) {
-      if (!options_.second_order) return;
-      ddp_hessian_ =
-          weighted_hessian(f, x_bar_[size(t)], u_bar_[size(t)], p, options_.differentiation);
-      H.Hxx += ddp_hessian_.template topLeftCorner<Nx, Nx>();
-      H.Hxu += ddp_hessian_.template topRightCorner<Nx, Nu>();
-      H.Huu += ddp_hessian_.template bottomRightCorner<Nu, Nu>();
-    };
-    const auto gains = [this](Index t, const Hamiltonian& H, GainMatrix& K, InputVector& k) {
-      return gain_step(t, H, K, k);
-    };
     for (;;) {
-      const Outcome out = riccati_.solve(stage, terminal_cost_.Q, terminal_cost_.q,
-                                         terminal_cost_.value, second_order, gains);
+      const Outcome out = riccati_.solve(
+          StageAt{this}, terminal_cost_.Q, terminal_cost_.q, terminal_cost_.value,
+          SecondOrderTerm{this, &f, options_.second_order ? &add_second_order<Dynamics> : nullptr},
+          GainStep{this, false, Scalar(0)});
       if (out.ok()) return out;
       // With fixed sizes the recursion reports InvalidInput only for non-finite stage data:
       // the derivatives of f or of the cost at the nominal.
       if (out.status() == Status::InvalidInput)
         return {Status::NumericalFailure, "the expansion about the nominal is not finite"};
-      increase_mu();
-      if (mu_ > options_.mu_max)
+      schedule_.increase(options_);
+      if (schedule_.mu > options_.mu_max)
         return {Status::NotConvex,
                 "the backward pass stayed indefinite up to the largest "
                 "regularization"};
@@ -457,11 +468,12 @@ class Ilqr {
     const Stage& s = stages_[size(t)];
     Huu_reg_ = H.Huu;
     Hux_reg_ = H.Hxu.transpose();
+    const Scalar mu = schedule_.mu;
     if (options_.regularization == Regularization::Control) {
-      Huu_reg_.diagonal().array() += mu_;
-    } else if (mu_ > Scalar(0)) {
-      Huu_reg_.noalias() += mu_ * (s.B.transpose() * s.B);
-      Hux_reg_.noalias() += mu_ * (s.B.transpose() * s.A);
+      Huu_reg_.diagonal().array() += mu;
+    } else if (mu > Scalar(0)) {
+      Huu_reg_.noalias() += mu * (s.B.transpose() * s.B);
+      Hux_reg_.noalias() += mu * (s.B.transpose() * s.A);
     }
     if (!bounded_) return cholesky_gains(H.hu, K, k);
     const InputVector& u = u_bar_[size(t)];
@@ -475,20 +487,14 @@ class Ilqr {
   }
 
   // K = Huu_reg_⁻¹ Hux_reg_, k = Huu_reg_⁻¹ hu by Cholesky; NotConvex when Huu_reg_ is not
-  // positive definite (a failed factorization or a squared pivot below Nu·ε·max|Huu|).
+  // numerically positive definite (the policy of `cholesky_in_place`).
   Outcome cholesky_gains(const InputVector& hu, GainMatrix& K, InputVector& k) {
-    llt_.compute(Huu_reg_);
-    if (llt_.info() != Eigen::Success) return {Status::NotConvex, "Huu is not definite"};
-    const Scalar floor =
-        Scalar(Nu) * std::numeric_limits<Scalar>::epsilon() * Huu_reg_.cwiseAbs().maxCoeff();
-    for (Index i = 0; i < Nu; ++i) {
-      const Scalar pivot = llt_.matrixLLT()(i, i);
-      if (!(pivot * pivot > floor)) return {Status::NotConvex, "Huu is not definite"};
-    }
+    huu_factor_ = Huu_reg_;
+    if (!cholesky_in_place(huu_factor_)) return {Status::NotConvex, "Huu is not definite"};
     K = Hux_reg_;
-    cholesky_solve_in_place(llt_.matrixLLT(), K);
+    cholesky_solve_in_place(huu_factor_, K);
     k = hu;
-    cholesky_solve_in_place(llt_.matrixLLT(), k);
+    cholesky_solve_in_place(huu_factor_, k);
     return {};
   }
 
@@ -499,24 +505,24 @@ class Ilqr {
   // cost's Hessian makes Huu indefinite, μI is added with the same schedule; NotConvex beyond
   // mu_max.
   Outcome tracking_lqr() {
-    const auto stage = [this](Index t) -> const Stage& { return stages_[size(t)]; };
-    Scalar mu = 0;
-    Scalar delta = 1;
+    MuSchedule schedule;
     for (;;) {
-      const auto gains = [this, mu](Index, const Hamiltonian& H, GainMatrix& K, InputVector& k) {
-        Huu_reg_ = H.Huu;
-        Huu_reg_.diagonal().array() += mu;
-        Hux_reg_ = H.Hxu.transpose();
-        return cholesky_gains(H.hu, K, k);
-      };
-      const Outcome out = tracking_.solve(stage, terminal_cost_.Q, terminal_cost_.q,
-                                          terminal_cost_.value, NoModification{}, gains);
+      const Outcome out = tracking_.solve(
+          StageAt{this}, terminal_cost_.Q, terminal_cost_.q, terminal_cost_.value,
+          SecondOrderTerm{this, nullptr, nullptr}, GainStep{this, true, schedule.mu});
       if (out.ok()) return out;
-      delta = std::max(options_.mu_factor, delta * options_.mu_factor);
-      mu = std::max(options_.mu_min, mu * delta);
-      if (mu > options_.mu_max)
+      schedule.increase(options_);
+      if (schedule.mu > options_.mu_max)
         return {Status::NotConvex, "the tracking LQR along the limited trajectory is indefinite"};
     }
+  }
+
+  // The gain step of the tracking LQR: Cholesky with μI added to Huu.
+  Outcome tracking_gains(const Hamiltonian& H, Scalar mu, GainMatrix& K, InputVector& k) {
+    Huu_reg_ = H.Huu;
+    Huu_reg_.diagonal().array() += mu;
+    Hux_reg_ = H.Hxu.transpose();
+    return cholesky_gains(H.hu, K, k);
   }
 
   // −ΔJ_expected(α) = α Σ huᵀk − ½α² Σ kᵀHuu k (positive for a descent step).
@@ -546,16 +552,21 @@ class Ilqr {
     return std::isfinite(J);
   }
 
-  // Schedule of Tassa, Erez and Todorov (2012): Δ ← max(Δ₀, Δ·Δ₀), μ ← max(μ_min, μΔ).
-  void increase_mu() {
-    delta_ = std::max(options_.mu_factor, delta_ * options_.mu_factor);
-    mu_ = std::max(options_.mu_min, mu_ * delta_);
-  }
-  // Δ ← min(1/Δ₀, Δ/Δ₀), μ ← μΔ, or 0 below μ_min.
-  void decrease_mu() {
-    delta_ = std::min(Scalar(1) / options_.mu_factor, delta_ / options_.mu_factor);
-    mu_ = mu_ * delta_ >= options_.mu_min ? mu_ * delta_ : Scalar(0);
-  }
+  // The regularization schedule of Tassa, Erez and Todorov (2012): on failure
+  // Δ ← max(Δ₀, Δ·Δ₀), μ ← max(μ_min, μΔ); on success Δ ← min(1/Δ₀, Δ/Δ₀), μ ← μΔ, or 0 below
+  // μ_min.
+  struct MuSchedule {
+    Scalar mu = 0;
+    Scalar delta = 1;
+    void increase(const IlqrOptions<Scalar>& o) {
+      delta = std::max(o.mu_factor, delta * o.mu_factor);
+      mu = std::max(o.mu_min, mu * delta);
+    }
+    void decrease(const IlqrOptions<Scalar>& o) {
+      delta = std::min(Scalar(1) / o.mu_factor, delta / o.mu_factor);
+      mu = mu * delta >= o.mu_min ? mu * delta : Scalar(0);
+    }
+  };
 
   Index horizon_;
   bool valid_;
@@ -573,14 +584,13 @@ class Ilqr {
   Matrix<Scalar, Nx + Nu, Nx + Nu> ddp_hessian_;
   Matrix<Scalar, Nu, Nu> Huu_reg_;
   Matrix<Scalar, Nu, Nx> Hux_reg_;
-  Eigen::LLT<Matrix<Scalar, Nu, Nu>> llt_;
+  Matrix<Scalar, Nu, Nu> huu_factor_;
   BoxQp<Scalar, Nu> box_qp_;
   InputVector lower_;
   InputVector upper_;
   bool bounded_ = false;
   StateVector x0_ = StateVector::Zero();
-  Scalar mu_ = 0;
-  Scalar delta_ = 1;
+  MuSchedule schedule_;
   std::vector<IlqrIteration<Scalar>> log_;
   IlqrSummary<Scalar> summary_;
 };

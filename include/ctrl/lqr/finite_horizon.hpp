@@ -7,30 +7,22 @@
 /// Continuous time: the differential Riccati equation (eqs. 3.15–3.16) integrated backward from
 /// P(tf) = Qf, with K(t) at any t.
 
-#include <Eigen/Cholesky>
 #include <Eigen/StdVector>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
+#include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/lqr/riccati_recursion.hpp"
 
 namespace ctrl {
 
 namespace detail {
-
-template <class M>
-bool is_square_symmetric(const M& m) {
-  if (m.rows() != m.cols()) return false;
-  if (m.size() == 0) return true;
-  using Real = typename M::RealScalar;
-  const Real s = m.cwiseAbs().maxCoeff();
-  return (m - m.transpose()).cwiseAbs().maxCoeff() <=
-         Real(1e3) * std::numeric_limits<Real>::epsilon() * s;
-}
 
 template <typename Scalar, int Nx, int Nu>
 const char* check_lqr_data(const Matrix<Scalar, Nx, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
@@ -40,12 +32,10 @@ const char* check_lqr_data(const Matrix<Scalar, Nx, Nx>& A, const Matrix<Scalar,
   if (A.cols() != n || B.rows() != n || Q.rows() != n || Q.cols() != n || R.rows() != m ||
       R.cols() != m || S.rows() != n || S.cols() != m || Qf.rows() != n || Qf.cols() != n)
     return "the matrices have inconsistent sizes";
-  if (!A.allFinite() || !B.allFinite() || !Q.allFinite() || !R.allFinite() || !S.allFinite() ||
-      !Qf.allFinite())
-    return "a matrix has a non-finite entry";
-  if (!is_square_symmetric(Q)) return "Q is not symmetric";
-  if (!is_square_symmetric(R)) return "R is not symmetric";
-  if (!is_square_symmetric(Qf)) return "Qf is not symmetric";
+  if (!all_finite(A, B, Q, R, S, Qf)) return "a matrix has a non-finite entry";
+  if (!is_symmetric(Q)) return "Q is not symmetric";
+  if (!is_symmetric(R)) return "R is not symmetric";
+  if (!is_symmetric(Qf)) return "Qf is not symmetric";
   return nullptr;
 }
 
@@ -199,18 +189,14 @@ class ContinuousFiniteHorizonLqr {
     if (!(tf > Scalar(0)) || !std::isfinite(tf))
       return Out(Status::InvalidInput, "tf must be positive and finite");
     if (steps < 1) return Out(Status::InvalidInput, "steps must be at least 1");
-    const Eigen::LLT<Matrix<Scalar, Nu, Nu>> llt(R);
-    bool definite = llt.info() == Eigen::Success && m > 0;
-    for (Index i = 0; definite && i < m; ++i) {
-      const Scalar d = llt.matrixLLT()(i, i);
-      definite =
-          d * d > Scalar(m) * std::numeric_limits<Scalar>::epsilon() * R.cwiseAbs().maxCoeff();
-    }
-    if (!definite) return Out(Status::NotConvex, "R is not positive definite");
+    Matrix<Scalar, Nu, Nu> factor = R;
+    if (m == 0 || !cholesky_in_place(factor))
+      return Out(Status::NotConvex, "R is not positive definite");
 
     ContinuousFiniteHorizonLqr sol;
     sol.tf_ = tf;
-    sol.RinvBt_ = llt.solve(B.transpose());
+    sol.RinvBt_ = B.transpose();
+    cholesky_solve_in_place(factor, sol.RinvBt_);
     const M G = B * sol.RinvBt_;  // B R⁻¹ Bᵀ
     // F(P) = AᵀP + PA − P G P + Q = −Ṗ, so backward in time dP/dτ = F(P) with τ = tf − t.
     const auto F = [&](const M& P) -> M {

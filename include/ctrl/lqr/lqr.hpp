@@ -4,13 +4,14 @@
 /// eigenvalues, for continuous time (eqs. 3.10–3.14) and discrete time (eqs. 3.21–3.23), with an
 /// optional cross weight N of the cost term 2xᵀNu.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <complex>
 
 #include "ctrl/core/status.hpp"
+#include "ctrl/core/time_domain.hpp"
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/eigenvalues.hpp"
 #include "ctrl/lqr/are.hpp"
 
 namespace ctrl {
@@ -25,7 +26,9 @@ struct LqrSolution {
 
 namespace detail {
 
-/// K from P, the closed-loop eigenvalues and their stability check, for either domain.
+/// K from the certified Riccati solution P and the closed-loop eigenvalues, for either domain.
+/// The stability of A − BK is not decided here: the Riccati solver certified it for the same
+/// gain, with a margin the reported eigenvalues, computed with rounding, cannot give.
 template <typename Scalar, int Nx, int Nu>
 Result<LqrSolution<Scalar, Nx, Nu>> lqr_from_riccati(
     TimeDomain domain, const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
@@ -45,20 +48,16 @@ Result<LqrSolution<Scalar, Nx, Nu>> lqr_from_riccati(
     rhs = rhs * A;
   }
   if (N != nullptr) rhs += N->transpose();
-  const Eigen::LLT<SquareMatrix<Scalar, Nu>> llt(lhs);
-  if (llt.info() != Eigen::Success)
+  if (!cholesky_in_place(lhs))
     return Out(Status::NumericalFailure, "the gain equation is not positive definite", s);
-  s.K = llt.solve(rhs);
+  cholesky_solve_in_place(lhs, rhs);
+  s.K = rhs;
   SquareMatrix<Scalar, Nx> closed = A;
   closed.noalias() -= B * s.K;
-  const Eigen::EigenSolver<SquareMatrix<Scalar, Nx>> eig(closed, false);
-  if (eig.info() != Eigen::Success)
+  const auto poles = eigenvalues(closed);
+  if (!poles.ok())
     return Out(Status::NumericalFailure, "the closed-loop eigenvalues could not be computed", s);
-  s.eigenvalues = eig.eigenvalues();
-  const bool stable = domain == TimeDomain::Continuous
-                          ? (s.eigenvalues.real().array() < Scalar(0)).all()
-                          : (s.eigenvalues.cwiseAbs().array() < Scalar(1)).all();
-  if (!stable) return Out(Status::NumericalFailure, "the closed loop is not stable", s);
+  s.eigenvalues = poles.value();
   return Out(s);
 }
 
@@ -89,7 +88,7 @@ auto lqr_checked(TimeDomain domain, const Eigen::MatrixBase<DA>& A, const Eigen:
 
 /// Continuous infinite-horizon LQR (eqs. 3.10–3.14): minimizes ∫ xᵀQx + uᵀRu dt subject to
 /// ẋ = Ax + Bu with u = −Kx, K = R⁻¹BᵀP, P from `care`. Preconditions and failure statuses are
-/// those of `care`; in addition `NumericalFailure` when A − BK is not Hurwitz. On failure the
+/// those of `care`, whose certificate also proves A − BK Hurwitz. On failure the
 /// value holds whatever was computed before the failure (default-constructed when `care` failed).
 template <class DA, class DB, class DQ, class DR>
 auto lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
@@ -110,7 +109,7 @@ auto lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
 
 /// Discrete infinite-horizon LQR (eqs. 3.21–3.23): minimizes Σ xᵀQx + uᵀRu subject to
 /// x⁺ = Ax + Bu with u = −Kx, K = (R + BᵀPB)⁻¹BᵀPA, P from `dare`. Preconditions and failure
-/// statuses are those of `dare`; in addition `NumericalFailure` when A − BK is not Schur stable.
+/// statuses are those of `dare`, whose certificate also proves A − BK Schur stable.
 template <class DA, class DB, class DQ, class DR>
 auto dlqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,

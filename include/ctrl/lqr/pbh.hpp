@@ -4,22 +4,25 @@
 /// (A, B) is stabilizable when rank [A − λI, B] = n for every eigenvalue λ of A outside the
 /// stable region, and (A, C) is detectable when rank [A − λI; C] = n for those λ. For a weight
 /// Q = CᵀC ≥ 0, rank [A − λI; Q] = rank [A − λI; C], so Q can stand for C.
+///
+/// The tests run on run-time sized views of fixed-capacity storage: the eigenvalue and rank
+/// kernels are compiled once per scalar type, whatever the sizes, and nothing allocates with
+/// fixed sizes.
 
-#include <Eigen/Core>
-#include <Eigen/Eigenvalues>
-#include <Eigen/QR>
 #include <cmath>
 #include <complex>
 #include <limits>
 
 #include "ctrl/core/checks.hpp"
+#include "ctrl/core/time_domain.hpp"
+#include "ctrl/core/tolerance.hpp"
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/column_rank.hpp"
+#include "ctrl/linalg/dense_map.hpp"
+#include "ctrl/linalg/eigenvalues.hpp"
+#include "ctrl/linalg/workspace.hpp"
 
 namespace ctrl {
-
-/// Which stable region a PBH test refers to: the open left half-plane (continuous time, Re λ < 0)
-/// or the open unit disc (discrete time, |λ| < 1).
-enum class TimeDomain { Continuous, Discrete };
 
 namespace detail {
 
@@ -33,72 +36,75 @@ bool pbh_needs_test(const std::complex<Scalar>& lambda, TimeDomain domain, Scala
   return std::abs(lambda) >= Scalar(1) - margin;
 }
 
-/// Most rows a PBH matrix can have: n + max(n, m) (stabilizability stacks m rows of Bᴴ under
-/// (A − λI)ᴴ, detectability n rows of Q under A − λI). One matrix type, fixed-capacity when Nx
-/// and Nu are fixed, serves both tests, so only one QR is instantiated per state size.
-constexpr int pbh_max_rows(int nx, int nu) {
-  return nx == Dynamic || nu == Dynamic ? Dynamic : nx + (nx > nu ? nx : nu);
-}
+/// Which PBH matrix to stack: [(A − λI)ᴴ; Bᵀ] for stabilizability (rank [A − λI, B] is the rank
+/// of its conjugate transpose), [A − λI; C] for detectability.
+enum class PbhTest { Stabilizability, Detectability };
 
-template <typename Scalar, int Nx, int Nu>
-using PbhMatrix =
-    Eigen::Matrix<std::complex<Scalar>, Dynamic, Nx, Eigen::ColMajor, pbh_max_rows(Nx, Nu), Nx>;
-
-/// True when the tall complex matrix [top / top_scale; bottom / bottom_scale] has full column
-/// rank: the last pivot of its column-pivoted Householder QR exceeds rel_tol times the first.
-/// Each block is normalized by its own scale, which leaves the rank unchanged and makes the test
-/// independent of how A and B (or C) are scaled against each other.
-template <typename Scalar, int Nx, int Nu, typename DerivedBottom>
-bool pbh_full_column_rank(const Matrix<std::complex<Scalar>, Nx, Nx>& top,
-                          const Eigen::MatrixBase<DerivedBottom>& bottom, Scalar rel_tol) {
+/// The PBH test of (A, bottom) for every eigenvalue of A that needs one. Each stacked matrix is
+/// normalized block by block (which leaves the rank unchanged and makes the test independent of
+/// how A and B or C are scaled against each other) and has full column rank when the last
+/// pivot of its column-pivoted QR exceeds rel_tol times the first. Workspace: n scalars and
+/// (n + p)·n complex entries, p the rows of C or the columns of B.
+template <typename Scalar>
+bool pbh_test(PbhTest test, ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> bottom,
+              const std::complex<Scalar>* eigenvalues, TimeDomain domain, Scalar rel_tol,
+              Workspace<Scalar> ws, Workspace<std::complex<Scalar>> complex_ws) {
   using Complex = std::complex<Scalar>;
-  const Index n = top.cols();
-  const Scalar top_scale = top.cwiseAbs().maxCoeff();
-  const Scalar bottom_scale = bottom.size() == 0 ? Scalar(0) : bottom.cwiseAbs().maxCoeff();
-  PbhMatrix<Scalar, Nx, Nu> stacked(n + bottom.rows(), n);
-  stacked.topRows(n) = top / (top_scale > Scalar(0) ? top_scale : Scalar(1));
-  stacked.bottomRows(bottom.rows()) =
-      bottom.template cast<Complex>() / (bottom_scale > Scalar(0) ? bottom_scale : Scalar(1));
-  const Eigen::ColPivHouseholderQR<PbhMatrix<Scalar, Nx, Nu>> qr(stacked);
-  const Scalar first = std::abs(qr.matrixQR()(0, 0));
-  const Scalar last = std::abs(qr.matrixQR()(n - 1, n - 1));
-  return first > Scalar(0) && last > rel_tol * first;
-}
-
-/// PBH stabilizability test of (A, B) given the eigenvalues of A.
-template <typename Scalar, int Nx, int Nu>
-bool pbh_stabilizable(const Matrix<Scalar, Nx, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
-                      const Vector<std::complex<Scalar>, Nx>& eigenvalues, TimeDomain domain,
-                      Scalar rel_tol) {
-  using Complex = std::complex<Scalar>;
-  const Scalar scale = scale_of(A) > Scalar(0) ? scale_of(A) : Scalar(1);
-  for (Index i = 0; i < eigenvalues.size(); ++i) {
-    const Complex lambda = eigenvalues(i);
-    if (!pbh_needs_test(lambda, domain, scale)) continue;
-    // rank [A − λI, B] = rank of its conjugate transpose [(A − λI)ᴴ; Bᴴ].
-    Matrix<Complex, Nx, Nx> top = A.template cast<Complex>().adjoint();
-    top.diagonal().array() -= std::conj(lambda);
-    if (!pbh_full_column_rank<Scalar, Nx, Nu>(top, B.transpose(), rel_tol)) return false;
+  const Index n = A.rows();
+  const bool stabilizability = test == PbhTest::Stabilizability;
+  const Index p = stabilizability ? bottom.cols() : bottom.rows();
+  const Scalar a_scale = scale_of(A);
+  const Scalar region_scale = a_scale > Scalar(0) ? a_scale : Scalar(1);
+  const Scalar bottom_scale = scale_of(bottom);
+  const Scalar bottom_divisor = bottom_scale > Scalar(0) ? bottom_scale : Scalar(1);
+  VectorMap<Scalar> norms = ws.vector(n);
+  MatrixMap<Complex> stacked = complex_ws.matrix(n + p, n);
+  for (Index e = 0; e < n; ++e) {
+    const Complex lambda = eigenvalues[e];
+    if (!pbh_needs_test(lambda, domain, region_scale)) continue;
+    Scalar top_scale = Scalar(0);
+    for (Index j = 0; j < n; ++j)
+      for (Index i = 0; i < n; ++i) {
+        Complex t = stabilizability ? Complex(A(j, i)) : Complex(A(i, j));
+        if (i == j) t -= stabilizability ? std::conj(lambda) : lambda;
+        stacked(i, j) = t;
+        top_scale = std::abs(t) > top_scale ? std::abs(t) : top_scale;
+      }
+    const Scalar top_divisor = top_scale > Scalar(0) ? top_scale : Scalar(1);
+    for (Index j = 0; j < n; ++j) {
+      for (Index i = 0; i < n; ++i)
+        stacked(i, j) /= top_divisor;
+      for (Index i = 0; i < p; ++i)
+        stacked(n + i, j) = (stabilizability ? bottom(j, i) : bottom(i, j)) / bottom_divisor;
+    }
+    if (!has_full_column_rank<Complex, Scalar>(stacked, norms, rel_tol)) return false;
   }
   return true;
 }
 
-/// PBH detectability test of (A, C) given the eigenvalues of A; C has at most
-/// max(Nx, Nu) rows (Nu only sizes the shared matrix type).
-template <typename Scalar, int Nx, int Nu, int Np>
-bool pbh_detectable(const Matrix<Scalar, Nx, Nx>& A, const Matrix<Scalar, Np, Nx>& C,
-                    const Vector<std::complex<Scalar>, Nx>& eigenvalues, TimeDomain domain,
-                    Scalar rel_tol) {
-  using Complex = std::complex<Scalar>;
-  const Scalar scale = scale_of(A) > Scalar(0) ? scale_of(A) : Scalar(1);
-  for (Index i = 0; i < eigenvalues.size(); ++i) {
-    const Complex lambda = eigenvalues(i);
-    if (!pbh_needs_test(lambda, domain, scale)) continue;
-    Matrix<Complex, Nx, Nx> top = A.template cast<Complex>();
-    top.diagonal().array() -= lambda;
-    if (!pbh_full_column_rank<Scalar, Nx, Nu>(top, C, rel_tol)) return false;
-  }
-  return true;
+/// The eigenvalues of A, then the PBH test of (A, bottom), on views: false when the eigenvalues
+/// cannot be computed or the test fails. Workspace: n² + 3n scalars, (2n + p)·n complex entries.
+template <typename Scalar>
+bool pbh_view(PbhTest test, ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> bottom,
+              TimeDomain domain, Scalar rel_tol, Workspace<Scalar> ws,
+              Workspace<std::complex<Scalar>> complex_ws) {
+  const Index n = A.rows();
+  std::complex<Scalar>* ev = complex_ws.vector(n).data();
+  Workspace<Scalar> eigen_ws = ws;
+  if (!eigenvalues_view(A, ev, eigen_ws)) return false;
+  return pbh_test(test, A, bottom, ev, domain, rel_tol, ws, complex_ws);
+}
+
+/// pbh_view of any A and second block, with fixed-size storage when the sizes are fixed.
+template <int Nx, int Np, typename Scalar, class DA, class DB>
+bool pbh(PbhTest test, const DA& A, const DB& bottom, TimeDomain domain, Scalar rel_tol) {
+  const Index n = A.rows(), p = test == PbhTest::Stabilizability ? bottom.cols() : bottom.rows();
+  constexpr int K = Nx == Dynamic || Np == Dynamic ? Dynamic : (Nx > Np ? Nx : Np);
+  const Index k = n > p ? n : p;
+  WorkspaceBuffer<Scalar, workspace_capacity(K, 1, 3)> buffer(k * k + 3 * k);
+  WorkspaceBuffer<std::complex<Scalar>, workspace_capacity(K, 3, 0)> complex_buffer(3 * k * k);
+  return pbh_view<Scalar>(test, const_view(A), const_view(bottom), domain, rel_tol,
+                          buffer.workspace(), complex_buffer.workspace());
 }
 
 }  // namespace detail
@@ -117,13 +123,10 @@ bool is_stabilizable(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBa
   constexpr int Nx = DerivedA::RowsAtCompileTime;
   constexpr int Nu = DerivedB::ColsAtCompileTime;
   if (A.rows() != A.cols() || B.rows() != A.rows() || A.rows() == 0) return false;
-  if (!A.allFinite() || !B.allFinite()) return false;
-  const Matrix<Scalar, Nx, Nx> a = A;
+  if (!all_finite(A, B)) return false;
+  const SquareMatrix<Scalar, Nx> a = A;
   const Matrix<Scalar, Nx, Nu> b = B;
-  const Eigen::EigenSolver<Matrix<Scalar, Nx, Nx>> eig(a, false);
-  if (eig.info() != Eigen::Success) return false;
-  const Vector<std::complex<Scalar>, Nx> ev = eig.eigenvalues();
-  return detail::pbh_stabilizable(a, b, ev, domain, rel_tol);
+  return detail::pbh<Nx, Nu>(detail::PbhTest::Stabilizability, a, b, domain, rel_tol);
 }
 
 /// True when (A, C) is detectable: rank [A − λI; C] = n for every eigenvalue λ of A with
@@ -139,13 +142,10 @@ bool is_detectable(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase
   constexpr int Nx = DerivedA::RowsAtCompileTime;
   constexpr int Np = DerivedC::RowsAtCompileTime;
   if (A.rows() != A.cols() || C.cols() != A.cols() || A.rows() == 0) return false;
-  if (!A.allFinite() || !C.allFinite()) return false;
-  const Matrix<Scalar, Nx, Nx> a = A;
+  if (!all_finite(A, C)) return false;
+  const SquareMatrix<Scalar, Nx> a = A;
   const Matrix<Scalar, Np, Nx> c = C;
-  const Eigen::EigenSolver<Matrix<Scalar, Nx, Nx>> eig(a, false);
-  if (eig.info() != Eigen::Success) return false;
-  const Vector<std::complex<Scalar>, Nx> ev = eig.eigenvalues();
-  return detail::pbh_detectable<Scalar, Nx, Np, Np>(a, c, ev, domain, rel_tol);
+  return detail::pbh<Nx, Np>(detail::PbhTest::Detectability, a, c, domain, rel_tol);
 }
 
 }  // namespace ctrl

@@ -5,7 +5,6 @@
 /// DDP backward passes (3.49) all run it; they differ only in the stage data they hand in, in a
 /// hook that may add terms to the local quadratic model, and in the gain step.
 
-#include <Eigen/Cholesky>
 #include <Eigen/StdVector>
 #include <cmath>
 #include <limits>
@@ -14,6 +13,8 @@
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/symmetric.hpp"
 
 namespace ctrl {
 
@@ -70,24 +71,19 @@ struct NoModification {
 };
 
 /// The default gain step of eq. 3.31: K = Huu⁻¹ Hxuᵀ and k = Huu⁻¹ hu by a Cholesky
-/// factorization of Huu. Fails with `NotConvex` when Huu is not positive definite, that is when
-/// the factorization breaks down or a squared pivot is below n·ε·max|Huu| (so that a
-/// numerically singular Huu is not taken for a definite one).
+/// factorization of Huu. Fails with `NotConvex` when Huu is not numerically positive definite
+/// (the policy of `cholesky_in_place`: a squared pivot at most n·ε·max|Huu| counts as zero, so
+/// that a numerically singular Huu is not taken for a definite one).
 struct CholeskyGainStep {
   template <typename Scalar, int Nx, int Nu>
   Outcome operator()(Index, const StageHamiltonian<Scalar, Nx, Nu>& H, Matrix<Scalar, Nu, Nx>& K,
                      Vector<Scalar, Nu>& k) const {
-    const Eigen::LLT<Matrix<Scalar, Nu, Nu>> llt(H.Huu);
-    if (llt.info() != Eigen::Success) return {Status::NotConvex, "Huu is not positive definite"};
-    const Index m = H.Huu.rows();
-    const Scalar scale = m == 0 ? Scalar(0) : H.Huu.cwiseAbs().maxCoeff();
-    const Scalar threshold = Scalar(m) * std::numeric_limits<Scalar>::epsilon() * scale;
-    for (Index i = 0; i < m; ++i) {
-      const Scalar pivot = llt.matrixLLT()(i, i);
-      if (!(pivot * pivot > threshold)) return {Status::NotConvex, "Huu is not positive definite"};
-    }
-    K = llt.solve(H.Hxu.transpose());
-    k = llt.solve(H.hu);
+    Matrix<Scalar, Nu, Nu> factor = H.Huu;
+    if (!cholesky_in_place(factor)) return {Status::NotConvex, "Huu is not positive definite"};
+    K = H.Hxu.transpose();
+    cholesky_solve_in_place(factor, K);
+    k = H.hu;
+    cholesky_solve_in_place(factor, k);
     return {};
   }
 };
@@ -242,15 +238,6 @@ class RiccatiRecursion {
            s.c.size() == nx_ && s.Q.rows() == nx_ && s.Q.cols() == nx_ && s.R.rows() == nu_ &&
            s.R.cols() == nu_ && s.S.rows() == nx_ && s.S.cols() == nu_ && s.q.size() == nx_ &&
            s.r.size() == nu_;
-  }
-
-  // dst = ½(src + srcᵀ), column by column (src and dst distinct).
-  template <class Src, class Dst>
-  static void symmetric_part(const Src& src, Dst& dst) {
-    const Index n = src.rows();
-    for (Index j = 0; j < n; ++j)
-      for (Index i = 0; i < n; ++i)
-        dst(i, j) = Scalar(0.5) * (src(i, j) + src(j, i));
   }
 
   // The failure when H of stage t is not finite. One check per stage finds every non-finite

@@ -4,10 +4,10 @@
 /// zero-order hold, and a nonlinear model ẋ = f(x, u) into a map x⁺ = f_d(x, u) by Euler or RK4.
 
 #include <cmath>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/matrix_exponential.hpp"
 #include "ctrl/model/integrate.hpp"
 #include "ctrl/model/linear_model.hpp"
 
@@ -47,11 +47,11 @@ auto discretize_linear(const Eigen::MatrixBase<DerivedA>& A_in,
     Matrix<Scalar, Nz, Nz> M = Matrix<Scalar, Nz, Nz>::Zero(n + m, n + m);
     M.topLeftCorner(n, n) = A * dt;
     M.topRightCorner(n, m) = B * dt;
-    const Matrix<Scalar, Nz, Nz> E = M.exp();
-    if (!E.allFinite())
+    const Result<Matrix<Scalar, Nz, Nz>> E = matrix_exponential(M);
+    if (!E.ok())
       return Result<Discrete>(Status::NumericalFailure, "the matrix exponential overflowed");
-    d.A = E.topLeftCorner(n, n);
-    d.B = E.topRightCorner(n, m);
+    d.A = E->topLeftCorner(n, n);
+    d.B = E->topRightCorner(n, m);
   } else {
     d.A = Matrix<Scalar, Nx, Nx>::Identity(n, n) + dt * A;
     d.B = dt * B;
@@ -70,7 +70,8 @@ auto discretize_euler(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixB
 
 /// Exact discretization under a zero-order hold of u over each step:
 /// exp([[A, B], [0, 0]] dt) = [[A_d, B_d], [0, I]], so A_d = e^{A dt} and
-/// B_d = ∫₀^dt e^{A s} ds B. Uses Eigen's scaling-and-squaring Padé matrix exponential.
+/// B_d = ∫₀^dt e^{A s} ds B, by the scaling-and-squaring Padé exponential of
+/// `matrix_exponential`.
 /// Fails with `InvalidInput` for non-finite data, wrong dynamic sizes or dt ≤ 0, and with
 /// `NumericalFailure` when the exponential overflows.
 template <class DerivedA, class DerivedB>

@@ -144,6 +144,74 @@ auto gradient(const G& g, const Eigen::MatrixBase<Derived>& z_in,
   return grad;
 }
 
+namespace detail {
+
+/// Hessian of g at z by nested forward-mode AutoDiff (exact to rounding), not symmetrized.
+template <class G, typename T, int N>
+Matrix<T, N, N> hessian_by_autodiff(const G& g, const Vector<T, N>& z) {
+  const Index n = z.size();
+  Matrix<T, N, N> H(n, n);
+  using Inner = Eigen::AutoDiffScalar<Vector<T, N>>;
+  using Outer = Eigen::AutoDiffScalar<Vector<Inner, N>>;
+  Vector<Outer, N> za(n);
+  for (Index i = 0; i < n; ++i) {
+    za(i).value() = Inner(z(i), n, i);
+    za(i).derivatives() = Vector<Inner, N>::Zero(n);
+    for (Index j = 0; j < n; ++j)
+      za(i).derivatives()(j).derivatives() = Vector<T, N>::Zero(n);
+    za(i).derivatives()(i).value() = T(1);
+  }
+  const Outer y = g(za);
+  H.setZero();
+  if (y.derivatives().size() == n)
+    for (Index i = 0; i < n; ++i)
+      if (y.derivatives()(i).derivatives().size() == n)
+        H.row(i) = y.derivatives()(i).derivatives().transpose();
+  return H;
+}
+
+/// Hessian of g at z by the four-point central second difference with steps ε^{1/4}·max(1, |z|),
+/// error O(h²); exactly symmetric.
+template <class G, typename T, int N>
+Matrix<T, N, N> hessian_by_differences(const G& g, const Vector<T, N>& z) {
+  const Index n = z.size();
+  Matrix<T, N, N> H(n, n);
+  const T base = second_difference_base<T>();
+  Vector<T, N> h(n);
+  for (Index i = 0; i < n; ++i)
+    h(i) = difference_step(z(i), base);
+  Vector<T, N> w = z;
+  auto at = [&](Index i, T si, Index j, T sj) {
+    w(i) += si * h(i);
+    w(j) += sj * h(j);
+    const T v = g(w);
+    w(i) = z(i);
+    w(j) = z(j);
+    return v;
+  };
+  for (Index i = 0; i < n; ++i) {
+    for (Index j = i; j < n; ++j) {
+      T v;
+      if (i == j) {
+        const T g0 = g(z);
+        w(i) = z(i) + T(2) * h(i);
+        const T gp = g(w);
+        w(i) = z(i) - T(2) * h(i);
+        const T gm = g(w);
+        w(i) = z(i);
+        v = (gp - T(2) * g0 + gm) / (T(4) * h(i) * h(i));
+      } else {
+        v = (at(i, 1, j, 1) - at(i, 1, j, -1) - at(i, -1, j, 1) + at(i, -1, j, -1)) /
+            (T(4) * h(i) * h(j));
+      }
+      H(i, j) = H(j, i) = v;
+    }
+  }
+  return H;
+}
+
+}  // namespace detail
+
 /// Hessian of a scalar function g(z) templated on the scalar: by nested forward-mode
 /// AutoDiff, or by the four-point central second difference. The result is symmetrized.
 template <class G, class Derived>
@@ -152,58 +220,9 @@ auto hessian(const G& g, const Eigen::MatrixBase<Derived>& z_in,
   using T = typename Derived::Scalar;
   constexpr int N = Derived::RowsAtCompileTime;
   const Vector<T, N> z = z_in;
-  const Index n = z.size();
-  Matrix<T, N, N> H(n, n);
-  if (method == Differentiation::AutoDiff) {
-    using Inner = Eigen::AutoDiffScalar<Vector<T, N>>;
-    using Outer = Eigen::AutoDiffScalar<Vector<Inner, N>>;
-    Vector<Outer, N> za(n);
-    for (Index i = 0; i < n; ++i) {
-      za(i).value() = Inner(z(i), n, i);
-      za(i).derivatives() = Vector<Inner, N>::Zero(n);
-      for (Index j = 0; j < n; ++j)
-        za(i).derivatives()(j).derivatives() = Vector<T, N>::Zero(n);
-      za(i).derivatives()(i).value() = T(1);
-    }
-    const Outer y = g(za);
-    H.setZero();
-    if (y.derivatives().size() == n)
-      for (Index i = 0; i < n; ++i)
-        if (y.derivatives()(i).derivatives().size() == n)
-          H.row(i) = y.derivatives()(i).derivatives().transpose();
-  } else {
-    const T base = detail::second_difference_base<T>();
-    Vector<T, N> h(n);
-    for (Index i = 0; i < n; ++i)
-      h(i) = detail::difference_step(z(i), base);
-    Vector<T, N> w = z;
-    auto at = [&](Index i, T si, Index j, T sj) {
-      w(i) += si * h(i);
-      w(j) += sj * h(j);
-      const T v = g(w);
-      w(i) = z(i);
-      w(j) = z(j);
-      return v;
-    };
-    for (Index i = 0; i < n; ++i) {
-      for (Index j = i; j < n; ++j) {
-        T v;
-        if (i == j) {
-          const T g0 = g(z);
-          w(i) = z(i) + T(2) * h(i);
-          const T gp = g(w);
-          w(i) = z(i) - T(2) * h(i);
-          const T gm = g(w);
-          w(i) = z(i);
-          v = (gp - T(2) * g0 + gm) / (T(4) * h(i) * h(i));
-        } else {
-          v = (at(i, 1, j, 1) - at(i, 1, j, -1) - at(i, -1, j, 1) + at(i, -1, j, -1)) /
-              (T(4) * h(i) * h(j));
-        }
-        H(i, j) = H(j, i) = v;
-      }
-    }
-  }
+  const Matrix<T, N, N> H = method == Differentiation::AutoDiff
+                                ? detail::hessian_by_autodiff(g, z)
+                                : detail::hessian_by_differences(g, z);
   return Matrix<T, N, N>((H + H.transpose()) / T(2));
 }
 

@@ -14,13 +14,15 @@
 ///   bound, y_i = 0 when strictly inside (w likewise for the simple bounds).
 /// Bounds may be ±infinity; a row with l_i = u_i (or zl_j = zu_j) is an equality.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <chrono>
 #include <cmath>
 #include <ctrl/core/checks.hpp>
 #include <ctrl/core/status.hpp>
+#include <ctrl/core/tolerance.hpp>
 #include <ctrl/core/types.hpp>
+#include <ctrl/linalg/cholesky.hpp>
+#include <ctrl/linalg/symmetric.hpp>
 #include <limits>
 
 namespace ctrl {
@@ -74,17 +76,18 @@ class DenseQpSolver {
     if (!is_symmetric(h_copy)) return {Status::InvalidInput, "H is not symmetric"};
     const Index n = H.rows(), m = C.rows();
     resize(n, m);
-    const Eigen::LLT<DynMatrix> llt(h_copy);
-    if (llt.info() != Eigen::Success) return {Status::NotConvex, "H is not positive definite"};
-    const auto diag = llt.matrixLLT().diagonal();
+    DynMatrix factor = h_copy;
+    if (!cholesky_in_place(factor)) return {Status::NotConvex, "H is not positive definite"};
+    const auto diag = factor.diagonal();
     const Scalar low = diag.minCoeff(), high = diag.maxCoeff();  // pivots of H = LLᵀ
     if (!(low * low > default_check_tolerance<Scalar>() * high * high))
       return {Status::NotConvex, "H is not positive definite (numerically singular)"};
     DynMatrix j0 = DynMatrix::Identity(n, n);
-    llt.matrixU().solveInPlace(j0);  // J0 = L⁻ᵀ, so J0ᵀ H J0 = I
-    const DynMatrix upper = llt.matrixU();
+    lower_transpose_solve_in_place(factor, j0);  // J0 = L⁻ᵀ, so J0ᵀ H J0 = I
     j0_ = j0;
-    upper_ = upper;
+    for (Index j = 0; j < n; ++j)  // U = Lᵀ
+      for (Index i = 0; i < n; ++i)
+        upper_(i, j) = i <= j ? factor(j, i) : Scalar(0);
     c_ = C;
     for (Index i = 0; i < m; ++i) {
       const Scalar norm = mat(c_).row(i).norm();

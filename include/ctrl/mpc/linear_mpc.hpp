@@ -20,6 +20,7 @@
 #include <ctrl/core/checks.hpp>
 #include <ctrl/core/status.hpp>
 #include <ctrl/core/types.hpp>
+#include <ctrl/linalg/symmetric.hpp>
 #include <ctrl/mpc/condensing.hpp>
 #include <ctrl/mpc/dense_qp.hpp>
 #include <ctrl/mpc/mpc_plan.hpp>

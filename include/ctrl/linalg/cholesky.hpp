@@ -1,0 +1,91 @@
+#pragma once
+/// \file
+/// Cholesky factorization A = LLᵀ of a symmetric positive definite matrix, and the triangular
+/// solves with its factor. Plain loops over any Eigen matrix, block or map: with a fixed-size
+/// argument the compiler unrolls them (the gain steps of the Riccati recursion and of iLQR, a few
+/// inputs), and nothing allocates. Eigen's `LLT` solves the same problem through its blocked
+/// level-3 machinery, which costs far more to compile and, at these sizes, more to run.
+///
+/// Definiteness policy of every solver in ctrl: a matrix is numerically positive definite when
+/// the factorization completes with every pivot (the square of a diagonal entry of L) above
+/// n·ε·max|a_ij|. Below that floor a pivot is rounding noise, so a numerically singular matrix
+/// is not taken for a definite one.
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "ctrl/core/types.hpp"
+
+namespace ctrl {
+
+/// Overwrites the lower triangle of `a` with the Cholesky factor L of A = LLᵀ, reading only the
+/// lower triangle of A (the strictly upper triangle is left as it was). False, with `a` partly
+/// overwritten, when A is not numerically positive definite (see the file comment) or has a
+/// non-finite entry. An empty matrix factors.
+template <class M>
+bool cholesky_in_place(M&& a) {
+  using Scalar = typename std::decay_t<M>::Scalar;
+  using std::abs;
+  using std::sqrt;
+  const Index n = a.rows();
+  Scalar scale = Scalar(0);
+  for (Index j = 0; j < n; ++j)
+    for (Index i = j; i < n; ++i)
+      scale = abs(a(i, j)) > scale ? abs(a(i, j)) : scale;
+  const Scalar floor = Scalar(n) * std::numeric_limits<Scalar>::epsilon() * scale;
+  for (Index k = 0; k < n; ++k) {
+    Scalar pivot = a(k, k);
+    for (Index j = 0; j < k; ++j)
+      pivot -= a(k, j) * a(k, j);
+    if (!(pivot > floor) || !(pivot < std::numeric_limits<Scalar>::infinity())) return false;
+    const Scalar d = sqrt(pivot);
+    a(k, k) = d;
+    for (Index i = k + 1; i < n; ++i) {
+      Scalar s = a(i, k);
+      for (Index j = 0; j < k; ++j)
+        s -= a(i, j) * a(k, j);
+      a(i, k) = s / d;
+    }
+  }
+  return true;
+}
+
+/// Overwrites B with L⁻¹B, L the lower triangle of `factor` (its strictly upper triangle is not
+/// read). Precondition: the diagonal of L is nonzero.
+template <class Factor, class Rhs>
+void lower_solve_in_place(const Factor& factor, Rhs&& B) {
+  using Scalar = typename std::decay_t<Rhs>::Scalar;
+  const Index n = factor.rows();
+  for (Index c = 0; c < B.cols(); ++c)
+    for (Index i = 0; i < n; ++i) {
+      Scalar s = B(i, c);
+      for (Index j = 0; j < i; ++j)
+        s -= factor(i, j) * B(j, c);
+      B(i, c) = s / factor(i, i);
+    }
+}
+
+/// Overwrites B with L⁻ᵀB, L the lower triangle of `factor`.
+template <class Factor, class Rhs>
+void lower_transpose_solve_in_place(const Factor& factor, Rhs&& B) {
+  using Scalar = typename std::decay_t<Rhs>::Scalar;
+  const Index n = factor.rows();
+  for (Index c = 0; c < B.cols(); ++c)
+    for (Index i = n - 1; i >= 0; --i) {
+      Scalar s = B(i, c);
+      for (Index j = i + 1; j < n; ++j)
+        s -= factor(j, i) * B(j, c);
+      B(i, c) = s / factor(i, i);
+    }
+}
+
+/// Overwrites B with (LLᵀ)⁻¹B = A⁻¹B, L the lower triangle of `factor` as left by
+/// `cholesky_in_place`. Works with fixed and dynamic sizes, blocks and maps; allocates nothing.
+template <class Factor, class Rhs>
+void cholesky_solve_in_place(const Factor& factor, Rhs&& B) {
+  lower_solve_in_place(factor, B);
+  lower_transpose_solve_in_place(factor, B);
+}
+
+}  // namespace ctrl

@@ -1,0 +1,51 @@
+#pragma once
+/// \file
+/// Explicit inverse of a small square matrix by Gauss–Jordan elimination, for the doubling
+/// iterations of the Riccati and Lyapunov solvers, whose steps each need an inverse times a few
+/// matrices.
+
+#include "ctrl/core/checks.hpp"
+#include "ctrl/core/types.hpp"
+
+namespace ctrl {
+
+/// Inverts M in place by Gauss–Jordan elimination with partial pivoting: n rank-one updates of
+/// the whole matrix (column operations, contiguous in column-major storage), about n³
+/// multiply-adds, where an LU factorization followed by two triangular solves with n right-hand
+/// sides is slower at small sizes. False on a zero pivot or a non-finite result (M is then
+/// overwritten). Fixed or dynamic sizes; allocates nothing with fixed sizes.
+template <typename Scalar, int Nx>
+bool invert_in_place(SquareMatrix<Scalar, Nx>& M) {
+  const Index n = M.rows();
+  Eigen::Matrix<Index, Nx, 1> pivots(n);
+  Vector<Scalar, Nx> multipliers(n);
+  RowVector<Scalar, Nx> pivot_row(n);
+  for (Index k = 0; k < n; ++k) {
+    Index p = k;
+    M.col(k).tail(n - k).cwiseAbs().maxCoeff(&p);
+    p += k;
+    pivots(k) = p;
+    if (M(p, k) == Scalar(0)) return false;
+    if (p != k) M.row(k).swap(M.row(p));
+    const Scalar d = Scalar(1) / M(k, k);
+    pivot_row = d * M.row(k);
+    pivot_row(k) = d;
+    multipliers = M.col(k);
+    multipliers(k) = Scalar(0);
+    M.col(k).setZero();
+    M.noalias() -= multipliers * pivot_row;
+    M.row(k) = pivot_row;
+  }
+  for (Index k = n - 1; k >= 0; --k)
+    if (pivots(k) != k) M.col(k).swap(M.col(pivots(k)));
+  return all_finite(M);
+}
+
+/// inverse = M⁻¹ by `invert_in_place`. False when M is singular or the inverse is not finite.
+template <typename Scalar, int Nx>
+bool invert(const SquareMatrix<Scalar, Nx>& M, SquareMatrix<Scalar, Nx>& inverse) {
+  inverse = M;
+  return invert_in_place(inverse);
+}
+
+}  // namespace ctrl

@@ -1,0 +1,280 @@
+#pragma once
+/// \file
+/// The algebraic Riccati solver behind `care` and `dare`: input and precondition checks, the
+/// reduction of the cross term, the doubling iteration, the CARE's defect correction, and the
+/// final certificate of every reported solution (finite, exactly symmetric, stabilizing, small
+/// residual). The time domain is a template argument, so a program solving only DAREs does not
+/// compile the CARE's Cayley transform, defect correction and wide-precision residual.
+
+#include <algorithm>
+#include <complex>
+
+#include "ctrl/core/checks.hpp"
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/time_domain.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/definiteness.hpp"
+#include "ctrl/linalg/eigenvalues.hpp"
+#include "ctrl/linalg/inverse.hpp"
+#include "ctrl/linalg/products.hpp"
+#include "ctrl/linalg/stability.hpp"
+#include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/linalg/workspace.hpp"
+#include "ctrl/lqr/are_options.hpp"
+#include "ctrl/lqr/care_refinement.hpp"
+#include "ctrl/lqr/care_transform.hpp"
+#include "ctrl/lqr/dare_refinement.hpp"
+#include "ctrl/lqr/doubling.hpp"
+#include "ctrl/lqr/pbh.hpp"
+#include "ctrl/lqr/riccati_reduction.hpp"
+
+namespace ctrl::detail {
+
+/// The checks of the data of `care` and `dare` that need no fixed sizes, on run-time views (so
+/// compiled once per scalar type): finiteness always; with `check_preconditions` the symmetry of
+/// Q and R and the definiteness of R. N may be null. Workspace: 2m² + 2m scalars.
+template <typename Scalar>
+Outcome check_are_inputs(ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> B,
+                         ConstMatrixMap<Scalar> Q, ConstMatrixMap<Scalar> R,
+                         const ConstMatrixMap<Scalar>* N, const AreOptions<Scalar>& options,
+                         Workspace<Scalar> ws) {
+  if (!all_finite(A, B, Q, R) || (N != nullptr && !all_finite(*N)))
+    return {Status::InvalidInput, "A, B, Q, R or N has a non-finite entry"};
+  if (!options.check_preconditions) return {};
+  const Scalar tol = options.check_tolerance;
+  if (!is_symmetric(Q, tol)) return {Status::InvalidInput, "Q is not symmetric"};
+  if (!is_symmetric(R, tol)) return {Status::InvalidInput, "R is not symmetric"};
+  if (!definite_view(R, tol, true, ws)) return {Status::NotConvex, "R is not positive definite"};
+  return {};
+}
+
+/// The PBH tests of the reduced equation: (Ā, B) stabilizable and, with Qbar non-null, (Ā, Q̄)
+/// detectable. `cross` only words the message. Workspace as pbh_view with p = max(n, m).
+template <typename Scalar>
+Outcome are_pbh(TimeDomain domain, ConstMatrixMap<Scalar> Abar, ConstMatrixMap<Scalar> B,
+                const ConstMatrixMap<Scalar>* Qbar, bool cross, Scalar tol, Workspace<Scalar> ws,
+                Workspace<std::complex<Scalar>> complex_ws) {
+  if (!pbh_view(PbhTest::Stabilizability, Abar, B, domain, tol, ws, complex_ws))
+    return {Status::NotStabilizable, "(A, B) is not stabilizable"};
+  if (Qbar != nullptr &&
+      !pbh_view(PbhTest::Detectability, Abar, *Qbar, domain, tol, ws, complex_ws))
+    return {Status::NotDetectable, cross ? "(A - B R^-1 N^T, Q - N R^-1 N^T) is not detectable"
+                                         : "(A, Q) is not detectable"};
+  return {};
+}
+
+/// The precondition checks once Q̄ (exactly symmetric) was not certified definite: Q̄ must be
+/// semidefinite by its eigenvalues, and both PBH tests run before the solve.
+template <typename Scalar>
+Outcome check_semidefinite_are(TimeDomain domain, ConstMatrixMap<Scalar> Abar,
+                               ConstMatrixMap<Scalar> B, ConstMatrixMap<Scalar> Qbar, bool cross,
+                               Scalar tol, Workspace<Scalar> ws,
+                               Workspace<std::complex<Scalar>> complex_ws) {
+  if (!all_finite(Qbar) || !definite_by_eigenvalues(Qbar, tol, false, ws))
+    return {Status::NotConvex, cross ? "Q - N R^-1 N^T is not positive semidefinite"
+                                     : "Q is not positive semidefinite"};
+  return are_pbh(domain, Abar, B, &Qbar, cross, tol, ws, complex_ws);
+}
+
+/// One solve of the CARE (domain Continuous) or the DARE (Discrete) for data of checked sizes;
+/// N may be null (no cross term). Failures before a solution exists hand back P = 0.
+template <TimeDomain domain, typename Scalar, int Nx, int Nu>
+class AreSolver {
+ public:
+  using Square = SquareMatrix<Scalar, Nx>;
+  using InputMatrix = Matrix<Scalar, Nx, Nu>;
+  using Out = Result<Square>;
+  static constexpr bool continuous = domain == TimeDomain::Continuous;
+
+  AreSolver(const Square& A, const InputMatrix& B, const Square& Q,
+            const SquareMatrix<Scalar, Nu>& R, const InputMatrix* N,
+            const AreOptions<Scalar>& options)
+      : A_(A),
+        B_(B),
+        Q_(Q),
+        R_(R),
+        N_(N),
+        options_(options),
+        n_(A.rows()),
+        k_(std::max(A.rows(), B.cols())),
+        real_buffer_(2 * k_ * k_ + 4 * k_),
+        complex_buffer_(3 * k_ * k_) {}
+
+  Out solve() {
+    if (const Outcome inputs = check_inputs(); !inputs.ok())
+      return fail(inputs.status(), inputs.message());
+    if (!reduce_riccati<continuous>(A_, B_, Q_, R_, N_, d_))
+      return fail(Status::NotConvex, "R is not positive definite");
+    if (options_.check_preconditions) {
+      if (const Outcome pre = check_reduced(); !pre.ok()) return fail(pre.status(), pre.message());
+    }
+    if (!start())
+      return diagnose(
+          fail(Status::NumericalFailure, "the Cayley transform of the CARE broke down"));
+    bool predicted = false;
+    if (const int steps = sda_iterate(s_, options_.max_iterations, options_.tolerance, &predicted);
+        steps < 0)
+      return diagnose(stopped(steps));
+    Out out = finish(s_.H);
+    if (!out.ok() && predicted) {
+      // The predicted stop may have come before slow modes took over; continue the iteration
+      // from where it stopped under the plain rule.
+      if (const int steps = sda_iterate(s_, options_.max_iterations, options_.tolerance); steps < 0)
+        return diagnose(stopped(steps));
+      out = finish(s_.H);
+    }
+    return out.ok() ? out : diagnose(out);
+  }
+
+ private:
+  Out fail(Status status, const char* message) const {
+    return Out(status, message, Square::Zero(n_, n_));
+  }
+
+  // The shared input checks on views of the data.
+  Outcome check_inputs() {
+    if (N_ == nullptr)
+      return check_are_inputs<Scalar>(const_view(A_), const_view(B_), const_view(Q_),
+                                      const_view(R_), nullptr, options_, workspace());
+    const ConstMatrixMap<Scalar> cross = const_view(*N_);
+    return check_are_inputs<Scalar>(const_view(A_), const_view(B_), const_view(Q_), const_view(R_),
+                                    &cross, options_, workspace());
+  }
+
+  // Stabilizability is proven by success (a certified stable A − BK) and needs the eigenvalues
+  // of A only to name the failure; a certified Q̄ > 0 makes (Ā, Q̄) detectable at once. So with
+  // Q̄ > 0, the common case, the checks cost two small Cholesky factorizations, and the PBH tests
+  // run only when the solve fails.
+  Outcome check_reduced() {
+    Square factor(n_, n_), inverse(n_, n_);
+    q_definite_ = certified_positive_definite(d_.Q, options_.check_tolerance, factor, inverse);
+    if (q_definite_) return {};
+    return check_semidefinite_are<Scalar>(domain, const_view(d_.A), const_view(B_),
+                                          const_view(d_.Q), N_ != nullptr, options_.check_tolerance,
+                                          workspace(), complex_workspace());
+  }
+
+  // A failed solve of checked data with Q̄ > 0: the PBH test says whether (A, B) was the cause.
+  Out diagnose(Out failed) {
+    if (!q_definite_) return failed;
+    const Outcome stabilizable =
+        are_pbh<Scalar>(domain, const_view(d_.A), const_view(B_), nullptr, N_ != nullptr,
+                        options_.check_tolerance, workspace(), complex_workspace());
+    return stabilizable.ok() ? failed : fail(stabilizable.status(), stabilizable.message());
+  }
+
+  Workspace<Scalar> workspace() { return real_buffer_.workspace(); }
+  Workspace<std::complex<Scalar>> complex_workspace() { return complex_buffer_.workspace(); }
+
+  Out stopped(int steps) const {
+    return steps == -2
+               ? fail(Status::NumericalFailure, "the doubling iteration broke down")
+               : Out(Status::MaxIterations, "the doubling iteration reached max_iterations", s_.H);
+  }
+
+  // The doubling start: (Ā, G, Q̄) for the DARE; for the CARE its Cayley transform, with the
+  // estimated shift, or, when that one falls on an eigenvalue of Ā, the conservative γ > ρ(Ā).
+  bool start() {
+    if constexpr (!continuous) {
+      s_.A = d_.A;
+      s_.G = d_.G;
+      s_.H = d_.Q;
+      return true;
+    } else {
+      gamma_ = hamiltonian_shift(d_.A, d_.G, d_.Q);
+      if (care_start(d_.A, d_.G, d_.Q, gamma_, s_)) return true;
+      gamma_ = care_shift(d_.A, d_.G, d_.Q);
+      return care_start(d_.A, d_.G, d_.Q, gamma_, s_);
+    }
+  }
+
+  // Final checks of P: closed loop certified stable and residual small; P is refined first.
+  Out finish(Square P) const {
+    Square closed(n_, n_), residual(n_, n_);
+    Scalar terms = Scalar(0);
+    bool stable = false;
+    if constexpr (!continuous) {
+      if (dare_residual(d_, B_, R_, P, closed, residual, terms)) {
+        refine_dare(d_, B_, R_, P, closed, residual, terms, options_.max_iterations,
+                    options_.tolerance);
+        stable =
+            certified_schur_stable(closed) && dare_residual(d_, B_, R_, P, closed, residual, terms);
+      }
+    } else {
+      terms = care_residual(d_, P, residual, closed);
+      terms =
+          refine_care(d_, P, residual, closed, terms, options_.max_iterations, options_.tolerance);
+      stable = hurwitz_by_cayley(closed);
+    }
+    if (!stable)
+      return Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P);
+    if (!(norm1(residual) <= options_.residual_tolerance * terms))
+      return Out(Status::NumericalFailure, "the residual of the solution is too large", P);
+    return Out(P);
+  }
+
+  // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
+  // (γI − A_c)⁻¹(γI + A_c) = 2γ(γI − A_c)⁻¹ − I has its spectrum in the unit disc.
+  bool hurwitz_by_cayley(const Square& closed) const {
+    const Scalar shift = std::max(gamma_, norm1(closed));
+    Square cayley = -closed;
+    cayley.diagonal().array() += shift;
+    if (!invert_in_place(cayley)) return false;
+    cayley *= Scalar(2) * shift;
+    cayley.diagonal().array() -= Scalar(1);
+    return certified_schur_stable(cayley);
+  }
+
+  const Square& A_;
+  const InputMatrix& B_;
+  const Square& Q_;
+  const SquareMatrix<Scalar, Nu>& R_;
+  const InputMatrix* N_;
+  const AreOptions<Scalar>& options_;
+  const Index n_;
+  const Index k_;  // max(n, m), the order the workspaces are sized for
+  static constexpr int WorkOrder = Nx == Dynamic || Nu == Dynamic ? Dynamic : (Nx > Nu ? Nx : Nu);
+  WorkspaceBuffer<Scalar, workspace_capacity(WorkOrder, 2, 4)> real_buffer_;
+  WorkspaceBuffer<std::complex<Scalar>, workspace_capacity(WorkOrder, 3, 0)> complex_buffer_;
+  ReducedRiccati<Scalar, Nx, Nu> d_;
+  SdaState<Scalar, Nx> s_;
+  Scalar gamma_ = Scalar(0);
+  bool q_definite_ = false;
+};
+
+/// The first size mismatch among A (n × n), B (n × m), Q (n × n), R (m × m) and N (n × m), named,
+/// or null when the sizes fit (n, m ≥ 1).
+template <class DA, class DB, class DQ, class DR, class DN>
+const char* are_size_error(const DA& A, const DB& B, const DQ& Q, const DR& R, const DN* N) {
+  const Index n = A.rows(), m = B.cols();
+  if (n == 0 || A.cols() != n) return "A must be square and non-empty";
+  if (B.rows() != n || m == 0) return "B must have A's rows and at least one column";
+  if (Q.rows() != n || Q.cols() != n) return "Q must be n-by-n, the size of A";
+  if (R.rows() != m || R.cols() != m) return "R must be m-by-m, m the columns of B";
+  if (N != nullptr && (N->rows() != n || N->cols() != m)) return "N must be n-by-m, the size of B";
+  return nullptr;
+}
+
+/// Checks the sizes, copies the inputs into plain matrices and solves.
+template <TimeDomain domain, class DA, class DB, class DQ, class DR, class DN>
+auto solve_are(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+               const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
+               const Eigen::MatrixBase<DN>* N, const AreOptions<typename DA::Scalar>& options) {
+  using Scalar = typename DA::Scalar;
+  constexpr int Nx = DA::RowsAtCompileTime;
+  constexpr int Nu = DB::ColsAtCompileTime;
+  using Solver = AreSolver<domain, Scalar, Nx, Nu>;
+  if (const char* error = are_size_error(A, B, Q, R, N))
+    return typename Solver::Out(Status::InvalidInput, error,
+                                SquareMatrix<Scalar, Nx>::Zero(A.rows(), A.rows()));
+  const SquareMatrix<Scalar, Nx> a = A;
+  const Matrix<Scalar, Nx, Nu> b = B;
+  const SquareMatrix<Scalar, Nx> q = Q;
+  const SquareMatrix<Scalar, Nu> r = R;
+  if (N == nullptr) return Solver(a, b, q, r, nullptr, options).solve();
+  const Matrix<Scalar, Nx, Nu> cross = *N;
+  return Solver(a, b, q, r, &cross, options).solve();
+}
+
+}  // namespace ctrl::detail

@@ -1,0 +1,112 @@
+#pragma once
+/// \file
+/// The DARE residual and the Newton refinement of a DARE solution (G. A. Hewer, "An iterative
+/// technique for the computation of the steady state gains for the discrete optimal regulator",
+/// IEEE Trans. Automat. Control 16, 1971): the derivative of the residual
+/// F(P) = ĀᵀPĀ − ĀᵀPB(R + BᵀPB)⁻¹BᵀPĀ + Q̄ − P at P is Δ ↦ A_cᵀΔA_c − Δ, so the Newton step Δ
+/// solves the Stein equation Δ = A_cᵀΔA_c + F(P) in the closed loop A_c.
+
+#include <limits>
+
+#include "ctrl/core/types.hpp"
+#include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/lyapunov.hpp"
+#include "ctrl/linalg/products.hpp"
+#include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/lqr/riccati_reduction.hpp"
+
+namespace ctrl::detail {
+
+/// The DARE residual ĀᵀP A_c + Q̄ − P with the closed loop A_c = A − BK = Ā − B(R + BᵀPB)⁻¹BᵀPĀ
+/// (the cross term is folded into Ā): an m × m Cholesky factorization instead of an n × n
+/// inverse. `terms` is the sum of the 1-norms of the residual's terms. False when R + BᵀPB is not
+/// numerically positive definite.
+template <typename Scalar, int Nx, int Nu>
+bool dare_residual(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, Nx, Nu>& B,
+                   const SquareMatrix<Scalar, Nu>& R, const SquareMatrix<Scalar, Nx>& P,
+                   SquareMatrix<Scalar, Nx>& closed, SquareMatrix<Scalar, Nx>& residual,
+                   Scalar& terms) {
+  const Index n = P.rows(), m = B.cols();
+  Matrix<Scalar, Nx, Nu> PB(n, m);
+  multiply(PB, P, B);
+  SquareMatrix<Scalar, Nu> S = R;
+  multiply<true>(S, B.transpose(), PB);
+  if (!cholesky_in_place(S)) return false;
+  Matrix<Scalar, Nu, Nx> K(m, n);
+  multiply(K, PB.transpose(), d.A);
+  cholesky_solve_in_place(S, K);
+  SquareMatrix<Scalar, Nx> BK(n, n), PAc(n, n);
+  multiply(BK, B, K);
+  closed = d.A - BK;
+  multiply(PAc, P, closed);
+  multiply(residual, d.A.transpose(), PAc);
+  terms = norm1(residual) + norm1(d.Q) + norm1(P);
+  residual += d.Q - P;
+  return true;
+}
+
+/// The DARE residual in its standard form ĀᵀPĀ − FᵀS⁻¹F + Q̄ − P, F = BᵀPĀ, S = R + BᵀPB
+/// (S⁻¹ through its Cholesky factor L: FᵀS⁻¹F = ZᵀZ with Z = L⁻¹F), and the sum of the 1-norms
+/// of its terms. Costlier than dare_residual, but its terms bound its rounding error honestly:
+/// the closed loop A_c = Ā − BK of the other form can lose digits to cancellation (when K
+/// nearly cancels Ā), which that residual does not show in its terms. False when S is not
+/// numerically positive definite.
+template <typename Scalar, int Nx, int Nu>
+bool dare_residual_standard(const ReducedRiccati<Scalar, Nx, Nu>& d,
+                            const Matrix<Scalar, Nx, Nu>& B, const SquareMatrix<Scalar, Nu>& R,
+                            const SquareMatrix<Scalar, Nx>& P, SquareMatrix<Scalar, Nx>& residual,
+                            Scalar& terms) {
+  const Index n = P.rows(), m = B.cols();
+  Matrix<Scalar, Nx, Nu> PB(n, m);
+  multiply(PB, P, B);
+  SquareMatrix<Scalar, Nu> S = R;
+  multiply<true>(S, B.transpose(), PB);
+  if (!cholesky_in_place(S)) return false;
+  Matrix<Scalar, Nu, Nx> Z(m, n);
+  multiply(Z, PB.transpose(), d.A);  // F = BᵀPĀ
+  lower_solve_in_place(S, Z);
+  SquareMatrix<Scalar, Nx> PA(n, n), ZZ(n, n);
+  multiply(PA, P, d.A);
+  multiply(residual, d.A.transpose(), PA);  // ĀᵀPĀ
+  multiply(ZZ, Z.transpose(), Z);
+  terms = norm1(residual) + norm1(ZZ) + norm1(d.Q) + norm1(P);
+  residual += d.Q - P - ZZ;
+  return true;
+}
+
+/// Newton refinement of the DARE solution P when its residual exceeds 16ε of its terms: the
+/// common, well-conditioned case never gets past the first comparison, with the cheap residual
+/// of dare_residual. Otherwise the residual is re-evaluated in the standard form, whose terms
+/// tell rounding noise from a real defect (the refinement of noise would move P off the
+/// solution), and up to two steps Δ = A_cᵀΔA_c + F(P) by Smith's doubling are taken, each kept
+/// only when it lowers that residual. Updates P and its closed loop.
+template <typename Scalar, int Nx, int Nu>
+void refine_dare(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, Nx, Nu>& B,
+                 const SquareMatrix<Scalar, Nu>& R, SquareMatrix<Scalar, Nx>& P,
+                 SquareMatrix<Scalar, Nx>& closed, const SquareMatrix<Scalar, Nx>& residual,
+                 Scalar terms, int max_iterations, Scalar tolerance) {
+  const Scalar refine_above = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
+  if (!(norm1(residual) > refine_above * terms)) return;
+  const Index n = P.rows();
+  SquareMatrix<Scalar, Nx> res(n, n), U(n, n), delta(n, n), corrected(n, n), closed2(n, n),
+      res2(n, n), unused(n, n);
+  if (!dare_residual_standard(d, B, R, P, res, terms)) return;
+  for (int step = 0; step < 2 && norm1(res) > refine_above * terms; ++step) {
+    U = closed;
+    symmetric_part(res, delta);
+    if (smith_stein(U, delta, max_iterations, tolerance) < 0) return;
+    corrected = P + delta;  // exactly symmetric, as P and Δ are
+    Scalar terms2 = Scalar(0), unused_terms = Scalar(0);
+    if (!dare_residual_standard(d, B, R, corrected, res2, terms2) || !(norm1(res2) < norm1(res)) ||
+        !dare_residual(d, B, R, corrected, closed2, unused, unused_terms))
+      return;
+    const bool at_floor = norm1(res2) > Scalar(0.1) * norm1(res);
+    P = corrected;
+    closed = closed2;
+    res = res2;
+    terms = terms2;
+    if (at_floor) return;
+  }
+}
+
+}  // namespace ctrl::detail
