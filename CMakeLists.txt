@@ -13,6 +13,9 @@ option(CTRL_BUILD_BENCHMARKS "Build the ctrl benchmarks (needs Google Benchmark)
 option(CTRL_FETCH_DEPS "Fetch Eigen and Catch2 with FetchContent when they are not installed" OFF)
 option(CTRL_WARNINGS_AS_ERRORS "Build ctrl's own targets with -Werror" ${CTRL_IS_TOP_LEVEL})
 option(CTRL_INSTALL "Generate ctrl's install rules" ${CTRL_IS_TOP_LEVEL})
+option(CTRL_COMPILE_REPORT
+  "Log the user time and peak memory of every compile to compile_report.txt (needs /usr/bin/time)"
+  OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(CtrlDependencies)
@@ -37,6 +40,14 @@ function(ctrl_set_warnings target)
     endif()
   endif()
 endfunction()
+
+# The per-file compile log that bench/compile_cost.sh --report checks: every compile of ctrl's own
+# tests, examples and benchmarks runs under /usr/bin/time.
+if(CTRL_COMPILE_REPORT)
+  file(REMOVE "${CMAKE_BINARY_DIR}/compile_report.txt")
+  set(CMAKE_CXX_COMPILER_LAUNCHER
+    "${CMAKE_CURRENT_SOURCE_DIR}/bench/compile_cost/record.sh;${CMAKE_BINARY_DIR}/compile_report.txt")
+endif()
 
 if(CTRL_BUILD_TESTS)
   enable_testing()

@@ -27,8 +27,9 @@ TEST_CASE("exp of diagonal, nilpotent and rotation generators matches the closed
     N(0, 1) = t;
     const auto eN = ctrl::matrix_exponential(N);
     REQUIRE(eN.ok());
+    // Squaring the scaled result s times accumulates about s·ε of rounding.
     CHECK(std::abs(eN.value()(0, 1) - t) <= 1e-14 * t);
-    CHECK(eN.value()(0, 0) == Approx(1.0).epsilon(1e-15));
+    CHECK(std::abs(eN.value()(0, 0) - 1.0) <= 1e-14 * std::max(1.0, t));
     Mat<2, 2> W;
     W << 0, -t, t, 0;
     const auto eW = ctrl::matrix_exponential(W);

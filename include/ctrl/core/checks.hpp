@@ -11,10 +11,23 @@ namespace ctrl {
 namespace detail {
 
 /// Σ 0·x over the entries of m (0 when all are finite, NaN otherwise); for scalars, 0·x.
+/// Stored matrices are read through their data with four running sums (which the compiler
+/// keeps in one vector register), a loop that costs a fraction of an Eigen reduction to compile:
+/// it is instantiated for every matrix type a solver checks. Expressions go through Eigen's
+/// reduction.
 template <typename Derived>
 double zero_times_sum(const Eigen::DenseBase<Derived>& m) {
   using Scalar = typename Derived::Scalar;
-  return static_cast<double>((m.derived().array() * Scalar(0)).sum());
+  if constexpr (std::is_base_of_v<Eigen::PlainObjectBase<Derived>, Derived>) {
+    const Scalar* p = m.derived().data();
+    const Eigen::Index n = m.size();
+    Scalar sum[4] = {Scalar(0), Scalar(0), Scalar(0), Scalar(0)};
+    for (Eigen::Index i = 0; i < n; ++i)
+      sum[i & 3] += p[i] * Scalar(0);
+    return static_cast<double>((sum[0] + sum[1]) + (sum[2] + sum[3]));
+  } else {
+    return static_cast<double>((m.derived().array() * Scalar(0)).sum());
+  }
 }
 template <typename T, typename = std::enable_if_t<std::is_arithmetic_v<T>>>
 double zero_times_sum(T x) {

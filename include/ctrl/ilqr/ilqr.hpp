@@ -31,7 +31,6 @@
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
-#include "ctrl/ilqr/box_qp.hpp"
 #include "ctrl/ilqr/cost.hpp"
 #include "ctrl/ilqr/dynamics_curvature.hpp"
 #include "ctrl/ilqr/policy.hpp"
@@ -39,6 +38,7 @@
 #include "ctrl/lqr/riccati_recursion.hpp"
 #include "ctrl/model/jacobians.hpp"
 #include "ctrl/model/linearize.hpp"
+#include "ctrl/qp/box_qp.hpp"
 
 namespace ctrl {
 

@@ -6,6 +6,7 @@
 /// fixed-size matrix points into that matrix and allocates nothing.
 
 #include <Eigen/Core>
+#include <type_traits>
 
 #include "ctrl/core/types.hpp"
 
@@ -22,6 +23,35 @@ using ConstMatrixMap = Eigen::Map<const Matrix<Scalar, Dynamic, Dynamic>>;
 /// A writable view of a vector of run-time size.
 template <typename Scalar>
 using VectorMap = Eigen::Map<Vector<Scalar, Dynamic>>;
+
+/// A read-only view of a vector of run-time size.
+template <typename Scalar>
+using ConstVectorMap = Eigen::Map<const Vector<Scalar, Dynamic>>;
+
+/// A read-only view of a column-major matrix, or of a block of one, with any column stride.
+template <typename Scalar>
+using ConstStridedMap = Eigen::Map<const Matrix<Scalar, Dynamic, Dynamic>, 0, Eigen::OuterStride<>>;
+
+/// A writable view of a column-major matrix, or of a block of one, with any column stride.
+template <typename Scalar>
+using StridedMap = Eigen::Map<Matrix<Scalar, Dynamic, Dynamic>, 0, Eigen::OuterStride<>>;
+
+/// The strided view of a matrix, map or block with direct access (column-major).
+template <class Derived>
+ConstStridedMap<typename Derived::Scalar> strided_view(const Eigen::DenseBase<Derived>& m) {
+  static_assert(!Derived::IsRowMajor || Derived::RowsAtCompileTime == 1,
+                "column-major storage only");
+  return {m.derived().data(), m.rows(), m.cols(), Eigen::OuterStride<>(m.derived().outerStride())};
+}
+
+/// The writable strided view of a matrix, map or block with direct access (column-major);
+/// takes blocks, which are temporaries, as well as matrices.
+template <class M>
+StridedMap<typename std::decay_t<M>::Scalar> writable_strided_view(M&& m) {
+  static_assert(!std::decay_t<M>::IsRowMajor || std::decay_t<M>::RowsAtCompileTime == 1,
+                "column-major storage only");
+  return {m.data(), m.rows(), m.cols(), Eigen::OuterStride<>(m.outerStride())};
+}
 
 /// The run-time sized view of a plain Eigen matrix or vector (fixed or dynamic size).
 template <class Derived>
@@ -42,6 +72,13 @@ ConstMatrixMap<typename Derived::Scalar> const_view(const Eigen::PlainObjectBase
 /// The run-time sized vector view of a plain Eigen vector.
 template <class Derived>
 VectorMap<typename Derived::Scalar> dynamic_vector_view(Eigen::PlainObjectBase<Derived>& v) {
+  return {v.data(), v.size()};
+}
+
+/// The read-only run-time sized vector view of a plain Eigen vector.
+template <class Derived>
+ConstVectorMap<typename Derived::Scalar> const_vector_view(
+    const Eigen::PlainObjectBase<Derived>& v) {
   return {v.data(), v.size()};
 }
 

@@ -1,11 +1,12 @@
 #pragma once
 /// \file
-/// Explicit inverse of a small square matrix by Gauss–Jordan elimination, for the doubling
-/// iterations of the Riccati and Lyapunov solvers, whose steps each need an inverse times a few
-/// matrices.
+/// Explicit inverse of a square matrix, for the doubling iterations of the Riccati and Lyapunov
+/// solvers, whose steps each need an inverse times a few matrices: Gauss–Jordan elimination at
+/// small fixed sizes, LU otherwise.
 
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/lu.hpp"
 
 namespace ctrl {
 
@@ -41,11 +42,22 @@ bool invert_in_place(SquareMatrix<Scalar, Nx>& M) {
   return all_finite(M);
 }
 
-/// inverse = M⁻¹ by `invert_in_place`. False when M is singular or the inverse is not finite.
+/// inverse = M⁻¹: Gauss–Jordan (`invert_in_place`) for fixed sizes up to 16, otherwise an LU
+/// factorization solved against the identity. False when M is singular or the inverse is not
+/// finite.
 template <typename Scalar, int Nx>
 bool invert(const SquareMatrix<Scalar, Nx>& M, SquareMatrix<Scalar, Nx>& inverse) {
-  inverse = M;
-  return invert_in_place(inverse);
+  if constexpr (Nx != Dynamic && Nx <= 16) {
+    inverse = M;
+    return invert_in_place(inverse);
+  } else {
+    SquareMatrix<Scalar, Nx> lu = M;
+    Vector<Index, Nx> pivots(M.rows());
+    if (!lu_in_place(lu, pivots)) return false;
+    inverse.setIdentity(M.rows(), M.cols());
+    lu_solve_in_place(lu, pivots, inverse);
+    return all_finite(inverse);
+  }
 }
 
 }  // namespace ctrl

@@ -1,12 +1,14 @@
 #pragma once
 /// \file
-/// LU factorization with partial pivoting, PA = LU, and the solves with A and Aᵀ. Plain loops over
-/// any Eigen matrix or map (unrolled for fixed sizes, shared through a `MatrixMap` otherwise);
-/// nothing allocates.
+/// LU factorization with partial pivoting, PA = LU, and the solves with A and Aᵀ, for any Eigen
+/// matrix or map; nothing allocates. Small fixed sizes (up to 8) solve by plain loops, which the
+/// compiler unrolls; larger and run-time sizes use Eigen's blocked triangular solves, which
+/// vectorize across the right-hand sides.
 
+#include <Eigen/Core>
 #include <cmath>
 #include <limits>
-#include <utility>
+#include <type_traits>
 
 #include "ctrl/core/types.hpp"
 
@@ -18,71 +20,81 @@ namespace ctrl {
 template <class M, class Pivots>
 bool lu_in_place(M&& a, Pivots&& pivots) {
   using Scalar = typename std::decay_t<M>::Scalar;
-  using std::abs;
   const Index n = a.rows();
   for (Index k = 0; k < n; ++k) {
-    Index p = k;
-    Scalar largest = abs(a(k, k));
-    for (Index i = k + 1; i < n; ++i)
-      if (abs(a(i, k)) > largest) largest = abs(a(i, k)), p = i;
+    const Index rest = n - k - 1;
+    Index p = 0;
+    const Scalar largest = a.col(k).tail(n - k).cwiseAbs().maxCoeff(&p);
+    p += k;
     pivots(k) = p;
     if (!(largest > Scalar(0)) || !(largest < std::numeric_limits<Scalar>::infinity()))
       return false;
-    if (p != k)
-      for (Index j = 0; j < n; ++j)
-        std::swap(a(k, j), a(p, j));
-    for (Index i = k + 1; i < n; ++i)
-      a(i, k) /= a(k, k);
-    for (Index j = k + 1; j < n; ++j) {
-      const Scalar akj = a(k, j);
-      for (Index i = k + 1; i < n; ++i)
-        a(i, j) -= a(i, k) * akj;
+    if (p != k) a.row(k).swap(a.row(p));
+    // A rank-one update of vectors (an outer product); a 1 × 1 matrix has none, and its row(k)
+    // would be a column vector.
+    if constexpr (std::decay_t<M>::RowsAtCompileTime != 1) {
+      a.col(k).tail(rest) /= a(k, k);
+      a.bottomRightCorner(rest, rest).noalias() -= a.col(k).tail(rest) * a.row(k).tail(rest);
     }
   }
   return true;
 }
 
-/// Overwrites B with A⁻¹B from the factors of `lu_in_place`. Column-oriented substitutions (one
-/// multiple of a column of L or U subtracted at a time), which read the factors contiguously.
+/// Overwrites B with A⁻¹B from the factors of `lu_in_place`.
 template <class M, class Pivots, class Rhs>
 void lu_solve_in_place(const M& lu, const Pivots& pivots, Rhs&& B) {
+  using Scalar = typename std::decay_t<Rhs>::Scalar;
   const Index n = lu.rows();
-  for (Index c = 0; c < B.cols(); ++c) {
-    for (Index k = 0; k < n; ++k)
-      if (pivots(k) != k) std::swap(B(k, c), B(pivots(k), c));
-    for (Index k = 0; k < n; ++k)  // L y = P b
-      for (Index i = k + 1; i < n; ++i)
-        B(i, c) -= lu(i, k) * B(k, c);
-    for (Index k = n - 1; k >= 0; --k) {  // U x = y
-      B(k, c) /= lu(k, k);
-      for (Index i = 0; i < k; ++i)
-        B(i, c) -= lu(i, k) * B(k, c);
+  for (Index k = 0; k < n; ++k)
+    if (pivots(k) != k) B.row(k).swap(B.row(pivots(k)));
+  if constexpr (M::RowsAtCompileTime == Dynamic || M::RowsAtCompileTime > 8) {
+    lu.template triangularView<Eigen::UnitLower>().solveInPlace(B);
+    lu.template triangularView<Eigen::Upper>().solveInPlace(B);
+  } else {
+    for (Index c = 0; c < B.cols(); ++c) {
+      for (Index i = 0; i < n; ++i) {  // L y = P b
+        Scalar s = B(i, c);
+        for (Index j = 0; j < i; ++j)
+          s -= lu(i, j) * B(j, c);
+        B(i, c) = s;
+      }
+      for (Index i = n - 1; i >= 0; --i) {  // U x = y
+        Scalar s = B(i, c);
+        for (Index j = i + 1; j < n; ++j)
+          s -= lu(i, j) * B(j, c);
+        B(i, c) = s / lu(i, i);
+      }
     }
   }
 }
 
-/// Overwrites B with A⁻ᵀB from the factors of `lu_in_place`: Aᵀ = UᵀLᵀP, so Uᵀy = b, Lᵀz = y and
-/// x = Pᵀz.
+/// Overwrites B with A⁻ᵀB from the factors of `lu_in_place`: Aᵀ = UᵀLᵀP, so UᵀY = B, LᵀZ = Y and
+/// X = PᵀZ.
 template <class M, class Pivots, class Rhs>
 void lu_transpose_solve_in_place(const M& lu, const Pivots& pivots, Rhs&& B) {
   using Scalar = typename std::decay_t<Rhs>::Scalar;
   const Index n = lu.rows();
-  for (Index c = 0; c < B.cols(); ++c) {
-    for (Index i = 0; i < n; ++i) {  // Uᵀ y = b
-      Scalar s = B(i, c);
-      for (Index j = 0; j < i; ++j)
-        s -= lu(j, i) * B(j, c);
-      B(i, c) = s / lu(i, i);
+  if constexpr (M::RowsAtCompileTime == Dynamic || M::RowsAtCompileTime > 8) {
+    lu.template triangularView<Eigen::Upper>().transpose().solveInPlace(B);
+    lu.template triangularView<Eigen::UnitLower>().transpose().solveInPlace(B);
+  } else {
+    for (Index c = 0; c < B.cols(); ++c) {
+      for (Index i = 0; i < n; ++i) {  // Uᵀ y = b
+        Scalar s = B(i, c);
+        for (Index j = 0; j < i; ++j)
+          s -= lu(j, i) * B(j, c);
+        B(i, c) = s / lu(i, i);
+      }
+      for (Index i = n - 1; i >= 0; --i) {  // Lᵀ z = y
+        Scalar s = B(i, c);
+        for (Index j = i + 1; j < n; ++j)
+          s -= lu(j, i) * B(j, c);
+        B(i, c) = s;
+      }
     }
-    for (Index i = n - 1; i >= 0; --i) {  // Lᵀ z = y
-      Scalar s = B(i, c);
-      for (Index j = i + 1; j < n; ++j)
-        s -= lu(j, i) * B(j, c);
-      B(i, c) = s;
-    }
-    for (Index k = n - 1; k >= 0; --k)
-      if (pivots(k) != k) std::swap(B(k, c), B(pivots(k), c));
   }
+  for (Index k = n - 1; k >= 0; --k)
+    if (pivots(k) != k) B.row(k).swap(B.row(pivots(k)));
 }
 
 }  // namespace ctrl

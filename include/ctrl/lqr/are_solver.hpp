@@ -218,9 +218,9 @@ class AreSolver {
   // (γI − A_c)⁻¹(γI + A_c) = 2γ(γI − A_c)⁻¹ − I has its spectrum in the unit disc.
   bool hurwitz_by_cayley(const Square& closed) const {
     const Scalar shift = std::max(gamma_, norm1(closed));
-    Square cayley = -closed;
-    cayley.diagonal().array() += shift;
-    if (!invert_in_place(cayley)) return false;
+    Square minus = -closed, cayley(n_, n_);
+    minus.diagonal().array() += shift;
+    if (!invert(minus, cayley)) return false;
     cayley *= Scalar(2) * shift;
     cayley.diagonal().array() -= Scalar(1);
     return certified_schur_stable(cayley);

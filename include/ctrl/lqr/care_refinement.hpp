@@ -30,10 +30,10 @@ Scalar care_residual_reduced(const ReducedRiccati<Scalar, Nx, Nu>& d,
                              SquareMatrix<Scalar, Nx>& closed) {
   const Index n = P.rows();
   SquareMatrix<Scalar, Nx> GP(n, n), PA(n, n), PGP(n, n);
-  GP.noalias() = d.G.lazyProduct(P);
+  multiply(GP, d.G, P);
   closed = d.A - GP;
-  PA.noalias() = P.lazyProduct(d.A);
-  PGP.noalias() = P.lazyProduct(GP);
+  multiply(PA, P, d.A);
+  multiply(PGP, P, GP);
   const Scalar terms = Scalar(2) * norm1(PA) + norm1(PGP) + norm1(d.Q);
   residual = PA + PA.transpose() - PGP + d.Q;
   return terms;
@@ -136,11 +136,12 @@ bool care_correction(CareCorrection method, const ReducedRiccati<Scalar, Nx, Nu>
 
 /// Defect correction of the CARE solution P: up to two corrections while the residual exceeds
 /// ε of its terms, each kept only when it lowers the residual. A step is a Newton step when the
-/// residual is below √ε of its terms and a Riccati correction otherwise, or when the Newton step
-/// fails or does not lower the residual (near the stability boundary Smith's iteration
-/// converges slowly and can lose accuracy: CAREX 2.8). A step that gains less than a factor 10
-/// has reached the rounding floor and ends the refinement. Updates P, its residual and closed
-/// loop, and returns the residual's terms.
+/// residual is below √ε of its terms and a Riccati correction otherwise. When Smith's iteration
+/// fails, or the Newton step makes the residual more than 10 times larger (near the stability
+/// boundary Smith's iteration converges slowly and can lose its accuracy: CAREX 2.8), the
+/// Riccati correction is tried instead. A step that gains less than a factor 10 has reached the
+/// rounding floor and ends the refinement. Updates P, its residual and closed loop, and returns
+/// the residual's terms.
 template <typename Scalar, int Nx, int Nu>
 Scalar refine_care(const ReducedRiccati<Scalar, Nx, Nu>& d, SquareMatrix<Scalar, Nx>& P,
                    SquareMatrix<Scalar, Nx>& residual, SquareMatrix<Scalar, Nx>& closed,
@@ -149,19 +150,25 @@ Scalar refine_care(const ReducedRiccati<Scalar, Nx, Nu>& d, SquareMatrix<Scalar,
   const Scalar refine_above = std::numeric_limits<Scalar>::epsilon();
   const Scalar newton_below = std::sqrt(refine_above);
   SquareMatrix<Scalar, Nx> delta(n, n), corrected(n, n), residual2(n, n), closed2(n, n);
+  // Δ by `method`, P + Δ into corrected with its residual and closed loop; false when the
+  // correction's iteration fails.
+  const auto correct = [&](CareCorrection method, Scalar& terms2) {
+    if (!care_correction(method, d, closed, residual, max_iterations, tolerance, delta))
+      return false;
+    corrected = P + delta;
+    terms2 = care_residual(d, corrected, residual2, closed2);
+    return true;
+  };
   for (int step = 0; step < 2 && norm1(residual) > refine_above * terms; ++step) {
     const Scalar before = norm1(residual);
     Scalar terms2 = Scalar(0);
-    bool improved = false;
-    for (const CareCorrection method : {CareCorrection::Newton, CareCorrection::Riccati}) {
-      if (method == CareCorrection::Newton && before > newton_below * terms) continue;
-      if (!care_correction(method, d, closed, residual, max_iterations, tolerance, delta)) continue;
-      corrected = P + delta;
-      terms2 = care_residual(d, corrected, residual2, closed2);
-      improved = norm1(residual2) < before;
-      if (improved) break;
+    bool computed = false;
+    if (before <= newton_below * terms) {
+      computed = correct(CareCorrection::Newton, terms2);
+      if (computed && norm1(residual2) > Scalar(10) * before) computed = false;  // inaccurate
     }
-    if (!improved) break;
+    if (!computed && !correct(CareCorrection::Riccati, terms2)) break;
+    if (!(norm1(residual2) < before)) break;
     P = corrected;
     residual = residual2;
     closed = closed2;

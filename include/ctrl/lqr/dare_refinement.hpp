@@ -74,39 +74,43 @@ bool dare_residual_standard(const ReducedRiccati<Scalar, Nx, Nu>& d,
   return true;
 }
 
-/// Newton refinement of the DARE solution P when its residual exceeds 16ε of its terms: the
-/// common, well-conditioned case never gets past the first comparison, with the cheap residual
-/// of dare_residual. Otherwise the residual is re-evaluated in the standard form, whose terms
-/// tell rounding noise from a real defect (the refinement of noise would move P off the
-/// solution), and up to two steps Δ = A_cᵀΔA_c + F(P) by Smith's doubling are taken, each kept
-/// only when it lowers that residual. Updates P and its closed loop.
+/// Newton refinement of the DARE solution P when its residual exceeds 4nε of its terms, above
+/// the rounding of its own evaluation (sums of n products): the common, well-conditioned case
+/// never gets past that first comparison, made with the cheap residual of dare_residual. Otherwise
+/// the residual is re-evaluated in the standard form, whose terms tell rounding noise from a real
+/// defect (the refinement of noise would move P off the solution), and up to two steps Δ = A_cᵀΔA_c
+/// + F(P) by Smith's doubling are taken, each kept only when it lowers that residual. Updates P and
+/// its closed loop; returns whether P changed.
 template <typename Scalar, int Nx, int Nu>
-void refine_dare(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, Nx, Nu>& B,
+bool refine_dare(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, Nx, Nu>& B,
                  const SquareMatrix<Scalar, Nu>& R, SquareMatrix<Scalar, Nx>& P,
                  SquareMatrix<Scalar, Nx>& closed, const SquareMatrix<Scalar, Nx>& residual,
                  Scalar terms, int max_iterations, Scalar tolerance) {
-  const Scalar refine_above = Scalar(16) * std::numeric_limits<Scalar>::epsilon();
-  if (!(norm1(residual) > refine_above * terms)) return;
   const Index n = P.rows();
+  const Scalar refine_above = Scalar(4 * n) * std::numeric_limits<Scalar>::epsilon();
+  if (!(norm1(residual) > refine_above * terms)) return false;
   SquareMatrix<Scalar, Nx> res(n, n), U(n, n), delta(n, n), corrected(n, n), closed2(n, n),
       res2(n, n), unused(n, n);
-  if (!dare_residual_standard(d, B, R, P, res, terms)) return;
+  if (!dare_residual_standard(d, B, R, P, res, terms)) return false;
+  bool changed = false;
   for (int step = 0; step < 2 && norm1(res) > refine_above * terms; ++step) {
     U = closed;
     symmetric_part(res, delta);
-    if (smith_stein(U, delta, max_iterations, tolerance) < 0) return;
+    if (smith_stein(U, delta, max_iterations, tolerance) < 0) return changed;
     corrected = P + delta;  // exactly symmetric, as P and Δ are
     Scalar terms2 = Scalar(0), unused_terms = Scalar(0);
     if (!dare_residual_standard(d, B, R, corrected, res2, terms2) || !(norm1(res2) < norm1(res)) ||
         !dare_residual(d, B, R, corrected, closed2, unused, unused_terms))
-      return;
+      return changed;
     const bool at_floor = norm1(res2) > Scalar(0.1) * norm1(res);
     P = corrected;
     closed = closed2;
     res = res2;
     terms = terms2;
-    if (at_floor) return;
+    changed = true;
+    if (at_floor) return changed;
   }
+  return changed;
 }
 
 }  // namespace ctrl::detail

@@ -13,15 +13,15 @@
 /// costs nothing, so the closed loop tracks a constant reachable reference without offset,
 /// where a penalty on u itself would pull u towards zero and leave one.
 
-#include <cmath>
-#include <ctrl/core/checks.hpp>
-#include <ctrl/core/status.hpp>
-#include <ctrl/core/types.hpp>
-#include <ctrl/linalg/symmetric.hpp>
-#include <ctrl/mpc/condensing.hpp>
-#include <ctrl/mpc/dense_qp.hpp>
-#include <ctrl/mpc/mpc_plan.hpp>
 #include <limits>
+
+#include "ctrl/core/checks.hpp"
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/linalg/dense_map.hpp"
+#include "ctrl/mpc/delta_u_mpc_qp.hpp"
+#include "ctrl/mpc/mpc_plan.hpp"
+#include "ctrl/qp/dense_qp.hpp"
 
 namespace ctrl {
 
@@ -65,66 +65,26 @@ class DeltaUMpc {
   Outcome setup(const Problem& p) {
     ready_ = false;
     has_plan_ = false;
-    if (!all_finite(p.A, p.B, p.C, p.Qy, p.R))
-      return {Status::InvalidInput, "A, B, C, Qy or R is not finite"};
-    if (!is_symmetric(p.Qy) || !is_symmetric(p.R))
-      return {Status::InvalidInput, "Qy or R is not symmetric"};
-    if (!((p.u_min.array() <= p.u_max.array()).all()) ||
-        !((p.du_min.array() <= p.du_max.array()).all()) ||
-        !((p.x_min.array() <= p.x_max.array()).all()))
-      return {Status::InvalidInput, "a bound is NaN or crossed"};
+    const detail::DeltaUMpcData<Scalar> data{const_view(p.A),
+                                             const_view(p.B),
+                                             const_view(p.C),
+                                             const_view(p.Qy),
+                                             const_view(p.R),
+                                             const_vector_view(p.u_min),
+                                             const_vector_view(p.u_max),
+                                             const_vector_view(p.du_min),
+                                             const_vector_view(p.du_max),
+                                             const_vector_view(p.x_min),
+                                             const_vector_view(p.x_max)};
+    if (const Outcome valid = detail::check_delta_u_mpc(data); !valid.ok()) return valid;
     problem_ = p;
-    // Condensing runs once, in run-time sized matrices (shared code for every horizon).
-    using MatrixX = Matrix<Scalar, Dynamic, Dynamic>;
-    const Prediction<Scalar> pred = predict_matrices(p.A, p.B, N);
-    // U = E u_{−1} + T δU (eq. 3.60 stacked): T is block lower triangular with identity blocks.
-    MatrixX gamma_d(N * Nx, Nz);              // Γ T: column block j is Σ_{i≥j} Γ_{·,i}
-    MatrixX psi = MatrixX::Zero(N * Nx, Nu);  // Γ E
-    for (int j = N - 1; j >= 0; --j) {
-      gamma_d.middleCols(j * Nu, Nu) = pred.gamma.middleCols(j * Nu, Nu);
-      if (j + 1 < N) gamma_d.middleCols(j * Nu, Nu) += gamma_d.middleCols((j + 1) * Nu, Nu);
-      psi += pred.gamma.middleCols(j * Nu, Nu);
-    }
-    // Outputs Y = C̄ X and the weighted output map Q̄_y C̄ Γ_δ.
-    MatrixX out_d(N * Ny, Nz), out_x(N * Ny, Nx), out_u(N * Ny, Nu), weighted(N * Ny, Nz);
-    for (int k = 0; k < N; ++k) {
-      out_d.middleRows(k * Ny, Ny).noalias() = p.C * gamma_d.middleRows(k * Nx, Nx);
-      out_x.middleRows(k * Ny, Ny).noalias() = p.C * pred.phi.middleRows(k * Nx, Nx);
-      out_u.middleRows(k * Ny, Ny).noalias() = p.C * psi.middleRows(k * Nx, Nx);
-      weighted.middleRows(k * Ny, Ny).noalias() = p.Qy * out_d.middleRows(k * Ny, Ny);
-    }
-    MatrixX H(Nz, Nz);
-    H.noalias() = Scalar(2) * out_d.transpose() * weighted;
-    for (int k = 0; k < N; ++k)
-      H.block(k * Nu, k * Nu, Nu, Nu) += Scalar(2) * p.R;
-    const MatrixX g_ref = Scalar(2) * weighted.transpose();
-    g_ref_ = g_ref;
-    g_x_ = g_ref * out_x;
-    g_u_ = g_ref * out_u;
-
-    MatrixX C = MatrixX::Zero(Nc, Nz), off_x = MatrixX::Zero(Nc, Nx), off_u = MatrixX::Zero(Nc, Nu);
-    for (int k = 0; k < N; ++k) {
-      for (int i = 0; i < Nu; ++i) {  // u_k = u_{−1} + Σ_{j≤k} δu_j
-        const int row = k * Nu + i;
-        for (int j = 0; j <= k; ++j)
-          C(row, j * Nu + i) = Scalar(1);
-        off_u(row, i) = Scalar(1);
-        l0_(row) = p.u_min(i), u0_(row) = p.u_max(i);
-      }
-      for (int i = 0; i < Nx; ++i) {  // x_{k+1}
-        const int row = N * Nu + k * Nx + i;
-        C.row(row) = gamma_d.row(k * Nx + i);
-        off_x.row(row) = pred.phi.row(k * Nx + i);
-        off_u.row(row) = psi.row(k * Nx + i);
-        l0_(row) = p.x_min(i), u0_(row) = p.x_max(i);
-      }
-    }
-    off_x_ = off_x;
-    off_u_ = off_u;
-    for (int k = 0; k < N; ++k) {
-      zl_.template segment<Nu>(k * Nu) = p.du_min;
-      zu_.template segment<Nu>(k * Nu) = p.du_max;
-    }
+    // Condensing runs once, in run-time sized matrices (shared code for every size).
+    Matrix<Scalar, Dynamic, Dynamic> H, C;
+    detail::condense_delta_u_mpc<Scalar>(
+        {Nx, Nu, Ny, N}, data, H, C,
+        {dynamic_view(g_ref_), dynamic_view(g_x_), dynamic_view(g_u_), dynamic_view(off_x_),
+         dynamic_view(off_u_), dynamic_vector_view(l0_), dynamic_vector_view(u0_),
+         dynamic_vector_view(zl_), dynamic_vector_view(zu_)});
     const Outcome qp = qp_.setup(typename Qp::MatrixZ(H), typename Qp::MatrixCZ(C));
     if (!qp.ok()) return qp;
     ready_ = true;

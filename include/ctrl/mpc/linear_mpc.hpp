@@ -16,15 +16,15 @@
 /// the horizon of its state-box multipliers of each component, the soft problem has s = 0 and the
 /// hard solution. Input, polyhedral and terminal constraints stay hard.
 
-#include <cmath>
-#include <ctrl/core/checks.hpp>
-#include <ctrl/core/status.hpp>
-#include <ctrl/core/types.hpp>
-#include <ctrl/linalg/symmetric.hpp>
-#include <ctrl/mpc/condensing.hpp>
-#include <ctrl/mpc/dense_qp.hpp>
-#include <ctrl/mpc/mpc_plan.hpp>
 #include <limits>
+
+#include "ctrl/core/checks.hpp"
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/linalg/dense_map.hpp"
+#include "ctrl/mpc/linear_mpc_qp.hpp"
+#include "ctrl/mpc/mpc_plan.hpp"
+#include "ctrl/qp/dense_qp.hpp"
 
 namespace ctrl {
 
@@ -80,93 +80,31 @@ class LinearMpc {
   Outcome setup(const Problem& p) {
     ready_ = false;
     has_plan_ = false;
-    const Scalar inf = std::numeric_limits<Scalar>::infinity();
-    if (!all_finite(p.A, p.B, p.Q, p.R, p.Qf, p.F, p.G))
-      return {Status::InvalidInput, "A, B, Q, R, Qf, F or G is not finite"};
-    if (!is_symmetric(p.Q) || !is_symmetric(p.R) || !is_symmetric(p.Qf))
-      return {Status::InvalidInput, "Q, R or Qf is not symmetric"};
-    if (!((p.u_min.array() <= p.u_max.array()).all()) ||
-        !((p.x_min.array() <= p.x_max.array()).all()))
-      return {Status::InvalidInput, "an input or state bound is NaN or crossed"};
-    if (p.h.hasNaN() || (Np > 0 && p.h.minCoeff() == -inf))
-      return {Status::InvalidInput, "h is NaN or −∞"};
-    if (!(p.terminal_radius >= Scalar(0))) return {Status::InvalidInput, "r_N is negative or NaN"};
-    if (Soft && !(p.soft_linear_weight > 0 && p.soft_quadratic_weight > 0 &&
-                  std::isfinite(p.soft_linear_weight) && std::isfinite(p.soft_quadratic_weight)))
-      return {Status::InvalidInput, "soft-constraint prices must be positive and finite"};
+    const detail::LinearMpcShape shape{Nx, Nu, N, Np, Soft};
+    const detail::LinearMpcData<Scalar> data{const_view(p.A),
+                                             const_view(p.B),
+                                             const_view(p.Q),
+                                             const_view(p.R),
+                                             const_view(p.Qf),
+                                             const_view(p.F),
+                                             const_view(p.G),
+                                             const_vector_view(p.u_min),
+                                             const_vector_view(p.u_max),
+                                             const_vector_view(p.x_min),
+                                             const_vector_view(p.x_max),
+                                             const_vector_view(p.h),
+                                             p.terminal_radius,
+                                             p.soft_linear_weight,
+                                             p.soft_quadratic_weight};
+    if (const Outcome valid = detail::check_linear_mpc(shape, data); !valid.ok()) return valid;
     problem_ = p;
-
-    // Condensing runs once, in run-time sized matrices (shared code for every horizon).
-    using MatrixX = Matrix<Scalar, Dynamic, Dynamic>;
-    const Prediction<Scalar> pred = predict_matrices(p.A, p.B, N);
-    MatrixX weighted(N * Nx, N * Nu);  // Q̄Γ block row by block row, Q̄ = diag(Q, …, Q, Qf)
-    for (int k = 0; k < N; ++k)
-      weighted.middleRows(k * Nx, Nx).noalias() =
-          (k == N - 1 ? p.Qf : p.Q) * pred.gamma.middleRows(k * Nx, Nx);
-    MatrixX H = MatrixX::Zero(Nz, Nz);
-    H.topLeftCorner(N * Nu, N * Nu).noalias() = Scalar(2) * pred.gamma.transpose() * weighted;
-    for (int k = 0; k < N; ++k)
-      H.block(k * Nu, k * Nu, Nu, Nu) += Scalar(2) * p.R;
-    MatrixX gx = MatrixX::Zero(Nz, Nx);
-    gx.topRows(N * Nu).noalias() = Scalar(2) * weighted.transpose() * pred.phi;
-    gx_ = gx;
-    g0_.setZero();
-    if (Soft) {
-      H.bottomRightCorner(Ns, Ns).diagonal().setConstant(p.soft_quadratic_weight);
-      g0_.template tail<Ns>().setConstant(p.soft_linear_weight);
-    }
-
-    MatrixX C = MatrixX::Zero(Nc, Nz), offset = MatrixX::Zero(Nc, Nx);
-    for (int k = 0; k < N; ++k)  // state x_{k+1}
-      for (int i = 0; i < Nx; ++i) {
-        const int src = k * Nx + i;
-        if (Soft) {
-          const int up = k * StateRows + 2 * i, down = up + 1;
-          C.row(up).head(N * Nu) = pred.gamma.row(src);
-          C.row(down).head(N * Nu) = pred.gamma.row(src);
-          C(up, N * Nu + i) = Scalar(-1);
-          C(down, N * Nu + i) = Scalar(1);
-          offset.row(up) = pred.phi.row(src);
-          offset.row(down) = pred.phi.row(src);
-          l0_(up) = -inf, u0_(up) = p.x_max(i);
-          l0_(down) = p.x_min(i), u0_(down) = inf;
-        } else {
-          const int row = k * StateRows + i;
-          C.row(row).head(N * Nu) = pred.gamma.row(src);
-          offset.row(row) = pred.phi.row(src);
-          l0_(row) = p.x_min(i), u0_(row) = p.x_max(i);
-        }
-      }
-    if constexpr (Np > 0) {
-      for (int k = 0; k < N; ++k)  // F x_k + G u_k ≤ h
-        for (int r = 0; r < Np; ++r) {
-          const int row = N * StateRows + k * Np + r;
-          if (k == 0) {
-            offset.row(row) = p.F.row(r);
-          } else {
-            C.row(row).head(N * Nu).noalias() =
-                p.F.row(r) * pred.gamma.middleRows((k - 1) * Nx, Nx);
-            offset.row(row).noalias() = p.F.row(r) * pred.phi.middleRows((k - 1) * Nx, Nx);
-          }
-          C.row(row).segment(k * Nu, Nu) += p.G.row(r);
-          l0_(row) = -inf, u0_(row) = p.h(r);
-        }
-    }
-    for (int i = 0; i < Nx; ++i) {  // terminal box
-      const int row = N * StateRows + N * Np + i;
-      C.row(row).head(N * Nu) = pred.gamma.row((N - 1) * Nx + i);
-      offset.row(row) = pred.phi.row((N - 1) * Nx + i);
-      l0_(row) = -p.terminal_radius, u0_(row) = p.terminal_radius;
-    }
-    offset_ = offset;
-    for (int k = 0; k < N; ++k) {
-      zl_.template segment<Nu>(k * Nu) = p.u_min;
-      zu_.template segment<Nu>(k * Nu) = p.u_max;
-    }
-    if (Soft) {
-      zl_.template tail<Ns>().setZero();
-      zu_.template tail<Ns>().setConstant(inf);
-    }
+    // Condensing runs once, in run-time sized matrices (shared code for every size).
+    Matrix<Scalar, Dynamic, Dynamic> H, C;
+    detail::condense_linear_mpc<Scalar>(
+        shape, data, H, C,
+        {dynamic_view(gx_), dynamic_view(offset_), dynamic_vector_view(g0_),
+         dynamic_vector_view(l0_), dynamic_vector_view(u0_), dynamic_vector_view(zl_),
+         dynamic_vector_view(zu_)});
     const Outcome qp = qp_.setup(typename Qp::MatrixZ(H), typename Qp::MatrixCZ(C));
     if (!qp.ok()) return qp;
     ready_ = true;

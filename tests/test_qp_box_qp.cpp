@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <ctrl/ilqr/box_qp.hpp>
+#include <ctrl/qp/box_qp.hpp>
 #include <limits>
 #include <random>
 #include <vector>

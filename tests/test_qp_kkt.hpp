@@ -1,6 +1,6 @@
 #pragma once
 // KKT residuals of min ½ zᵀHz + gᵀz s.t. l ≤ Cz ≤ u, zl ≤ z ≤ zu at (z, y, w), with the
-// multiplier convention of ctrl/mpc/dense_qp.hpp (Hz + g + Cᵀy + w = 0, y ≥ 0 at an upper bound,
+// multiplier convention of ctrl/qp/dense_qp.hpp (Hz + g + Cᵀy + w = 0, y ≥ 0 at an upper bound,
 // y ≤ 0 at a lower bound). Every residual is relative to the scale of the data.
 
 #include <Eigen/Core>

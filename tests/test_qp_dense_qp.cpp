@@ -4,12 +4,12 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <ctrl/mpc/dense_qp.hpp>
+#include <ctrl/qp/dense_qp.hpp>
 #include <limits>
 #include <vector>
 
-#include "test_mpc_kkt.hpp"
-#include "test_mpc_qp_data.hpp"
+#include "test_qp_data.hpp"
+#include "test_qp_kkt.hpp"
 
 using ctrl::DenseQpSolver;
 using ctrl::QpStart;

@@ -17,13 +17,14 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <cmath>
-#include <ctrl/core/checks.hpp>
-#include <ctrl/core/status.hpp>
-#include <ctrl/core/tolerance.hpp>
-#include <ctrl/core/types.hpp>
-#include <ctrl/linalg/cholesky.hpp>
-#include <ctrl/linalg/symmetric.hpp>
 #include <limits>
+
+#include "ctrl/core/checks.hpp"
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/tolerance.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/symmetric.hpp"
 
 namespace ctrl {
 

@@ -2,12 +2,12 @@
 // solves (cold, warm, after an infeasible one) that allocate nothing on the heap.
 
 #include <catch2/catch.hpp>
-#include <ctrl/mpc/dense_qp.hpp>
+#include <ctrl/qp/dense_qp.hpp>
 #include <limits>
 
 #include "support/allocation_counter.hpp"
-#include "test_mpc_kkt.hpp"
-#include "test_mpc_qp_data.hpp"
+#include "test_qp_data.hpp"
+#include "test_qp_kkt.hpp"
 
 using ctrl::QpStart;
 using ctrl::Status;

@@ -1,0 +1,7 @@
+// ctrl::dare at one fixed size (4 states, 1 input).
+#include <ctrl/lqr/are.hpp>
+
+Eigen::Matrix4d probe(const Eigen::Matrix4d& A, const Eigen::Matrix<double, 4, 1>& B) {
+  return ctrl::dare(A, B, Eigen::Matrix4d::Identity(), Eigen::Matrix<double, 1, 1>::Identity())
+      .value();
+}

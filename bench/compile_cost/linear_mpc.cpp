@@ -1,0 +1,15 @@
+// LinearMpc of exercise 4 (double integrator, horizon 3, input box).
+#include <ctrl/mpc/linear_mpc.hpp>
+
+double probe(const Eigen::Vector2d& x) {
+  using Mpc = ctrl::LinearMpc<double, 2, 1, 3>;
+  Mpc::Problem p;
+  p.A << 1, 1, 0, 1;
+  p.B << 0, 1;
+  p.R << 10;
+  p.u_min << -1;
+  p.u_max << 1;
+  Mpc mpc;
+  if (!mpc.setup(p).ok()) return 0;
+  return mpc.solve(x).u0()(0);
+}

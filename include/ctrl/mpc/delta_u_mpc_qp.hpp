@@ -1,0 +1,132 @@
+#pragma once
+/// \file
+/// The condensed QP of `DeltaUMpc` (eqs. 3.58–3.61) built from the problem data on run-time
+/// sized views, so that the checks and the condensing are compiled once per scalar type.
+
+#include "ctrl/core/checks.hpp"
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/linalg/dense_map.hpp"
+#include "ctrl/linalg/products.hpp"
+#include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/mpc/condensing.hpp"
+
+namespace ctrl::detail {
+
+/// Sizes of a δu MPC QP: nx states, nu inputs, ny outputs, a horizon of N stages.
+struct DeltaUMpcShape {
+  Index nx, nu, ny, horizon;
+  /// QP variables: the stacked increments δU.
+  Index variables() const { return horizon * nu; }
+  /// QP rows: the input box on u_k, then the state box on x_{k+1}, stage by stage.
+  Index rows() const { return horizon * nu + horizon * nx; }
+};
+
+/// The data of `DeltaUMpc::Problem` as views.
+template <typename Scalar>
+struct DeltaUMpcData {
+  ConstMatrixMap<Scalar> A, B, C, Qy, R;
+  ConstVectorMap<Scalar> u_min, u_max, du_min, du_max, x_min, x_max;
+};
+
+/// The QP of one step is min ½δUᵀHδU + (g_x x + g_u u₋₁ − g_ref r)ᵀδU subject to
+/// l₀ − O_x x − O_u u₋₁ ≤ CδU ≤ u₀ − O_x x − O_u u₋₁ and zl ≤ δU ≤ zu; views of the controller's
+/// storage for all but H and C, which the QP solver copies at its setup.
+template <typename Scalar>
+struct DeltaUMpcQp {
+  MatrixMap<Scalar> g_ref, g_x, g_u, off_x, off_u;
+  VectorMap<Scalar> l0, u0, zl, zu;
+};
+
+/// The checks of `DeltaUMpc::setup`; see there for the statuses.
+template <typename Scalar>
+Outcome check_delta_u_mpc(const DeltaUMpcData<Scalar>& p) {
+  if (!all_finite(p.A, p.B, p.C, p.Qy, p.R))
+    return {Status::InvalidInput, "A, B, C, Qy or R is not finite"};
+  if (!is_symmetric(p.Qy) || !is_symmetric(p.R))
+    return {Status::InvalidInput, "Qy or R is not symmetric"};
+  if (!((p.u_min.array() <= p.u_max.array()).all()) ||
+      !((p.du_min.array() <= p.du_max.array()).all()) ||
+      !((p.x_min.array() <= p.x_max.array()).all()))
+    return {Status::InvalidInput, "a bound is NaN or crossed"};
+  return {};
+}
+
+/// The cost terms: with U = E u₋₁ + T δU (eq. 3.60 stacked, T block lower triangular with
+/// identity blocks), the outputs Y = C̄X and the weighted output map Q̄_y C̄ Γ_δ,
+/// H = 2(Γ_δᵀC̄ᵀQ̄_yC̄Γ_δ + R̄), and the linear terms in x, u₋₁ and the references.
+template <typename Scalar>
+void condense_delta_u_cost(const DeltaUMpcShape& shape, const DeltaUMpcData<Scalar>& p,
+                           const Prediction<Scalar>& pred,
+                           const Matrix<Scalar, Dynamic, Dynamic>& gamma_d,
+                           const Matrix<Scalar, Dynamic, Dynamic>& psi,
+                           Matrix<Scalar, Dynamic, Dynamic>& H, DeltaUMpcQp<Scalar>& qp) {
+  using MatrixX = Matrix<Scalar, Dynamic, Dynamic>;
+  const Index nx = shape.nx, nu = shape.nu, ny = shape.ny, N = shape.horizon;
+  const Index nz = shape.variables();
+  MatrixX out_d(N * ny, nz), out_x(N * ny, nx), out_u(N * ny, nu), weighted(N * ny, nz);
+  const auto C_times = [&](const MatrixX& m, Index k, MatrixX& out) {  // block row k of C̄ m
+    view_product<Scalar>(strided_view(p.C), false, strided_view(m.middleRows(k * nx, nx)), false,
+                         writable_strided_view(out.middleRows(k * ny, ny)));
+  };
+  for (Index k = 0; k < N; ++k) {
+    C_times(gamma_d, k, out_d);
+    C_times(pred.phi, k, out_x);
+    C_times(psi, k, out_u);
+    view_product<Scalar>(strided_view(p.Qy), false, strided_view(out_d.middleRows(k * ny, ny)),
+                         false, writable_strided_view(weighted.middleRows(k * ny, ny)));
+  }
+  H.resize(nz, nz);
+  view_product<Scalar>(strided_view(out_d), true, strided_view(weighted), false,
+                       writable_strided_view(H), Scalar(2));
+  for (Index k = 0; k < N; ++k)
+    H.block(k * nu, k * nu, nu, nu) += Scalar(2) * p.R;
+  qp.g_ref = Scalar(2) * weighted.transpose();
+  view_product<Scalar>(strided_view(qp.g_ref), false, strided_view(out_x), false,
+                       writable_strided_view(qp.g_x));
+  view_product<Scalar>(strided_view(qp.g_ref), false, strided_view(out_u), false,
+                       writable_strided_view(qp.g_u));
+}
+
+/// Condenses the problem into H, C and the views of `qp`. Allocates (it runs once, at setup).
+template <typename Scalar>
+void condense_delta_u_mpc(const DeltaUMpcShape& shape, const DeltaUMpcData<Scalar>& p,
+                          Matrix<Scalar, Dynamic, Dynamic>& H, Matrix<Scalar, Dynamic, Dynamic>& C,
+                          DeltaUMpcQp<Scalar> qp) {
+  using MatrixX = Matrix<Scalar, Dynamic, Dynamic>;
+  const Index nx = shape.nx, nu = shape.nu, N = shape.horizon, nz = shape.variables();
+  const Prediction<Scalar> pred = predict_matrices<Scalar>(p.A, p.B, N);
+  MatrixX gamma_d(N * nx, nz);              // Γ T: column block j is Σ_{i≥j} Γ_{·,i}
+  MatrixX psi = MatrixX::Zero(N * nx, nu);  // Γ E
+  for (Index j = N - 1; j >= 0; --j) {
+    gamma_d.middleCols(j * nu, nu) = pred.gamma.middleCols(j * nu, nu);
+    if (j + 1 < N) gamma_d.middleCols(j * nu, nu) += gamma_d.middleCols((j + 1) * nu, nu);
+    psi += pred.gamma.middleCols(j * nu, nu);
+  }
+  condense_delta_u_cost(shape, p, pred, gamma_d, psi, H, qp);
+  C.setZero(shape.rows(), nz);
+  qp.off_x.setZero();
+  qp.off_u.setZero();
+  for (Index k = 0; k < N; ++k) {
+    for (Index i = 0; i < nu; ++i) {  // u_k = u_{−1} + Σ_{j≤k} δu_j
+      const Index row = k * nu + i;
+      for (Index j = 0; j <= k; ++j)
+        C(row, j * nu + i) = Scalar(1);
+      qp.off_u(row, i) = Scalar(1);
+      qp.l0(row) = p.u_min(i), qp.u0(row) = p.u_max(i);
+    }
+    for (Index i = 0; i < nx; ++i) {  // x_{k+1}
+      const Index row = N * nu + k * nx + i;
+      C.row(row) = gamma_d.row(k * nx + i);
+      qp.off_x.row(row) = pred.phi.row(k * nx + i);
+      qp.off_u.row(row) = psi.row(k * nx + i);
+      qp.l0(row) = p.x_min(i), qp.u0(row) = p.x_max(i);
+    }
+  }
+  for (Index k = 0; k < N; ++k) {
+    qp.zl.segment(k * nu, nu) = p.du_min;
+    qp.zu.segment(k * nu, nu) = p.du_max;
+  }
+}
+
+}  // namespace ctrl::detail

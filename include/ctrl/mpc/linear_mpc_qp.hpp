@@ -1,0 +1,172 @@
+#pragma once
+/// \file
+/// The condensed QP of `LinearMpc` (eqs. 3.55–3.57) built from the problem data on run-time
+/// sized views, so that the checks and the condensing are compiled once per scalar type,
+/// whatever the state, input and horizon sizes of the controllers in a program.
+
+#include <cmath>
+#include <limits>
+
+#include "ctrl/core/checks.hpp"
+#include "ctrl/core/status.hpp"
+#include "ctrl/core/types.hpp"
+#include "ctrl/linalg/dense_map.hpp"
+#include "ctrl/linalg/products.hpp"
+#include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/mpc/condensing.hpp"
+
+namespace ctrl::detail {
+
+/// Sizes of a linear MPC QP: nx states, nu inputs, a horizon of N stages, np polyhedral rows
+/// per stage, and one slack per state component when the state box is soft.
+struct LinearMpcShape {
+  Index nx, nu, horizon, np;
+  bool soft;
+  Index slacks() const { return soft ? nx : 0; }
+  /// QP variables: the stacked inputs, then the slacks.
+  Index variables() const { return horizon * nu + slacks(); }
+  /// QP rows of the state box per stage (two one-sided rows per component when soft).
+  Index state_rows() const { return soft ? 2 * nx : nx; }
+  /// QP rows: state boxes for k = 1 … N, polyhedral rows for k = 0 … N−1, the terminal box.
+  Index rows() const { return horizon * state_rows() + horizon * np + nx; }
+};
+
+/// The data of `LinearMpc::Problem` as views.
+template <typename Scalar>
+struct LinearMpcData {
+  ConstMatrixMap<Scalar> A, B, Q, R, Qf, F, G;
+  ConstVectorMap<Scalar> u_min, u_max, x_min, x_max, h;
+  Scalar terminal_radius, soft_linear_weight, soft_quadratic_weight;
+};
+
+/// The QP of one step is min ½UᵀHU + (g_x x + g_0)ᵀU s.t. l_0 − O x ≤ CU ≤ u_0 − O x,
+/// zl ≤ U ≤ zu; views of the controller's storage for all but H and C, which the QP solver
+/// copies at its setup.
+template <typename Scalar>
+struct LinearMpcQp {
+  MatrixMap<Scalar> gx, offset;
+  VectorMap<Scalar> g0, l0, u0, zl, zu;
+};
+
+/// The checks of `LinearMpc::setup`; see there for the statuses.
+template <typename Scalar>
+Outcome check_linear_mpc(const LinearMpcShape& shape, const LinearMpcData<Scalar>& p) {
+  const Scalar inf = std::numeric_limits<Scalar>::infinity();
+  if (!all_finite(p.A, p.B, p.Q, p.R, p.Qf, p.F, p.G))
+    return {Status::InvalidInput, "A, B, Q, R, Qf, F or G is not finite"};
+  if (!is_symmetric(p.Q) || !is_symmetric(p.R) || !is_symmetric(p.Qf))
+    return {Status::InvalidInput, "Q, R or Qf is not symmetric"};
+  if (!((p.u_min.array() <= p.u_max.array()).all()) ||
+      !((p.x_min.array() <= p.x_max.array()).all()))
+    return {Status::InvalidInput, "an input or state bound is NaN or crossed"};
+  if (p.h.hasNaN() || (shape.np > 0 && p.h.minCoeff() == -inf))
+    return {Status::InvalidInput, "h is NaN or −∞"};
+  if (!(p.terminal_radius >= Scalar(0))) return {Status::InvalidInput, "r_N is negative or NaN"};
+  if (shape.soft &&
+      !(p.soft_linear_weight > 0 && p.soft_quadratic_weight > 0 &&
+        std::isfinite(p.soft_linear_weight) && std::isfinite(p.soft_quadratic_weight)))
+    return {Status::InvalidInput, "soft-constraint prices must be positive and finite"};
+  return {};
+}
+
+/// The cost terms: H = 2(ΓᵀQ̄Γ + R̄) with Q̄ = diag(Q, …, Q, Qf), g_x = 2(Q̄Γ)ᵀΦ, and the slack
+/// prices σ (quadratic, in H) and ρ (linear, in g_0) when soft.
+template <typename Scalar>
+void condense_linear_mpc_cost(const LinearMpcShape& shape, const LinearMpcData<Scalar>& p,
+                              const Prediction<Scalar>& pred, Matrix<Scalar, Dynamic, Dynamic>& H,
+                              LinearMpcQp<Scalar>& qp) {
+  using MatrixX = Matrix<Scalar, Dynamic, Dynamic>;
+  const Index nx = shape.nx, nu = shape.nu, N = shape.horizon, nz = shape.variables();
+  MatrixX weighted(N * nx, N * nu);  // Q̄Γ block row by block row
+  for (Index k = 0; k < N; ++k)
+    view_product<Scalar>(strided_view(k == N - 1 ? p.Qf : p.Q), false,
+                         strided_view(pred.gamma.middleRows(k * nx, nx)), false,
+                         writable_strided_view(weighted.middleRows(k * nx, nx)));
+  H.setZero(nz, nz);
+  view_product<Scalar>(strided_view(pred.gamma), true, strided_view(weighted), false,
+                       writable_strided_view(H.topLeftCorner(N * nu, N * nu)), Scalar(2));
+  for (Index k = 0; k < N; ++k)
+    H.block(k * nu, k * nu, nu, nu) += Scalar(2) * p.R;
+  qp.gx.setZero();
+  view_product<Scalar>(strided_view(weighted), true, strided_view(pred.phi), false,
+                       writable_strided_view(qp.gx.topRows(N * nu)), Scalar(2));
+  qp.g0.setZero();
+  if (shape.soft) {
+    H.bottomRightCorner(nx, nx).diagonal().setConstant(p.soft_quadratic_weight);
+    qp.g0.tail(nx).setConstant(p.soft_linear_weight);
+  }
+}
+
+/// The constraint rows: the state box of x_{k+1} (two one-sided rows with the slack when soft),
+/// the polyhedral rows F x_k + G u_k ≤ h, the terminal box ‖x_N‖∞ ≤ r_N; and the input box and
+/// slack bounds on U.
+template <typename Scalar>
+void condense_linear_mpc_rows(const LinearMpcShape& shape, const LinearMpcData<Scalar>& p,
+                              const Prediction<Scalar>& pred, Matrix<Scalar, Dynamic, Dynamic>& C,
+                              LinearMpcQp<Scalar>& qp) {
+  const Scalar inf = std::numeric_limits<Scalar>::infinity();
+  const Index nx = shape.nx, nu = shape.nu, N = shape.horizon, np = shape.np;
+  const Index rows = shape.state_rows(), inputs = N * nu;
+  C.setZero(shape.rows(), shape.variables());
+  qp.offset.setZero();
+  for (Index k = 0; k < N; ++k)  // state x_{k+1}
+    for (Index i = 0; i < nx; ++i) {
+      const Index src = k * nx + i;
+      const Index first = k * rows + (shape.soft ? 2 * i : i);
+      for (Index r = first; r < first + (shape.soft ? 2 : 1); ++r) {
+        C.row(r).head(inputs) = pred.gamma.row(src);
+        qp.offset.row(r) = pred.phi.row(src);
+      }
+      if (shape.soft) {  // x − s ≤ x_max and x + s ≥ x_min
+        C(first, inputs + i) = Scalar(-1);
+        C(first + 1, inputs + i) = Scalar(1);
+        qp.l0(first) = -inf, qp.u0(first) = p.x_max(i);
+        qp.l0(first + 1) = p.x_min(i), qp.u0(first + 1) = inf;
+      } else {
+        qp.l0(first) = p.x_min(i), qp.u0(first) = p.x_max(i);
+      }
+    }
+  for (Index k = 0; k < N; ++k)  // F x_k + G u_k ≤ h
+    for (Index r = 0; r < np; ++r) {
+      const Index row = N * rows + k * np + r;
+      if (k == 0) {
+        qp.offset.row(row) = p.F.row(r);
+      } else {
+        view_product<Scalar>(strided_view(p.F.row(r)), false,
+                             strided_view(pred.gamma.middleRows((k - 1) * nx, nx)), false,
+                             writable_strided_view(C.row(row).head(inputs)));
+        view_product<Scalar>(strided_view(p.F.row(r)), false,
+                             strided_view(pred.phi.middleRows((k - 1) * nx, nx)), false,
+                             writable_strided_view(qp.offset.row(row)));
+      }
+      C.row(row).segment(k * nu, nu) += p.G.row(r);
+      qp.l0(row) = -inf, qp.u0(row) = p.h(r);
+    }
+  for (Index i = 0; i < nx; ++i) {  // terminal box
+    const Index row = N * rows + N * np + i;
+    C.row(row).head(inputs) = pred.gamma.row((N - 1) * nx + i);
+    qp.offset.row(row) = pred.phi.row((N - 1) * nx + i);
+    qp.l0(row) = -p.terminal_radius, qp.u0(row) = p.terminal_radius;
+  }
+  for (Index k = 0; k < N; ++k) {
+    qp.zl.segment(k * nu, nu) = p.u_min;
+    qp.zu.segment(k * nu, nu) = p.u_max;
+  }
+  if (shape.soft) {
+    qp.zl.tail(nx).setZero();
+    qp.zu.tail(nx).setConstant(inf);
+  }
+}
+
+/// Condenses the problem (eq. 3.55) into H, C and the views of `qp`. Allocates (it runs once,
+/// at setup).
+template <typename Scalar>
+void condense_linear_mpc(const LinearMpcShape& shape, const LinearMpcData<Scalar>& p,
+                         Matrix<Scalar, Dynamic, Dynamic>& H, Matrix<Scalar, Dynamic, Dynamic>& C,
+                         LinearMpcQp<Scalar> qp) {
+  const Prediction<Scalar> pred = predict_matrices<Scalar>(p.A, p.B, shape.horizon);
+  condense_linear_mpc_cost(shape, p, pred, H, qp);
+  condense_linear_mpc_rows(shape, p, pred, C, qp);
+}
+
+}  // namespace ctrl::detail
