@@ -11,20 +11,26 @@ namespace ctrl {
 namespace detail {
 
 /// Σ 0·x over the entries of m (0 when all are finite, NaN otherwise); for scalars, 0·x.
-/// Stored matrices are read through their data with four running sums (which the compiler
-/// keeps in one vector register), a loop that costs a fraction of an Eigen reduction to compile:
-/// it is instantiated for every matrix type a solver checks. Expressions go through Eigen's
+/// A stored matrix is read through its data, so that the check costs little to compile for each
+/// of the many matrix types a solver checks: up to 16 entries known at compile time by a loop
+/// with four running sums, more (or a run-time size) by Eigen's vectorized reduction of the data
+/// as one run-time-sized vector, compiled once per scalar type. Expressions go through their own
 /// reduction.
 template <typename Derived>
 double zero_times_sum(const Eigen::DenseBase<Derived>& m) {
   using Scalar = typename Derived::Scalar;
   if constexpr (std::is_base_of_v<Eigen::PlainObjectBase<Derived>, Derived>) {
-    const Scalar* p = m.derived().data();
-    const Eigen::Index n = m.size();
-    Scalar sum[4] = {Scalar(0), Scalar(0), Scalar(0), Scalar(0)};
-    for (Eigen::Index i = 0; i < n; ++i)
-      sum[i & 3] += p[i] * Scalar(0);
-    return static_cast<double>((sum[0] + sum[1]) + (sum[2] + sum[3]));
+    const Scalar* data = m.derived().data();
+    if constexpr (Derived::SizeAtCompileTime != Eigen::Dynamic &&
+                  Derived::SizeAtCompileTime <= 16) {
+      Scalar sum[4] = {Scalar(0), Scalar(0), Scalar(0), Scalar(0)};
+      for (Eigen::Index i = 0; i < Derived::SizeAtCompileTime; ++i)
+        sum[i & 3] += data[i] * Scalar(0);
+      return static_cast<double>((sum[0] + sum[1]) + (sum[2] + sum[3]));
+    } else {
+      const Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> entries(data, m.size());
+      return static_cast<double>((entries.array() * Scalar(0)).sum());
+    }
   } else {
     return static_cast<double>((m.derived().array() * Scalar(0)).sum());
   }

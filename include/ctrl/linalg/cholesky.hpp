@@ -57,12 +57,15 @@ template <class Factor, class Rhs>
 void lower_solve_in_place(const Factor& factor, Rhs&& B) {
   using Scalar = typename std::decay_t<Rhs>::Scalar;
   const Index n = factor.rows();
+  // Column-oriented: each solved entry updates the rest of its column by an axpy down a stored
+  // column of L, independent updates where the dot-product form waits on a chain of dependent
+  // multiply-adds per entry.
   for (Index c = 0; c < B.cols(); ++c)
-    for (Index i = 0; i < n; ++i) {
-      Scalar s = B(i, c);
-      for (Index j = 0; j < i; ++j)
-        s -= factor(i, j) * B(j, c);
-      B(i, c) = s / factor(i, i);
+    for (Index k = 0; k < n; ++k) {
+      const Scalar x = B(k, c) / factor(k, k);
+      B(k, c) = x;
+      for (Index i = k + 1; i < n; ++i)
+        B(i, c) -= factor(i, k) * x;
     }
 }
 
@@ -71,12 +74,14 @@ template <class Factor, class Rhs>
 void lower_transpose_solve_in_place(const Factor& factor, Rhs&& B) {
   using Scalar = typename std::decay_t<Rhs>::Scalar;
   const Index n = factor.rows();
+  // Column-oriented as well: the updates of one step are independent of each other, where the
+  // dot-product form waits on one chain of dependent multiply-adds per entry.
   for (Index c = 0; c < B.cols(); ++c)
-    for (Index i = n - 1; i >= 0; --i) {
-      Scalar s = B(i, c);
-      for (Index j = i + 1; j < n; ++j)
-        s -= factor(j, i) * B(j, c);
-      B(i, c) = s / factor(i, i);
+    for (Index k = n - 1; k >= 0; --k) {
+      const Scalar x = B(k, c) / factor(k, k);
+      B(k, c) = x;
+      for (Index i = 0; i < k; ++i)
+        B(i, c) -= factor(k, i) * x;
     }
 }
 

@@ -12,6 +12,7 @@
 /// X = AᵀX(I + GX)⁻¹A + H.
 
 #include "ctrl/core/checks.hpp"
+#include "ctrl/core/flatten.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/inverse.hpp"
 #include "ctrl/linalg/lu.hpp"
@@ -71,8 +72,8 @@ bool doubling_solve(SquareMatrix<Scalar, Nx>& W, const SdaState<Scalar, Nx>& s,
 /// With `predicted` non-null the stop may be predicted (see doubling_converged), and *predicted
 /// says whether it was. Allocates nothing with fixed sizes.
 template <typename Scalar, int Nx>
-int sda_iterate(SdaState<Scalar, Nx>& s, int max_iterations, Scalar tolerance,
-                bool* predicted = nullptr) {
+CTRL_FLATTEN int sda_iterate(SdaState<Scalar, Nx>& s, int max_iterations, Scalar tolerance,
+                             bool* predicted = nullptr) {
   using Square = SquareMatrix<Scalar, Nx>;
   const Index n = s.A.rows();
   Square W(n, n), X1(n, n), X2(n, n), HX1(n, n);
