@@ -67,13 +67,9 @@ bool doubling_solve(SquareMatrix<Scalar, Nx>& W, const SdaState<Scalar, Nx>& s,
   }
 }
 
-/// Runs the doubling iteration from s until H converges (relative change at most `tolerance`);
-/// returns the number of steps, −1 when max_iterations was reached, −2 on a non-finite iterate.
-/// With `predicted` non-null the stop may be predicted (see doubling_converged), and *predicted
-/// says whether it was. Allocates nothing with fixed sizes.
+/// The loop of `sda_iterate`.
 template <typename Scalar, int Nx>
-CTRL_FLATTEN int sda_iterate(SdaState<Scalar, Nx>& s, int max_iterations, Scalar tolerance,
-                             bool* predicted = nullptr) {
+int doubling_steps(SdaState<Scalar, Nx>& s, int max_iterations, Scalar tolerance, bool* predicted) {
   using Square = SquareMatrix<Scalar, Nx>;
   const Index n = s.A.rows();
   Square W(n, n), X1(n, n), X2(n, n), HX1(n, n);
@@ -99,6 +95,27 @@ CTRL_FLATTEN int sda_iterate(SdaState<Scalar, Nx>& s, int max_iterations, Scalar
       return k + 1;
   }
   return -1;
+}
+
+/// `doubling_steps` with its whole call tree inlined (see ctrl/core/flatten.hpp), for fixed
+/// sizes only: at Dynamic size it would inline Eigen's blocked products for nothing.
+template <typename Scalar, int Nx>
+CTRL_FLATTEN int flattened_doubling_steps(SdaState<Scalar, Nx>& s, int max_iterations,
+                                          Scalar tolerance, bool* predicted) {
+  return doubling_steps(s, max_iterations, tolerance, predicted);
+}
+
+/// Runs the doubling iteration from s until H converges (relative change at most `tolerance`);
+/// returns the number of steps, −1 when max_iterations was reached, −2 on a non-finite iterate.
+/// With `predicted` non-null the stop may be predicted (see doubling_converged), and *predicted
+/// says whether it was. Allocates nothing with fixed sizes.
+template <typename Scalar, int Nx>
+int sda_iterate(SdaState<Scalar, Nx>& s, int max_iterations, Scalar tolerance,
+                bool* predicted = nullptr) {
+  if constexpr (Nx != Dynamic)
+    return flattened_doubling_steps(s, max_iterations, tolerance, predicted);
+  else
+    return doubling_steps(s, max_iterations, tolerance, predicted);
 }
 
 }  // namespace ctrl::detail
