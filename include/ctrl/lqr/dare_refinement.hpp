@@ -17,6 +17,21 @@
 
 namespace ctrl::detail {
 
+/// The pieces both residual forms share: S = R + BᵀPB, overwritten with its Cholesky factor,
+/// and F = BᵀPĀ. False when S is not numerically positive definite.
+template <typename Scalar, int Nx, int Nu>
+bool factor_gain_system(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, Nx, Nu>& B,
+                        const SquareMatrix<Scalar, Nu>& R, const SquareMatrix<Scalar, Nx>& P,
+                        SquareMatrix<Scalar, Nu>& S, Matrix<Scalar, Nu, Nx>& F) {
+  Matrix<Scalar, Nx, Nu> PB(P.rows(), B.cols());
+  multiply(PB, P, B);
+  S = R;
+  multiply<true>(S, B.transpose(), PB);
+  if (!cholesky_in_place(S)) return false;
+  multiply(F, PB.transpose(), d.A);
+  return true;
+}
+
 /// The DARE residual ĀᵀP A_c + Q̄ − P with the closed loop A_c = A − BK = Ā − B(R + BᵀPB)⁻¹BᵀPĀ
 /// (the cross term is folded into Ā): an m × m Cholesky factorization instead of an n × n
 /// inverse. `terms` is the sum of the 1-norms of the residual's terms. False when R + BᵀPB is not
@@ -27,14 +42,10 @@ bool dare_residual(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar,
                    SquareMatrix<Scalar, Nx>& closed, SquareMatrix<Scalar, Nx>& residual,
                    Scalar& terms) {
   const Index n = P.rows(), m = B.cols();
-  Matrix<Scalar, Nx, Nu> PB(n, m);
-  multiply(PB, P, B);
-  SquareMatrix<Scalar, Nu> S = R;
-  multiply<true>(S, B.transpose(), PB);
-  if (!cholesky_in_place(S)) return false;
+  SquareMatrix<Scalar, Nu> S(m, m);
   Matrix<Scalar, Nu, Nx> K(m, n);
-  multiply(K, PB.transpose(), d.A);
-  cholesky_solve_in_place(S, K);
+  if (!factor_gain_system(d, B, R, P, S, K)) return false;
+  cholesky_solve_in_place(S, K);  // K = S⁻¹F
   SquareMatrix<Scalar, Nx> BK(n, n), PAc(n, n);
   multiply(BK, B, K);
   closed = d.A - BK;
@@ -57,14 +68,10 @@ bool dare_residual_standard(const ReducedRiccati<Scalar, Nx, Nu>& d,
                             const SquareMatrix<Scalar, Nx>& P, SquareMatrix<Scalar, Nx>& residual,
                             Scalar& terms) {
   const Index n = P.rows(), m = B.cols();
-  Matrix<Scalar, Nx, Nu> PB(n, m);
-  multiply(PB, P, B);
-  SquareMatrix<Scalar, Nu> S = R;
-  multiply<true>(S, B.transpose(), PB);
-  if (!cholesky_in_place(S)) return false;
+  SquareMatrix<Scalar, Nu> S(m, m);
   Matrix<Scalar, Nu, Nx> Z(m, n);
-  multiply(Z, PB.transpose(), d.A);  // F = BᵀPĀ
-  lower_solve_in_place(S, Z);
+  if (!factor_gain_system(d, B, R, P, S, Z)) return false;
+  lower_solve_in_place(S, Z);  // Z = L⁻¹F
   SquareMatrix<Scalar, Nx> PA(n, n), ZZ(n, n);
   multiply(PA, P, d.A);
   multiply(residual, d.A.transpose(), PA);  // ĀᵀPĀ
