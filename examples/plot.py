@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Turns the examples' CSV into PNG pictures.
 
-Usage: python3 examples/plot.py CSV_DIR [PNG_DIR]
+Usage: /usr/bin/python3 examples/plot.py CSV_DIR [PNG_DIR]
+(any Python 3 with matplotlib; on Debian and Ubuntu that is the system interpreter with the
+package python3-matplotlib)
 
 Every module examples/plots/<example>.py defines plot(csv_dir, png_dir) for the CSV files of
 that example; CSV files no module claims get a generic plot of every column against the first.
@@ -11,7 +13,12 @@ import importlib.util
 import pathlib
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+except ImportError:
+    sys.exit(f"plot.py needs matplotlib, which {sys.executable} does not have: run it with "
+             "/usr/bin/python3 after `sudo apt-get install python3-matplotlib`, or install "
+             "matplotlib for this interpreter")
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
