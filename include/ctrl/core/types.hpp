@@ -29,6 +29,21 @@ using Matrix = Eigen::Matrix<T, R, C>;
 template <typename T, int N>
 using SquareMatrix = Eigen::Matrix<T, N, N>;
 
+/// a + b for compile-time sizes, `Dynamic` when either is `Dynamic` (e.g. the stacked (x, u)).
+constexpr int size_sum(int a, int b) {
+  return a == Dynamic || b == Dynamic ? Dynamic : a + b;
+}
+
+/// max(a, b) for compile-time sizes, `Dynamic` when either is `Dynamic`.
+constexpr int size_max(int a, int b) {
+  return a == Dynamic || b == Dynamic ? Dynamic : (a > b ? a : b);
+}
+
+/// k·a for a compile-time size, `Dynamic` when a is `Dynamic`.
+constexpr int size_times(int k, int a) {
+  return a == Dynamic ? Dynamic : k * a;
+}
+
 /// Double-precision shorthands for run-time sizes.
 using VectorXd = Eigen::VectorXd;
 using MatrixXd = Eigen::MatrixXd;
