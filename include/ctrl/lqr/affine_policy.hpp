@@ -73,7 +73,7 @@ class AffinePolicy {
 
   /// The same without input bounds.
   static Result<AffinePolicy> create(States x_bar, Inputs u_bar, Gains K, Scalar dt) {
-    const Index nu = u_bar.empty() ? Index(0) : u_bar[0].size();
+    const Index nu = Nu != Dynamic ? Index(Nu) : u_bar.empty() ? Index(0) : u_bar[0].size();
     const InputVector inf = InputVector::Constant(nu, std::numeric_limits<Scalar>::infinity());
     return create(std::move(x_bar), std::move(u_bar), std::move(K), dt, -inf, inf);
   }
