@@ -13,6 +13,8 @@ option(CTRL_BUILD_BENCHMARKS "Build the ctrl benchmarks (needs Google Benchmark)
 option(CTRL_FETCH_DEPS "Fetch Eigen and Catch2 with FetchContent when they are not installed" OFF)
 option(CTRL_WARNINGS_AS_ERRORS "Build ctrl's own targets with -Werror" ${CTRL_IS_TOP_LEVEL})
 option(CTRL_INSTALL "Generate ctrl's install rules" ${CTRL_IS_TOP_LEVEL})
+option(CTRL_FUZZ "Build the fuzz targets of tests/fuzz with libFuzzer (clang++ only)" OFF)
+option(CTRL_FUZZ_REPLAY "Replay the fuzz targets' corpora as tests in the test suite" ON)
 option(CTRL_COMPILE_REPORT
   "Log the user time and peak memory of every compile to compile_report.txt (needs /usr/bin/time)"
   OFF)
@@ -53,6 +55,10 @@ if(CTRL_BUILD_TESTS)
   enable_testing()
   ctrl_find_catch2()
   add_subdirectory(tests)
+endif()
+
+if(CTRL_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(CTRL_BUILD_EXAMPLES)

@@ -19,3 +19,8 @@ foreach(source IN LISTS CTRL_TEST_SOURCES)
   ctrl_set_warnings(${name})
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
+
+# The fuzz targets, replaying their seed corpora (regression inputs included) as tests.
+if(CTRL_FUZZ_REPLAY AND NOT CTRL_FUZZ)
+  add_subdirectory(fuzz)
+endif()

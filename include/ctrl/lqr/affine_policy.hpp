@@ -22,11 +22,14 @@ namespace ctrl {
 template <typename Scalar, int Nx, int Nu>
 class AffinePolicy {
  public:
-  using StateVector = Vector<Scalar, Nx>;
-  using InputVector = Vector<Scalar, Nu>;
-  using GainMatrix = Matrix<Scalar, Nu, Nx>;
+  using StateVector = Vector<Scalar, Nx>;     ///< x
+  using InputVector = Vector<Scalar, Nu>;     ///< u
+  using GainMatrix = Matrix<Scalar, Nu, Nx>;  ///< K_i
+  /// Nominal states x̄_i, one per stage.
   using States = std::vector<StateVector, Eigen::aligned_allocator<StateVector>>;
+  /// Nominal inputs ū_i, one per stage.
   using Inputs = std::vector<InputVector, Eigen::aligned_allocator<InputVector>>;
+  /// Feedback gains K_i, one per stage.
   using Gains = std::vector<GainMatrix, Eigen::aligned_allocator<GainMatrix>>;
 
   /// An empty policy (horizon 0), what a failed design hands back. Evaluating it is a

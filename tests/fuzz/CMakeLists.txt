@@ -1,0 +1,26 @@
+# Fuzz targets: tests/fuzz/fuzz_<name>.cpp, each a libFuzzer entry point that decodes bytes into a
+# problem and checks every reported success independently.
+#
+# With CTRL_FUZZ=ON (the `fuzz` preset, clang++) each target links libFuzzer, AddressSanitizer
+# and UndefinedBehaviorSanitizer: run build/fuzz/tests/fuzz/fuzz_<name> corpus_dir. Otherwise
+# each target links replay_main.cpp and ctest replays its seed corpus, corpus/<name>/, which
+# holds the regression inputs of every finding.
+
+file(GLOB CTRL_FUZZ_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp")
+foreach(source IN LISTS CTRL_FUZZ_SOURCES)
+  get_filename_component(name "${source}" NAME_WE)
+  string(REPLACE "fuzz_" "" corpus "${name}")
+  if(CTRL_FUZZ)
+    add_executable(${name} "${source}")
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined
+                                           -fno-sanitize-recover=all)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  else()
+    add_executable(${name} "${source}" replay_main.cpp)
+    add_test(NAME ${name}_corpus
+             COMMAND ${name} "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}")
+  endif()
+  target_link_libraries(${name} PRIVATE ctrl::ctrl)
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  ctrl_set_warnings(${name})
+endforeach()

@@ -1,0 +1,126 @@
+#!/usr/bin/python3
+"""Writes the seed corpus of every fuzz target into tests/fuzz/corpus/<target>/.
+
+Each seed is a problem encoded in the byte format of fuzz_input.hpp: a scalar is one byte
+(v*16 + 64) when v is a multiple of 1/16 in [-4, 4), a special-value byte, or byte 160 followed
+by the 8 bytes of the double. The regression inputs of past findings are seeds here, named after
+what they found, so that ctest replays them on every build.
+"""
+import math
+import os
+import struct
+import sys
+
+SPECIAL = [0.0, 1.0, -1.0, math.nan, math.inf, -math.inf, 2.2250738585072014e-308,
+           5e-324, 1.7976931348623157e308, -1.7976931348623157e308, 1e-300, 1e300,
+           6.25e-17, -6.25e-17]
+
+
+def scalar(v):
+    if -4 <= v < 4 and v * 16 == int(v * 16) and not (
+            v == 0 and math.copysign(1, v) < 0):
+        return bytes([int(v * 16) + 64])
+    for i, s in enumerate(SPECIAL):
+        if (math.isnan(v) and math.isnan(s)) or v == s:
+            return bytes([128 + i])
+    return bytes([160]) + struct.pack('<d', v)
+
+
+def matrix(rows):
+    """Column-major bytes of a matrix given as a list of rows."""
+    return b''.join(scalar(rows[i][j]) for j in range(len(rows[0])) for i in range(len(rows)))
+
+
+def are(discrete, cross, through_lqr, A, B, Q, R, S=None):
+    mode = (1 if discrete else 0) | (2 if cross else 0) | (4 if through_lqr else 0)
+    n, m = len(A), len(B[0])
+    out = bytes([mode, n - 1, m - 1]) + matrix(A) + matrix(B)
+    out += bytes([0]) + matrix(Q) + bytes([0]) + matrix(R)
+    if cross:
+        out += matrix(S)
+    return out
+
+
+def pid_params(kp=0, ki=0, kd=0, b=1, c=0, tf=0, u_min=None, u_max=None, rate=None,
+               anti_windup=1, tt=1, tustin=False):
+    """PidParams in the decoding order of fuzz_pid.cpp; None means no limit."""
+    out = b''.join(scalar(v) for v in (kp, ki, kd, b, c, tf))
+    out += scalar(u_min if u_min is not None else 0) + scalar(u_max if u_max is not None else 0)
+    out += bytes([u_min is not None, u_max is not None, rate is not None])
+    if rate is not None:
+        out += scalar(rate)
+    return out + bytes([anti_windup]) + scalar(tt) + bytes([1 if tustin else 0])
+
+
+def pid_update(r, y, dt, ff=0):
+    return bytes([4]) + scalar(r) + scalar(y) + scalar(dt) + scalar(ff)
+
+
+def model(params=(2, 10, 1, 9.81), x=(0, 0.125, 0, 0), u=0, K=(0, 0, 0, 0), t_final=1,
+          dt=0.0625, substeps=4):
+    out = b''.join(scalar(v) for v in params) + b''.join(scalar(v) for v in x) + scalar(u)
+    out += b''.join(scalar(v) for v in K) + scalar(t_final) + scalar(dt)
+    return out + bytes([substeps])
+
+
+CORPUS = {
+    'are': {
+        'dare_double_integrator': are(True, False, False, [[1, 0.125], [0, 1]], [[0], [0.125]],
+                                      [[1, 0], [0, 1]], [[0.5]]),
+        'care_double_integrator': are(False, False, True, [[0, 1], [0, 0]], [[0], [1]],
+                                      [[1, 0], [0, 1]], [[1]]),
+        'dlqr_cross': are(True, True, True, [[1, 0.25], [0, 1]], [[0.03125], [0.25]],
+                          [[2, 0], [0, 1]], [[1]], [[0.25], [0.125]]),
+        'care_unstable_3': are(False, False, False, [[1, 1, 0], [0, 0.5, 1], [0, 0, -1]],
+                               [[0], [0], [1]], [[1, 0, 0], [0, 1, 0], [0, 0, 1]], [[1]]),
+        # Findings of the first fuzzing run: A = I with one input keeps an uncontrollable mode at
+        # 1, which a power-based stability certificate without margin accepted.
+        'dare_identity_unstabilizable': are(
+            True, False, False, [[1, 0], [0, 1]], [[0.5625], [7.25]],
+            [[60.2890625, 19.15625], [19.15625, 36.7890625]], [[53.47265625]]),
+        'dare_identity_unstabilizable_cross': are(
+            True, True, False, [[1, 0, 0], [0, 1, 0], [0, 0, 1]], [[7.1875], [6.0625], [7.3125]],
+            [[7.1875, 0, 0], [0, 4.1875, 0], [0, 0, 6.875]], [[16]],
+            [[-4.9375], [-4.9375], [0.703125]]),
+        'dare_nan': are(True, False, False, [[math.nan]], [[1]], [[1]], [[1]]),
+        'care_denormal_r': are(False, False, False, [[1]], [[1]], [[1]], [[5e-324]]),
+    },
+    'model': {
+        'cartpole_hanging': model(x=(0, 3.125, 0, 0)),
+        'cartpole_feedback': model(K=(-1, -3.5, -2, -1.5), t_final=2),
+        'zero_length_pole': model(params=(2, 10, 0, 9.81)),
+        # A horizon of 1e300 samples made simulate reserve without bound (length_error).
+        'simulate_huge_horizon': model(t_final=1e300, dt=0.0625),
+        'simulate_denormal_step': model(t_final=1, dt=5e-324),
+    },
+    'pid': {
+        'pi_step': pid_params(kp=2, ki=1) + b''.join(pid_update(1, 0.125 * k, 0.0625)
+                                                     for k in range(8)),
+        'pid_limits_tustin': pid_params(kp=1, ki=0.5, kd=0.25, tf=0.125, u_min=-1, u_max=1,
+                                        tustin=True) + pid_update(3, 0, 0.0625) * 4,
+        # Findings of the first fuzzing run: 0·∞ in Tustin's integral gave Ok with NaN, and a
+        # lowered u_max under a rate limit gave an output above it.
+        'tustin_huge_measurement': pid_params(tustin=True)
+        + pid_update(-0.54375, 1.7976931348623157e308, 0.001) + pid_update(0, 0, 0.001),
+        'huge_error_overflow': pid_params(kp=2) + pid_update(1.7976931348623157e308,
+                                                             -1.7976931348623157e308, 0.001),
+        'rate_limit_then_lower_u_max': pid_params(kp=1, rate=1) + pid_update(10, 0, 0.1)
+        + bytes([0]) + pid_params(kp=1, rate=1, u_max=0) + pid_update(10, 0, 0.1),
+    },
+}
+
+
+def main():
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'corpus')
+    targets = sys.argv[1:] or CORPUS.keys()
+    for target in targets:
+        folder = os.path.join(root, target)
+        os.makedirs(folder, exist_ok=True)
+        for name, data in CORPUS[target].items():
+            with open(os.path.join(folder, name), 'wb') as f:
+                f.write(data)
+        print(f'{target}: {len(CORPUS[target])} seeds in {folder}')
+
+
+if __name__ == '__main__':
+    main()
