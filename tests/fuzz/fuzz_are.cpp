@@ -72,8 +72,8 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   const Eigen::EigenSolver<MatrixXd> eig(closed, false);
   if (eig.info() == Eigen::Success) {
     const auto& poles = eig.eigenvalues();
-    const bool stable = discrete ? poles.cwiseAbs().maxCoeff() < 1.0
-                                 : poles.real().maxCoeff() < 0.0;
+    const bool stable =
+        discrete ? poles.cwiseAbs().maxCoeff() < 1.0 : poles.real().maxCoeff() < 0.0;
     if (!stable) ctrl_fuzz::wrong_success(kTarget, "the closed loop is not stable");
   }
   if (clearly_unstabilizable(A, B, discrete))

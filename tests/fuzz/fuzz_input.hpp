@@ -31,7 +31,8 @@ class FuzzInput {
     if (t < 128) return (static_cast<int>(t) - 64) / 16.0;
     if (t < 160) return special(t - 128);
     std::uint8_t raw[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    for (auto& b : raw) b = byte();
+    for (auto& b : raw)
+      b = byte();
     double v;
     std::memcpy(&v, raw, sizeof v);
     return v;
@@ -40,7 +41,8 @@ class FuzzInput {
   Eigen::MatrixXd matrix(Eigen::Index rows, Eigen::Index cols) {
     Eigen::MatrixXd m(rows, cols);
     for (Eigen::Index j = 0; j < cols; ++j)
-      for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = scalar();
+      for (Eigen::Index i = 0; i < rows; ++i)
+        m(i, j) = scalar();
     return m;
   }
 

@@ -26,7 +26,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   params.g = in.scalar();
   const ctrl::models::CartPole model(params);
   State x;
-  for (int i = 0; i < 4; ++i) x(i) = in.scalar();
+  for (int i = 0; i < 4; ++i)
+    x(i) = in.scalar();
   const Input u(in.scalar());
 
   const auto exact = ctrl::linearize(model, x, u, ctrl::Differentiation::AutoDiff);
@@ -35,9 +36,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Central differences are accurate to about ε^(2/3) times the third derivative's scale: only a
   // gross disagreement on a well-scaled point (entries and the state of moderate size) is a
   // finding.
-  if (exact.A.allFinite() && approx.A.allFinite() && x.cwiseAbs().maxCoeff() < 10 &&
-      scale < 1e3 && params.l > 0.1 && params.mc > 0.1 && params.mp >= 0 && params.l < 10 &&
-      params.mc < 10 && params.mp < 10 && std::abs(params.g) < 100 && std::abs(u(0)) < 100) {
+  if (exact.A.allFinite() && approx.A.allFinite() && x.cwiseAbs().maxCoeff() < 10 && scale < 1e3 &&
+      params.l > 0.1 && params.mc > 0.1 && params.mp >= 0 && params.l < 10 && params.mc < 10 &&
+      params.mp < 10 && std::abs(params.g) < 100 && std::abs(u(0)) < 100) {
     const double gap = std::max((exact.A - approx.A).cwiseAbs().maxCoeff(),
                                 (exact.B - approx.B).cwiseAbs().maxCoeff());
     if (gap > 1e-4 * scale)
@@ -45,7 +46,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   ctrl::Matrix<double, 1, 4> K;
-  for (int i = 0; i < 4; ++i) K(i) = in.scalar();
+  for (int i = 0; i < 4; ++i)
+    K(i) = in.scalar();
   const double t_final = in.scalar(), dt = in.scalar();
   const int substeps = in.integer(0, 20);
   const auto policy = [&K](double, const State& s) -> Input { return -(K * s); };

@@ -25,8 +25,8 @@ ctrl::PidParams<double> params(ctrl_fuzz::FuzzInput& in) {
   p.rate_limit = in.flag() ? in.scalar() : std::numeric_limits<double>::infinity();
   p.anti_windup = static_cast<ctrl::AntiWindup>(in.integer(0, 2));
   p.tt = in.scalar();
-  p.discretization = in.flag() ? ctrl::PidDiscretization::Tustin
-                               : ctrl::PidDiscretization::BackwardEuler;
+  p.discretization =
+      in.flag() ? ctrl::PidDiscretization::Tustin : ctrl::PidDiscretization::BackwardEuler;
   return p;
 }
 
@@ -69,8 +69,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       // A limit narrower than the rate allows (after a change of u_min/u_max) wins.
       const double lo = std::max(p.u_min, previous - step_bound);
       const double hi = std::min(p.u_max, previous + step_bound);
-      if (lo <= hi && (value < lo - 1e-9 * (1 + std::abs(lo)) ||
-                       value > hi + 1e-9 * (1 + std::abs(hi))))
+      if (lo <= hi &&
+          (value < lo - 1e-9 * (1 + std::abs(lo)) || value > hi + 1e-9 * (1 + std::abs(hi))))
         ctrl_fuzz::wrong_success(kTarget, "Ok with an output beyond the rate limit");
     }
     have_previous = true;

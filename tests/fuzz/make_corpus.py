@@ -63,6 +63,49 @@ def model(params=(2, 10, 1, 9.81), x=(0, 0.125, 0, 0), u=0, K=(0, 0, 0, 0), t_fi
     return out + bytes([substeps])
 
 
+def mdp(num_states, num_actions, num_successors, pairs, terminal_costs, terminal, discount,
+        horizon):
+    """A FiniteMdp in the decoding order of fuzz_dp.cpp. pairs[x][u] is (next, cost) for a
+    deterministic pair or ([(next, p), ...], cost); discount None means 1."""
+    out = bytes([num_states - 1, num_actions - 1, num_successors - 1])
+    for x in range(num_states):
+        for u in range(num_actions):
+            successors, cost = pairs[x][u]
+            if isinstance(successors, int):
+                out += bytes([1, successors])
+            else:
+                out += bytes([0]) + b''.join(bytes([n]) + scalar(p) for n, p in successors)
+            out += scalar(cost)
+        out += scalar(terminal_costs[x]) + bytes([0 if terminal[x] else 64])
+    out += bytes([1]) if discount is None else bytes([0]) + scalar(discount)
+    return out + bytes([horizon])
+
+
+BIG = 1.7976931348623157e308
+INF = math.inf
+
+
+def bounds(values):
+    """A bound vector in the decoding of fuzz_qp.cpp: ±inf (None) is one odd flag byte."""
+    return b''.join(bytes([1]) if v is None else bytes([0]) + scalar(v) for v in values)
+
+
+def qp(H, g, C=(), l=(), u=(), zl=None, zu=None, box_lo=None, box_hi=None, again=None):
+    """A DenseQpSolver problem (and a box QP) in the decoding order of fuzz_qp.cpp; `again` is
+    (g, l, u, zl, zu) for the warm second solve (the first data when omitted)."""
+    n = len(H)
+    zl = zl if zl is not None else [None] * n
+    zu = zu if zu is not None else [None] * n
+    out = bytes([n - 1, len(C)]) + bytes([0]) + matrix(H) + (matrix(C) if C else b'')
+    first = b''.join(scalar(v) for v in g) + bounds(l) + bounds(u) + bounds(zl) + bounds(zu)
+    out += first
+    out += bounds(box_lo if box_lo is not None else [None] * n)
+    out += bounds(box_hi if box_hi is not None else [None] * n)
+    if again is None:
+        return out + first
+    g2, l2, u2, zl2, zu2 = again
+    return out + b''.join(scalar(v) for v in g2) + bounds(l2) + bounds(u2) + bounds(zl2) + bounds(zu2)
+
 CORPUS = {
     'are': {
         'dare_double_integrator': are(True, False, False, [[1, 0.125], [0, 1]], [[0], [0.125]],
@@ -92,6 +135,34 @@ CORPUS = {
         # A horizon of 1e300 samples made simulate reserve without bound (length_error).
         'simulate_huge_horizon': model(t_final=1e300, dt=0.0625),
         'simulate_denormal_step': model(t_final=1, dt=5e-324),
+    },
+    'dp': {
+        'chain_to_goal': mdp(3, 2, 1, [[(1, 1), (0, 2)], [(2, 1), (0, 3)], [(2, 0), (2, 0)]],
+                             [0, 0, 0], [False, False, True], None, 5),
+        'discounted_loop': mdp(2, 1, 2, [[([(0, 0.5), (1, 0.5)], 1)], [([(1, 1), (0, 0)], -1)]],
+                               [0, 0], [False, False], 0.875, 8),
+        'probabilities_off': mdp(2, 1, 2, [[([(0, 0.75), (1, 0.5)], 1)], [(1, 0)]], [0, 0],
+                                 [False, False], 0.5, 2),
+        # Finding of the first fuzzing run: +DBL_MAX and -DBL_MAX costs met in one backup, and
+        # backward induction reported the NaN cost-to-go as Ok.
+        'backward_induction_overflow': mdp(
+            3, 1, 2, [[(0, BIG)], [(1, -BIG)], [([(0, 0.5), (1, 0.5)], 0)]], [0, 0, 0],
+            [False, False, False], None, 3),
+    },
+    'qp': {
+        'two_rows_active': qp([[2, 0.5], [0.5, 1]], [1, -1], C=[[1, 1], [1, -1]], l=[None, -0.5],
+                              u=[0.25, 0.5], zl=[-1, -1], zu=[1, 1], box_lo=[-0.25, 0],
+                              box_hi=[0.25, 1]),
+        'equality_and_warm': qp([[1, 0, 0], [0, 2, 0], [0, 0, 3]], [1, 1, 1], C=[[1, 1, 1]],
+                                l=[1], u=[1], again=([-1, 2, 0.5], [0.5], [0.5], [None] * 3,
+                                                     [None] * 3)),
+        'infeasible_rows': qp([[1]], [0], C=[[1], [1]], l=[1, None], u=[None, 0]),
+        # Findings of the first fuzzing run: a row of tiny norm went unenforced, a multiplier of
+        # -inf came with Optimal, and a denormal Hessian passed setup and gave a wrong
+        # infeasibility certificate.
+        'tiny_norm_row': qp([[1]], [0.375], C=[[-6.25e-17]], l=[None], u=[0]),
+        'infinite_multiplier': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0]),
+        'denormal_hessian': qp([[5e-324]], [0], zl=[7.25], zu=[7.25]),
     },
     'pid': {
         'pi_step': pid_params(kp=2, ki=1) + b''.join(pid_update(1, 0.125 * k, 0.0625)
