@@ -51,9 +51,10 @@ void closed_loop(benchmark::State& state, bool hard, ctrl::MpcStart start) {
     Eigen::Vector2d x(4.0, 0.0);
     for (int t = 0; t < 50; ++t) {
       const auto t0 = std::chrono::steady_clock::now();
-      const auto& plan = mpc.solve(x);
+      const ctrl::Outcome step = mpc.solve(x);
       const auto t1 = std::chrono::steady_clock::now();
-      if (plan.status != ctrl::Status::Optimal) state.SkipWithError("a step failed");
+      if (!step.ok()) state.SkipWithError("a step failed");
+      const auto& plan = mpc.plan();
       step_seconds.push_back(std::chrono::duration<double>(t1 - t0).count());
       iterations += plan.iterations;
       ++steps;

@@ -5,7 +5,8 @@
 //   part 3: N = 3, Qf = P, the DARE solution (eq. 3.22);
 //   part 4: the terminal constraint x_N = 0, and a sweep over the horizon N.
 // Writes linear_mpc_closed_loop.csv (every run's states and inputs), linear_mpc_predictions.csv
-// (every step's predicted states) and linear_mpc_horizon.csv (the sweep) into argv[1].
+// (every step's predicted states) and linear_mpc_horizon.csv (the sweep) into argv[1] (default
+// the working directory), and says so. Costs are ½-weighted: half of the book's Σ xᵀQx + uᵀRu.
 
 #include <cstdio>
 #include <ctrl/lqr/are.hpp>
@@ -22,7 +23,7 @@ constexpr int kSteps = 20;
 
 struct Run {
   bool feasible = true;  // every step's QP was solved
-  double cost = 0;       // Σ xᵀQx + uᵀRu over the closed loop
+  double cost = 0;  // Σ ½ (xᵀQx + uᵀRu) over the closed loop (the ½-weighted convention)
 };
 
 template <int N>
@@ -45,13 +46,13 @@ Run run(const char* name, const Eigen::Matrix2d& Qf, double terminal_radius, std
   if (!mpc.setup(p).ok()) return {false, 0};
   Eigen::Vector2d x(-5.5, 3.0);
   for (int t = 0; t < kSteps; ++t) {
-    const auto& plan = mpc.solve(x);
-    if (plan.status != ctrl::Status::Optimal) {
+    if (!mpc.solve(x).ok()) {
       result.feasible = false;
       break;
     }
+    const auto& plan = mpc.plan();
     const double u = plan.u0()(0);
-    result.cost += x.dot(p.Q * x) + u * p.R(0) * u;
+    result.cost += 0.5 * (x.dot(p.Q * x) + u * p.R(0) * u);
     loop << name << ',' << N << ',' << t << ',' << x(0) << ',' << x(1) << ',' << u << '\n';
     for (int k = 0; k <= N; ++k)
       predictions << name << ',' << N << ',' << t << ',' << k << ',' << plan.states(0, k) << ','
@@ -116,5 +117,9 @@ int main(int argc, char** argv) {
   std::printf("        the DARE terminal cost gives the %s closed-loop cost\n",
               d.cost < q.cost ? "lower" : "HIGHER (unexpected)");
   sweep(std::integer_sequence<int, 2, 3, 4, 5, 6, 7, 8, 9, 10>{}, P, loop, predictions, table);
+  std::printf(
+      "wrote %s/linear_mpc_closed_loop.csv, %s/linear_mpc_predictions.csv and "
+      "%s/linear_mpc_horizon.csv\n",
+      dir.c_str(), dir.c_str(), dir.c_str());
   return 0;
 }

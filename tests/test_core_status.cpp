@@ -10,7 +10,6 @@ using namespace ctrl;
 
 TEST_CASE("to_string names every status") {
   CHECK(std::strcmp(to_string(Status::Ok), "Ok") == 0);
-  CHECK(std::strcmp(to_string(Status::Optimal), "Ok") == 0);
   CHECK(std::strcmp(to_string(Status::InvalidInput), "InvalidInput") == 0);
   CHECK(std::strcmp(to_string(Status::NotStabilizable), "NotStabilizable") == 0);
   CHECK(std::strcmp(to_string(Status::NotDetectable), "NotDetectable") == 0);

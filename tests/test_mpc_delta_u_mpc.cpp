@@ -1,13 +1,18 @@
 // DeltaUMpc (eqs. 3.58–3.61): offset-free tracking of a constant reference against the steady
 // state in closed form, optimality of the condensed plan against a direct simulation of the
-// cost, constraints on u and δu in closed loop, and an allocation-free step.
+// cost, constraints on u and δu in closed loop, the (t, x) policy form in closed loop with
+// ctrl::simulate, Eigen-expression arguments, and an allocation-free step.
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <ctrl/model/discretize.hpp>
+#include <ctrl/model/simulate.hpp>
 #include <ctrl/mpc/delta_u_mpc.hpp>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "support/allocation_counter.hpp"
 
@@ -31,7 +36,8 @@ Mpc::Problem plant() {
   return p;
 }
 
-// The cost of eq. 3.61 of an increment sequence, by simulating x_{k+1} = A x_k + B u_k.
+// The cost of eq. 3.61 (the book's, without the ½) of an increment sequence, by simulating
+// x_{k+1} = A x_k + B u_k.
 double simulated_cost(const Mpc::Problem& p, const Vector2d& x0, double u_prev, double r,
                       const Eigen::Matrix<double, 15, 1>& du) {
   Vector2d x = x0;
@@ -52,15 +58,16 @@ TEST_CASE("the condensed plan minimizes the simulated cost of eq. 3.61") {
   Mpc mpc;
   REQUIRE(mpc.setup(p).ok());
   const Vector2d x0(0.2, -0.1);
-  const auto& plan =
+  const ctrl::Outcome plan_step =
       mpc.solve(x0, Eigen::Matrix<double, 1, 1>(0.3), Eigen::Matrix<double, 1, 1>(1.0));
-  REQUIRE(plan.status == Status::Optimal);
+  const auto& plan = mpc.plan();
+  REQUIRE(plan_step.status() == Status::Ok);
   Eigen::Matrix<double, 15, 1> du;
   double before = 0.3;
   for (int k = 0; k < 15; ++k)
     du(k) = plan.inputs(0, k) - before, before = plan.inputs(0, k);
   const double best = simulated_cost(p, x0, 0.3, 1.0, du);
-  CHECK(plan.cost == Approx(best).epsilon(1e-12));
+  CHECK(plan.cost == Approx(0.5 * best).epsilon(1e-12));  // the ½-weighted convention
   std::mt19937 rng(7);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int trial = 0; trial < 50; ++trial) {  // every perturbation costs more: ½ dᵀHd > 0
@@ -92,8 +99,9 @@ TEST_CASE("tracking a constant reference is offset-free") {
   Eigen::Matrix<double, 1, 1> u(0.0);
   double max_du = 0, max_u = 0;
   for (int t = 0; t < 300; ++t) {
-    const auto& plan = mpc.solve(x, u, Eigen::Matrix<double, 1, 1>(r));
-    REQUIRE(plan.status == Status::Optimal);
+    const ctrl::Outcome plan_step = mpc.solve(x, u, Eigen::Matrix<double, 1, 1>(r));
+    const auto& plan = mpc.plan();
+    REQUIRE(plan_step.status() == Status::Ok);
     max_du = std::max(max_du, std::abs(plan.u0()(0) - u(0)));
     u = plan.u0();
     max_u = std::max(max_u, std::abs(u(0)));
@@ -115,8 +123,9 @@ TEST_CASE("a trajectory reference and a state bound") {
   Mpc::Reference ramp;
   for (int k = 0; k < 15; ++k)
     ramp(0, k) = 2.0 + 0.01 * (k + 1);
-  const auto& plan = mpc.solve(Vector2d(0, 0), Eigen::Matrix<double, 1, 1>(0.0), ramp);
-  REQUIRE(plan.status == Status::Optimal);
+  const ctrl::Outcome plan_step = mpc.solve(Vector2d(0, 0), Eigen::Matrix<double, 1, 1>(0.0), ramp);
+  const auto& plan = mpc.plan();
+  REQUIRE(plan_step.status() == Status::Ok);
   CHECK(plan.states.row(1).maxCoeff() <= 0.5 + 1e-9);
   CHECK(plan.states.row(1).maxCoeff() >= 0.5 - 1e-9);  // the bound binds while chasing the ramp
 }
@@ -125,7 +134,7 @@ TEST_CASE("delta-u failures: invalid data and an infeasible step fall back") {
   Mpc mpc;
   CHECK(
       mpc.solve(Vector2d(0, 0), Eigen::Matrix<double, 1, 1>(0.0), Eigen::Matrix<double, 1, 1>(1.0))
-          .status == Status::InvalidInput);
+          .status() == Status::InvalidInput);
   Mpc::Problem p = plant();
   Mpc::Problem bad = p;
   bad.du_min << 1;
@@ -143,11 +152,29 @@ TEST_CASE("delta-u failures: invalid data and an infeasible step fall back") {
   p.du_max << 0.1;
   REQUIRE(mpc.setup(p).ok());
   // u_prev = 3 lies outside |u| ≤ 1 and |δu| ≤ 0.1 cannot bring it back in one step.
-  const auto& plan =
+  const ctrl::Outcome plan_step =
       mpc.solve(Vector2d(0, 0), Eigen::Matrix<double, 1, 1>(3.0), Eigen::Matrix<double, 1, 1>(0.0));
-  CHECK(plan.status == Status::Infeasible);
+  const auto& plan = mpc.plan();
+  CHECK(plan_step.status() == Status::Infeasible);
   CHECK(plan.fallback);
   CHECK(plan.u0()(0) == 3.0);  // no plan yet: hold the last input
+
+  // A state whose predicted cost overflows while the (bounded) QP stays finite:
+  // NumericalFailure, holding the last input.
+  Mpc::Problem bounded = plant();
+  bounded.du_min << -0.1;
+  bounded.du_max << 0.1;
+  Mpc fresh;
+  REQUIRE(fresh.setup(bounded).ok());
+  REQUIRE(
+      fresh
+          .solve(Vector2d(0, 0), Eigen::Matrix<double, 1, 1>(0.5), Eigen::Matrix<double, 1, 1>(0.0))
+          .ok());
+  const ctrl::Outcome huge = fresh.solve(Vector2d(1e160, 0), Eigen::Matrix<double, 1, 1>(0.5),
+                                         Eigen::Matrix<double, 1, 1>(0.0));
+  CHECK(huge.status() == Status::NumericalFailure);
+  CHECK(fresh.plan().fallback);
+  CHECK(fresh.plan().u0()(0) == 0.5);
 }
 
 TEST_CASE("a delta-u step allocates nothing") {
@@ -161,11 +188,101 @@ TEST_CASE("a delta-u step allocates nothing") {
   bool ok = true;
   const long allocations = ctrl_test::count_allocations([&] {
     for (int t = 0; t < 40; ++t) {
-      u = mpc.solve(x, u, r).u0();
-      ok = ok && mpc.plan().status == Status::Optimal;
+      ok = ok && mpc.solve(x, u, r).ok();
+      u = mpc.plan().u0();
       x = p.A * x + p.B * u;
     }
   });
   CHECK(allocations == 0);
   CHECK(ok);
+}
+
+namespace {
+// The continuous plant ẋ₁ = x₂, ẋ₂ = −x₁ − 0.5 x₂ + u (a damped spring-mass), whose zero-order
+// hold discretization is the model of the MPC below.
+struct SpringMass {
+  static constexpr int nx = 2, nu = 1;
+  template <class T>
+  ctrl::Vector<T, 2> operator()(const ctrl::Vector<T, 2>& x, const ctrl::Vector<T, 1>& u) const {
+    return ctrl::Vector<T, 2>(x(1), -x(0) - T(0.5) * x(1) + u(0));
+  }
+};
+}  // namespace
+
+TEST_CASE("DeltaUMpc as a policy: offset-free tracking in closed loop with ctrl::simulate") {
+  Matrix2d Ac;
+  Ac << 0, 1, -1, -0.5;
+  const double dt = 0.1;
+  const auto d = ctrl::discretize_zoh(Ac, Vector2d(0, 1), dt);
+  REQUIRE(d.ok());
+  Mpc::Problem p;
+  p.A = d->A;
+  p.B = d->B;
+  p.C << 1, 0;
+  p.Qy << 10;
+  p.R << 0.1;
+  p.u_min << -2;
+  p.u_max << 2;
+  p.du_min << -0.2;
+  p.du_max << 0.2;
+  Mpc mpc;
+  REQUIRE(mpc.setup(p).ok());
+  CHECK(mpc.last_input()(0) == 0.0);  // zero until set
+  const double r = 0.8, u_start = 0.1;
+  REQUIRE(mpc.set_reference(Eigen::Matrix<double, 1, 1>(r)).ok());
+  REQUIRE(mpc.set_last_input(Eigen::Matrix<double, 1, 1>(u_start)).ok());
+  const auto sim = ctrl::simulate(SpringMass{}, mpc, Vector2d(0, 0), 20.0, dt, 20);
+  REQUIRE(sim.ok());
+  REQUIRE(sim->u.size() == 200);
+  // The same loop by hand on the discrete model: the policy remembered the input it applied.
+  Mpc manual;
+  REQUIRE(manual.setup(p).ok());
+  Vector2d x(0, 0);
+  Eigen::Matrix<double, 1, 1> u(u_start);
+  double max_du = 0;
+  for (std::size_t k = 0; k < sim->u.size(); ++k) {
+    REQUIRE(manual.solve(x, u, Eigen::Matrix<double, 1, 1>(r)).ok());
+    max_du = std::max(max_du, std::abs(manual.plan().u0()(0) - u(0)));
+    u = manual.plan().u0();
+    CHECK(sim->u[k](0) == Approx(u(0)).margin(1e-6));
+    x = p.A * x + p.B * u;
+  }
+  CHECK(max_du <= 0.2 + 1e-12);
+  CHECK(max_du >= 0.2 - 1e-9);  // the increment bound was active at the start
+  // Offset-free: y = r and, at the steady state of the spring, u = x₁ = r.
+  CHECK(sim->x.back()(0) == Approx(r).margin(1e-6));
+  CHECK(sim->x.back()(1) == Approx(0.0).margin(1e-6));
+  CHECK(sim->u.back()(0) == Approx(r).margin(1e-6));
+  CHECK(mpc.last_input()(0) == sim->u.back()(0));
+  CHECK(mpc.reference()(0, 14) == r);
+}
+
+TEST_CASE("DeltaUMpc takes Eigen expressions and names a wrong argument") {
+  const Mpc::Problem p = plant();
+  Mpc mpc, reference;
+  REQUIRE(mpc.setup(p).ok());
+  REQUIRE(reference.setup(p).ok());
+  const Vector2d x(0.2, -0.1);
+  const Eigen::Matrix<double, 1, 1> u(0.3), r(1.0);
+  REQUIRE(reference.solve(x, u, r).ok());
+  // Expressions and run-time sized vectors of the right sizes give the same plan.
+  const Eigen::VectorXd x_dynamic = x;
+  REQUIRE(mpc.solve(0.5 * (2.0 * x_dynamic), u + Eigen::Matrix<double, 1, 1>::Zero(),
+                    Eigen::Matrix<double, 1, 15>::Constant(1.0))
+              .ok());
+  CHECK((mpc.plan().inputs - reference.plan().inputs).lpNorm<Eigen::Infinity>() <= 1e-12);
+  const ctrl::Outcome short_x = mpc.solve(Eigen::VectorXd::Zero(3), u, r);
+  CHECK(short_x.status() == Status::InvalidInput);
+  CHECK(std::string(short_x.message()).find("x must have Nx entries") != std::string::npos);
+  CHECK(mpc.plan().fallback);
+  const ctrl::Outcome wide_r = mpc.solve(x, u, Eigen::MatrixXd::Zero(1, 3));
+  CHECK(wide_r.status() == Status::InvalidInput);
+  CHECK(std::string(wide_r.message()).find("reference") != std::string::npos);
+  CHECK(mpc.set_reference(Eigen::MatrixXd::Zero(2, 15)).status() == Status::InvalidInput);
+  CHECK(mpc.set_reference(Eigen::Matrix<double, 1, 1>(inf)).status() == Status::InvalidInput);
+  CHECK(mpc.set_last_input(Eigen::VectorXd::Zero(2)).status() == Status::InvalidInput);
+  CHECK(mpc.set_last_input(Eigen::Matrix<double, 1, 1>(std::nan(""))).status() ==
+        Status::InvalidInput);
+  CHECK(mpc.set_reference(Eigen::MatrixXd::Constant(1, 15, 0.5)).ok());
+  CHECK(mpc.reference()(0, 3) == 0.5);
 }

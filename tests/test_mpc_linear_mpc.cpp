@@ -40,10 +40,12 @@ TEST_CASE("condensing matches the finite-horizon Riccati recursion without const
   const Eigen::RowVector2d K0 = gain(p.A, p.B, p.R(0), P);
   const Matrix2d P0 = riccati_step(p.A, p.B, p.Q, p.R(0), P);
   for (const Vector2d& x : {Vector2d(1, 0), Vector2d(-2, 3), Vector2d(0.3, -0.7)}) {
-    const auto& plan = mpc.solve(x);
-    REQUIRE(plan.status == Status::Optimal);
+    const ctrl::Outcome plan_step = mpc.solve(x);
+    const auto& plan = mpc.plan();
+    REQUIRE(plan_step.status() == Status::Ok);
     CHECK(plan.u0()(0) == Approx(-(K0 * x)(0)).epsilon(1e-10).margin(1e-12));
-    CHECK(plan.cost == Approx(x.dot(P0 * x)).epsilon(1e-10));  // optimal cost xᵀP₀x
+    // The optimal cost in the ½-weighted convention: ½ x₀ᵀP₀x₀ (half of the book's xᵀP₀x).
+    CHECK(plan.cost == Approx(0.5 * x.dot(P0 * x)).epsilon(1e-10));
     CHECK(plan.states.col(0) == x);
   }
 }
@@ -64,8 +66,9 @@ TEST_CASE("unconstrained MPC with the DARE terminal cost applies the LQR gain") 
   const auto K = ctrl::dlqr(p.A, p.B, p.Q, p.R);  // value().K, u = −Kx
   REQUIRE(K.ok());
   for (const Vector2d& x : {Vector2d(4, 0), Vector2d(-1, 2), Vector2d(0.01, 0.02)}) {
-    const auto& plan = mpc.solve(x);
-    REQUIRE(plan.status == Status::Optimal);
+    const ctrl::Outcome plan_step = mpc.solve(x);
+    const auto& plan = mpc.plan();
+    REQUIRE(plan_step.status() == Status::Ok);
     CHECK(plan.u0()(0) == Approx(-(K.value().K * x)(0)).epsilon(1e-9).margin(1e-12));
     for (int k = 0; k < 20; ++k)  // every predicted input is the LQR one
       CHECK(plan.inputs(0, k) ==
@@ -85,10 +88,12 @@ TEST_CASE("the constrained double integrator's closed loop respects every hard c
     Vector2d x(4, 0);
     int active_velocity = 0;
     for (int t = 0; t < 50; ++t) {
-      const auto& plan = mpc.solve(x);
-      REQUIRE(plan.status == Status::Optimal);
-      const auto& reference = cold.solve(x);
-      REQUIRE(reference.status == Status::Optimal);
+      const ctrl::Outcome plan_step = mpc.solve(x);
+      const auto& plan = mpc.plan();
+      REQUIRE(plan_step.status() == Status::Ok);
+      const ctrl::Outcome reference_step = cold.solve(x);
+      const auto& reference = cold.plan();
+      REQUIRE(reference_step.status() == Status::Ok);
       CHECK((plan.inputs - reference.inputs).lpNorm<Eigen::Infinity>() <= 1e-9);
       for (int k = 0; k <= 20; ++k) {
         CHECK((plan.states.col(k).array() <= p.x_max.array() + 1e-9).all());
@@ -114,8 +119,9 @@ TEST_CASE("warm and shifted starts give the cold plans with fewer iterations") {
     mpc.set_start(starts[s]);
     Vector2d x(4, 0);
     for (int t = 0; t < 50; ++t) {
-      const auto& plan = mpc.solve(x);
-      REQUIRE(plan.status == Status::Optimal);
+      const ctrl::Outcome plan_step = mpc.solve(x);
+      const auto& plan = mpc.plan();
+      REQUIRE(plan_step.status() == Status::Ok);
       total[s] += plan.iterations;
       u[s].push_back(plan.u0()(0));
       x = p.A * x + p.B * plan.u0();
@@ -135,13 +141,15 @@ TEST_CASE("terminal sets: x_N = 0 and a box") {
   const Matrix2d P = dare_by_iteration(A, Vector2d(0, 1), Matrix2d::Identity(), 10.0);
   Mpc<6> mpc;
   REQUIRE(mpc.setup(exercise<6>(P, 0.0)).ok());
-  const auto& plan = mpc.solve(Vector2d(-5.5, 3));
-  REQUIRE(plan.status == Status::Optimal);
+  const ctrl::Outcome plan_step = mpc.solve(Vector2d(-5.5, 3));
+  const auto& plan = mpc.plan();
+  REQUIRE(plan_step.status() == Status::Ok);
   CHECK(plan.states.col(6).norm() <= 1e-10);
   const double equality_cost = plan.cost;  // plan refers to the controller's own plan
   REQUIRE(mpc.setup(exercise<6>(P, 0.25)).ok());
-  const auto& box = mpc.solve(Vector2d(-5.5, 3));
-  REQUIRE(box.status == Status::Optimal);
+  const ctrl::Outcome box_step = mpc.solve(Vector2d(-5.5, 3));
+  const auto& box = mpc.plan();
+  REQUIRE(box_step.status() == Status::Ok);
   CHECK(box.states.col(6).lpNorm<Eigen::Infinity>() <= 0.25 + 1e-10);
   CHECK(box.states.col(6).lpNorm<Eigen::Infinity>() >= 0.25 - 1e-10);  // the bound is active
   CHECK(box.cost < equality_cost);  // a larger terminal set, a lower optimal cost
@@ -153,24 +161,27 @@ TEST_CASE("an infeasible step reports its status and falls back to the shifted p
   Mpc<6> mpc;
   REQUIRE(mpc.setup(exercise<6>(Matrix2d::Identity(), 0.0)).ok());
   // First step with no plan yet: x_N = 0 unreachable from far away.
-  const auto& first = mpc.solve(Vector2d(-5.9, 5));
-  CHECK(first.status == Status::Infeasible);
+  const ctrl::Outcome first_step = mpc.solve(Vector2d(-5.9, 5));
+  const auto& first = mpc.plan();
+  CHECK(first_step.status() == Status::Infeasible);
   CHECK(first.fallback);
   CHECK(first.u0()(0) == 0.0);  // the input nearest to zero in the box
-  const auto& good = mpc.solve(Vector2d(-5.5, 3));
-  REQUIRE(good.status == Status::Optimal);
+  const ctrl::Outcome good_step = mpc.solve(Vector2d(-5.5, 3));
+  const auto& good = mpc.plan();
+  REQUIRE(good_step.status() == Status::Ok);
   const Eigen::Matrix<double, 1, 6> previous = good.inputs;
-  const auto& bad = mpc.solve(Vector2d(-5.9, 5));
-  CHECK(bad.status == Status::Infeasible);
+  const ctrl::Outcome bad_step = mpc.solve(Vector2d(-5.9, 5));
+  const auto& bad = mpc.plan();
+  CHECK(bad_step.status() == Status::Infeasible);
   CHECK(bad.fallback);
-  CHECK(std::string(bad.message).size() > 0);
+  CHECK(std::string(bad_step.message()).size() > 0);
   for (int k = 0; k < 5; ++k)
     CHECK(bad.inputs(0, k) == previous(0, k + 1));
   CHECK(bad.inputs(0, 5) == previous(0, 5));
   CHECK(bad.states.col(0) == Vector2d(-5.9, 5));
   CHECK(bad.states.col(1) == A * Vector2d(-5.9, 5) + Vector2d(0, 1) * bad.inputs(0, 0));
   // And the next feasible step is solved normally again.
-  CHECK(mpc.solve(Vector2d(-5.5, 3)).status == Status::Optimal);
+  CHECK(mpc.solve(Vector2d(-5.5, 3)).status() == Status::Ok);
 }
 
 TEST_CASE("polyhedral rows: G u_k ≤ h acts as an input bound") {
@@ -190,10 +201,12 @@ TEST_CASE("polyhedral rows: G u_k ≤ h acts as an input bound") {
   q.x_max.setConstant(inf);
   REQUIRE(boxed.setup(q).ok());
   const Vector2d x(-3, 0);
-  const auto& a = poly.solve(x);
-  const auto& b = boxed.solve(x);
-  REQUIRE(a.status == Status::Optimal);
-  REQUIRE(b.status == Status::Optimal);
+  const ctrl::Outcome a_step = poly.solve(x);
+  const auto& a = poly.plan();
+  const ctrl::Outcome b_step = boxed.solve(x);
+  const auto& b = boxed.plan();
+  REQUIRE(a_step.status() == Status::Ok);
+  REQUIRE(b_step.status() == Status::Ok);
   CHECK((a.inputs - b.inputs).lpNorm<Eigen::Infinity>() <= 1e-10);
   CHECK(a.inputs.maxCoeff() == Approx(0.3));
   // A state row x1 + x2 ≤ 0.5 on k = 1 … N−1 holds in the prediction.
@@ -201,15 +214,16 @@ TEST_CASE("polyhedral rows: G u_k ≤ h acts as an input bound") {
   p.F << 1, 1;
   p.h << 0.5;
   REQUIRE(poly.setup(p).ok());
-  const auto& c = poly.solve(x);
-  REQUIRE(c.status == Status::Optimal);
+  const ctrl::Outcome c_step = poly.solve(x);
+  const auto& c = poly.plan();
+  REQUIRE(c_step.status() == Status::Ok);
   for (int k = 1; k < 6; ++k)
     CHECK(c.states(0, k) + c.states(1, k) <= 0.5 + 1e-9);
 }
 
 TEST_CASE("setup and step failures") {
   Mpc<6> mpc;
-  CHECK(mpc.solve(Vector2d(1, 1)).status == Status::InvalidInput);  // before setup
+  CHECK(mpc.solve(Vector2d(1, 1)).status() == Status::InvalidInput);  // before setup
   auto p = exercise<6>(Matrix2d::Identity(), inf);
   auto bad = p;
   bad.A(0, 0) = std::nan("");
@@ -232,11 +246,12 @@ TEST_CASE("setup and step failures") {
   bad.Qf.setZero();
   CHECK(mpc.setup(bad).status() == Status::NotConvex);
   REQUIRE(mpc.setup(p).ok());
-  CHECK(mpc.solve(Vector2d(std::nan(""), 0)).status == Status::InvalidInput);
-  CHECK(mpc.solve(Vector2d(-5.5, 3)).status == Status::Optimal);
-  mpc.qp().settings().max_iterations = 0;
-  const auto& capped = mpc.solve(Vector2d(0.9, -4));
-  CHECK(capped.status == Status::MaxIterations);
+  CHECK(mpc.solve(Vector2d(std::nan(""), 0)).status() == Status::InvalidInput);
+  CHECK(mpc.solve(Vector2d(-5.5, 3)).status() == Status::Ok);
+  mpc.qp().options().max_iterations = 0;
+  const ctrl::Outcome capped_step = mpc.solve(Vector2d(0.9, -4));
+  const auto& capped = mpc.plan();
+  CHECK(capped_step.status() == Status::MaxIterations);
   CHECK(capped.fallback);
 }
 
@@ -249,10 +264,136 @@ TEST_CASE("an MPC step allocates nothing") {
   const long allocations = ctrl_test::count_allocations([&] {
     for (int t = 0; t < 50; ++t) {
       const Eigen::Matrix<double, 1, 1> u = mpc(0.1 * t, x);
-      all_optimal = all_optimal && mpc.plan().status == Status::Optimal;
+      all_optimal = all_optimal && !mpc.plan().fallback;
       x = p.A * x + p.B * u;
     }
   });
   CHECK(allocations == 0);
   CHECK(all_optimal);
+}
+
+TEST_CASE("LinearMpc takes Eigen expressions, and its policy form applies the fall-back") {
+  Mpc<6> mpc, reference;
+  const auto p = exercise<6>(Matrix2d::Identity(), 0.0);
+  REQUIRE(mpc.setup(p).ok());
+  REQUIRE(reference.setup(p).ok());
+  REQUIRE(reference.solve(Vector2d(-5.5, 3)).ok());
+  const Eigen::VectorXd x_dynamic = Vector2d(-11, 6);
+  REQUIRE(mpc.solve(0.5 * x_dynamic).ok());
+  CHECK((mpc.plan().inputs - reference.plan().inputs).lpNorm<Eigen::Infinity>() <= 1e-12);
+  const ctrl::Outcome wrong = mpc.solve(Eigen::VectorXd::Zero(3));
+  CHECK(wrong.status() == Status::InvalidInput);
+  CHECK(std::string(wrong.message()).find("x must have Nx entries") != std::string::npos);
+  CHECK(mpc.plan().fallback);
+  // An infeasible state: the call operator returns u_0 of the fall-back plan (the previous
+  // plan shifted by one stage, whose first input was the second one of the last good plan).
+  REQUIRE(mpc.solve(Vector2d(-5.5, 3)).ok());
+  const double second = mpc.plan().inputs(0, 1);
+  const Eigen::Matrix<double, 1, 1> u = mpc(0.0, Vector2d(-5.9, 5));
+  CHECK(mpc.plan().fallback);
+  CHECK(u(0) == second);
+}
+
+TEST_CASE("a QP step length that is not a number fails cleanly (fuzz finding)") {
+  // B's second entry is the smallest normal double and R is negative (H is still positive
+  // definite): the cold solve reached a partial step with no blocking multiplier, and dropped
+  // constraint -1 (an out-of-bounds read). Any status is fine; memory safety and a usable
+  // fall-back are what is checked.
+  using Mpc = ctrl::LinearMpc<double, 2, 1, 5, 1, false>;
+  Mpc::Problem p;
+  p.A << 0, 2.1875, 0, 2.1875;
+  p.B << -5.5, std::numeric_limits<double>::min();
+  p.R << -1;
+  p.F << -6.25e-10, -6.25e-10;
+  p.G << 0.3125;
+  p.h << -0.3125;
+  p.terminal_radius = 0;
+  Mpc mpc;
+  mpc.set_start(MpcStart::Cold);
+  REQUIRE(mpc.setup(p).ok());
+  const ctrl::Outcome out = mpc.solve(Vector2d::Zero());
+  CHECK(out.status() == Status::NumericalFailure);
+  CHECK(mpc.plan().fallback);
+  CHECK(mpc.plan().inputs.allFinite());
+}
+
+TEST_CASE("polyhedral rows hold at every stage, as an independent condensation says") {
+  // Regression: the condensed rows F x_k + G u_k of stages k >= 1 were written down a column of
+  // C instead of along their row. Here the rows bind at later stages; the plan must match the
+  // QP condensed in the test with plain Eigen products and solved by solve_qp.
+  constexpr int N = 5;
+  using Mpc = ctrl::LinearMpc<double, 2, 1, N, 2, false>;
+  Mpc::Problem p;
+  p.A << 1, 0.25, 0, 1;
+  p.B << 0.03125, 0.25;
+  p.R << 0.1;
+  p.F << 1, -3.9375, 0, 1;
+  p.G << 1, 0;
+  p.h << 0.5, 0.3;
+  p.u_min << -3;
+  p.u_max << 3;
+  Mpc mpc;
+  REQUIRE(mpc.setup(p).ok());
+  const Vector2d x0(-1, 0.2);
+  REQUIRE(mpc.solve(x0).ok());
+
+  Eigen::MatrixXd Phi(2 * N, 2), Gamma = Eigen::MatrixXd::Zero(2 * N, N);
+  Eigen::Matrix2d power = p.A;
+  for (int k = 0; k < N; ++k) {
+    Phi.middleRows(2 * k, 2) = power;
+    power = p.A * power;
+    for (int j = 0; j <= k; ++j) {
+      Eigen::Matrix2d Akj = Eigen::Matrix2d::Identity();
+      for (int s = 0; s < k - j; ++s)
+        Akj = p.A * Akj;
+      Gamma.block(2 * k, j, 2, 1) = Akj * p.B;
+    }
+  }
+  Eigen::MatrixXd Qbar = Eigen::MatrixXd::Zero(2 * N, 2 * N);
+  for (int k = 0; k < N; ++k)
+    Qbar.block(2 * k, 2 * k, 2, 2) = k + 1 < N ? p.Q : p.Qf;
+  const Eigen::MatrixXd H =
+      Gamma.transpose() * Qbar * Gamma + p.R(0) * Eigen::MatrixXd::Identity(N, N);
+  const Eigen::VectorXd g = Gamma.transpose() * Qbar * Phi * x0;
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2 * N, N);
+  Eigen::VectorXd upper(2 * N);
+  for (int k = 0; k < N; ++k) {
+    const Eigen::Vector2d free = k == 0
+                                     ? Eigen::Vector2d(p.F * x0)
+                                     : Eigen::Vector2d(p.F * Phi.middleRows(2 * (k - 1), 2) * x0);
+    if (k > 0) C.middleRows(2 * k, 2) = p.F * Gamma.middleRows(2 * (k - 1), 2);
+    C.block(2 * k, k, 2, 1) += p.G;
+    upper.segment(2 * k, 2) = p.h - free;
+  }
+  const Eigen::VectorXd lower = Eigen::VectorXd::Constant(2 * N, -inf);
+  const auto reference = ctrl::solve_qp(H, g, C, lower, upper, Eigen::VectorXd::Constant(N, -3),
+                                        Eigen::VectorXd::Constant(N, 3));
+  REQUIRE(reference.ok());
+  const Eigen::VectorXd rows = C * reference.value() - upper;
+  CHECK(rows.maxCoeff() > -1e-9);  // some row binds, so the test can tell a wrong C
+  for (int k = 0; k < N; ++k) {
+    CHECK(mpc.plan().inputs(0, k) == Approx(reference.value()(k)).margin(1e-9));
+    const Eigen::Vector2d row = p.F * mpc.plan().states.col(k) + p.G * mpc.plan().inputs.col(k);
+    CHECK(row(0) <= p.h(0) + 1e-9);
+    CHECK(row(1) <= p.h(1) + 1e-9);
+  }
+}
+
+TEST_CASE("a state whose cost overflows is NumericalFailure with the nearest-to-zero input") {
+  // Fuzz finding: x = -7.7e269 gave an optimal, finite plan whose reported cost was +inf.
+  using Mpc = ctrl::LinearMpc<double, 2, 1, 5>;
+  Mpc::Problem p;
+  p.A << 1, 0.125, 0, 1;
+  p.B << 0, 0.125;
+  p.u_min << -0.5;
+  p.u_max << 0.5;
+  Mpc mpc;
+  REQUIRE(mpc.setup(p).ok());
+  REQUIRE(mpc.solve(Vector2d(1, 0)).ok());
+  const ctrl::Outcome out = mpc.solve(Vector2d(-7.67162e269, 0));
+  CHECK(out.status() == Status::NumericalFailure);
+  CHECK(mpc.plan().fallback);
+  CHECK(mpc.plan().inputs.cwiseAbs().maxCoeff() == 0.0);
+  // The next ordinary state solves again.
+  CHECK(mpc.solve(Vector2d(1, 0)).ok());
 }

@@ -50,8 +50,9 @@ bool run_exercise(const Matrix2d& Qf, double r_n, double& cost, std::vector<doub
   cost = 0;
   inputs.clear();
   for (int t = 0; t < 20; ++t) {
-    const auto& plan = mpc.solve(x);
-    if (plan.status != Status::Optimal) return false;
+    const ctrl::Outcome plan_step = mpc.solve(x);
+    const auto& plan = mpc.plan();
+    if (plan_step.status() != Status::Ok) return false;
     const double u = plan.u0()(0);
     cost += x.squaredNorm() + 10 * u * u;
     inputs.push_back(u);

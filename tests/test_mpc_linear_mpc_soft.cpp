@@ -33,10 +33,12 @@ TEST_CASE("soft constraints recover the hard optimum when it exists") {
   Vector2d x(4, 0);
   int active = 0;
   for (int t = 0; t < 50; ++t) {
-    const auto& h = hard.solve(x);
-    const auto& s = soft.solve(x);
-    REQUIRE(h.status == Status::Optimal);
-    REQUIRE(s.status == Status::Optimal);
+    const ctrl::Outcome h_step = hard.solve(x);
+    const auto& h = hard.plan();
+    const ctrl::Outcome s_step = soft.solve(x);
+    const auto& s = soft.plan();
+    REQUIRE(h_step.status() == Status::Ok);
+    REQUIRE(s_step.status() == Status::Ok);
     CHECK((h.inputs - s.inputs).lpNorm<Eigen::Infinity>() <= 1e-8);
     CHECK(s.cost == Approx(h.cost).epsilon(1e-10));
     CHECK(soft.slack().lpNorm<Eigen::Infinity>() <= 1e-10);
@@ -54,21 +56,25 @@ TEST_CASE("a disturbed state keeps a soft solution where the hard MPC is infeasi
   REQUIRE(soft.setup(soft_version(hard_problem)).ok());
   // A push to velocity 1.3: the bound |v| ≤ 1 fails at x_1 whatever u_0 (|Δv| ≤ 0.1).
   const Vector2d pushed(0.0, 1.3);
-  const auto& h = hard.solve(pushed);
-  CHECK(h.status == Status::Infeasible);
+  const ctrl::Outcome h_step = hard.solve(pushed);
+  const auto& h = hard.plan();
+  CHECK(h_step.status() == Status::Infeasible);
   CHECK(h.fallback);
-  const auto& s = soft.solve(pushed);
-  REQUIRE(s.status == Status::Optimal);
+  const ctrl::Outcome s_step = soft.solve(pushed);
+  const auto& s = soft.plan();
+  REQUIRE(s_step.status() == Status::Ok);
   CHECK(soft.slack()(1) == Approx(0.2).margin(1e-9));  // the least violation: 1.3 − 0.1 − 1
   CHECK(soft.slack()(0) <= 1e-10);
   CHECK(s.u0()(0) == Approx(-1.0));  // brake as hard as allowed
   // In closed loop the soft MPC brings the velocity back inside and the slack to zero.
   Vector2d x = pushed;
-  for (int t = 0; t < 30; ++t)
-    x = hard_problem.A * x + hard_problem.B * soft.solve(x).u0();
+  for (int t = 0; t < 30; ++t) {
+    soft.solve(x);
+    x = hard_problem.A * x + hard_problem.B * soft.plan().u0();
+  }
   CHECK(std::abs(x(1)) <= 1.0);
   CHECK(soft.slack().lpNorm<Eigen::Infinity>() <= 1e-10);
-  CHECK(hard.solve(x).status == Status::Optimal);
+  CHECK(hard.solve(x).status() == Status::Ok);
 }
 
 TEST_CASE("soft prices must be positive") {

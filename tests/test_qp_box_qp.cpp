@@ -5,6 +5,8 @@
 #include <ctrl/qp/box_qp.hpp>
 #include <limits>
 #include <random>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 #include "support/allocation_counter.hpp"
@@ -138,6 +140,13 @@ TEST_CASE("Box QP failure paths") {
   Hc << 1, 0.9, 0.9, 1;
   CHECK(qp.solve(Hc, Vector<double, 2>(-5, 4), lo, hi, Vector<double, 2>::Zero(), one).status() ==
         Status::MaxIterations);
+  // Fuzz finding: g = DBL_MAX on a free coordinate drives x to -inf; that is not a success.
+  const double inf = std::numeric_limits<double>::infinity();
+  BoxQp<double, 1> scalar;
+  const auto huge = scalar.solve(
+      Matrix<double, 1, 1>(0.375), Vector<double, 1>(std::numeric_limits<double>::max()),
+      Vector<double, 1>(-inf), Vector<double, 1>(inf), Vector<double, 1>::Zero());
+  CHECK(huge.status() == Status::NumericalFailure);
 }
 
 TEST_CASE("Box QP allocates nothing with fixed sizes") {
@@ -153,4 +162,45 @@ TEST_CASE("Box QP allocates nothing with fixed sizes") {
   });
   CHECK(ok);
   CHECK(allocations == 0);
+}
+
+TEST_CASE("solve_box_qp takes Eigen expressions, with fixed and run-time sizes") {
+  // min ½ xᵀHx + gᵀx, H = diag(1, 2), g = (−3, 1) on |x_i| ≤ 1: x₀ = 3 clamps at 1, x₁ = −½.
+  const Eigen::Matrix2d H = Eigen::Vector2d(1, 2).asDiagonal();
+  const auto fixed = solve_box_qp(H, Eigen::Vector2d(-3, 1), -Eigen::Vector2d::Ones(),
+                                  Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero());
+  static_assert(std::is_same_v<std::decay_t<decltype(fixed.value())>, Eigen::Vector2d>);
+  REQUIRE(fixed.ok());
+  CHECK((fixed.value() - Eigen::Vector2d(1, -0.5)).norm() <= 1e-14);
+  const Eigen::MatrixXd Hd = H;
+  const auto dynamic =
+      solve_box_qp(0.5 * (2.0 * Hd), Eigen::VectorXd(Eigen::Vector2d(-3, 1)),
+                   -Eigen::VectorXd::Ones(2), Eigen::VectorXd::Ones(2), Eigen::VectorXd::Zero(2));
+  static_assert(std::is_same_v<std::decay_t<decltype(dynamic.value())>, Eigen::VectorXd>);
+  REQUIRE(dynamic.ok());
+  CHECK((dynamic.value() - Eigen::Vector2d(1, -0.5)).norm() <= 1e-14);
+  const auto sized = solve_box_qp<double, 2>(Hd, Eigen::Vector2d(-3, 1), -Eigen::Vector2d::Ones(),
+                                             Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero());
+  REQUIRE(sized.ok());
+  CHECK(sized.value() == fixed.value());
+  // A wrong size is named; a +∞ lower bound is rejected like a crossed pair.
+  const auto wrong = solve_box_qp(Hd, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(3),
+                                  Eigen::VectorXd::Ones(2), Eigen::VectorXd::Zero(2));
+  CHECK(wrong.status() == Status::InvalidInput);
+  CHECK(std::string(wrong.message()) == "lower must have n entries");
+  const double inf = std::numeric_limits<double>::infinity();
+  CHECK(solve_box_qp(H, Eigen::Vector2d(-3, 1), Eigen::Vector2d(inf, 0), Eigen::Vector2d(inf, 1),
+                     Eigen::Vector2d::Zero())
+            .status() == Status::InvalidInput);
+  // The solver itself with expressions allocates nothing.
+  BoxQp<double, 2> qp;
+  bool ok = false;
+  const long allocations = ctrl_test::count_allocations([&] {
+    ok = qp.solve(2.0 * H, Eigen::Vector2d(-6, 2), -Eigen::Vector2d::Ones(),
+                  Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero())
+             .ok();
+  });
+  CHECK(allocations == 0);
+  REQUIRE(ok);
+  CHECK((qp.solution() - Eigen::Vector2d(1, -0.5)).norm() <= 1e-14);
 }

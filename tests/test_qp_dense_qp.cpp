@@ -6,6 +6,8 @@
 #include <cmath>
 #include <ctrl/qp/dense_qp.hpp>
 #include <limits>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 #include "test_qp_data.hpp"
@@ -265,20 +267,103 @@ TEST_CASE("failure statuses") {
   CHECK(solver.solve(g, l, u, zl, zu).ok());
 }
 
+TEST_CASE("fuzz findings: tiny rows, overflowing multipliers, denormal Hessians") {
+  const double big = std::numeric_limits<double>::max();
+  const VectorXd free_lo = VectorXd::Constant(1, -inf), free_hi = VectorXd::Constant(1, inf);
+  Solver solver;
+  // A row of norm 6.25e-17 with u = 0: z = -0.375 leaves it by 0.375 along its unit normal, so
+  // it must be enforced; the optimum on z >= 0 is z = 0 with y = 0.375 / 6.25e-17.
+  MatrixXd tiny(1, 1);
+  tiny << -6.25e-17;
+  REQUIRE(solver.setup(MatrixXd::Identity(1, 1), tiny).ok());
+  const VectorXd g = VectorXd::Constant(1, 0.375);
+  REQUIRE(solver.solve(g, free_lo, VectorXd::Zero(1), free_lo, free_hi).ok());
+  CHECK(std::abs(solver.z()(0)) <= 1e-12);
+  CHECK(solver.y()(0) == Approx(0.375 / 6.25e-17).epsilon(1e-12));
+
+  // g = DBL_MAX: the optimum z = -1.25 needs the multiplier -4 (0.375 z + g), which overflows.
+  MatrixXd quarter(1, 1);
+  quarter << 0.25;
+  REQUIRE(solver.setup(MatrixXd::Constant(1, 1, 0.375), quarter).ok());
+  const auto huge = solver.solve(VectorXd::Constant(1, big), VectorXd::Constant(1, -0.3125),
+                                 VectorXd::Zero(1), free_lo, free_hi);
+  CHECK(huge.status() == Status::NumericalFailure);
+
+  // A denormal Hessian cannot be factored reliably: refused at setup (1e-300 is still fine).
+  const MatrixXd none(0, 1);
+  CHECK(solver.setup(MatrixXd::Constant(1, 1, 4.94e-324), none).status() == Status::NotConvex);
+  REQUIRE(solver.setup(MatrixXd::Constant(1, 1, 1e-300), none).ok());
+  const VectorXd fixed = VectorXd::Constant(1, 7.25);
+  REQUIRE(solver.solve(VectorXd::Zero(1), VectorXd(0), VectorXd(0), fixed, fixed).ok());
+  CHECK(solver.z()(0) == 7.25);
+}
+
 TEST_CASE("the iteration cap and the time budget stop a solve") {
   const Problem p = load_problems().at(10);
   Solver solver;
   REQUIRE(solver.setup(p.H, p.C).ok());
   REQUIRE(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Cold).ok());
-  const int needed = solver.iterations();
+  const ctrl::Index needed = solver.iterations();
   REQUIRE(needed >= 2);
-  solver.settings().max_iterations = needed - 1;
+  solver.options().max_iterations = needed - 1;
   CHECK(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Cold).status() == Status::MaxIterations);
   CHECK(solver.iterations() == needed - 1);
-  solver.settings().max_iterations = 1000;
-  solver.settings().time_limit = 1e-12;  // spent before the first step
+  solver.options().max_iterations = 1000;
+  solver.options().time_limit = 1e-12;  // spent before the first step
   CHECK(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Cold).status() == Status::TimeLimit);
-  solver.settings().time_limit = 0.0;
+  solver.options().time_limit = 0.0;
   REQUIRE(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Warm).ok());
   CHECK((solver.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+}
+
+TEST_CASE("solve_qp and the solver take Eigen expressions (run-time sizes)") {
+  // min ½ zᵀHz + gᵀz with H = diag(2, 4, 8), g = 1 and the single row z₀ + z₁ + z₂ ≥ 0: the
+  // unconstrained minimizer −H⁻¹g = (−1/2, −1/4, −1/8) violates it, so the row is active:
+  // z_i = (λ − 1)/h_i, and 1ᵀz = 0 gives λ = 1, so z = 0.
+  const MatrixXd H = Eigen::Vector3d(2, 4, 8).asDiagonal();
+  const MatrixXd C = MatrixXd::Ones(1, 3);
+  const VectorXd zl = VectorXd::Constant(3, -inf), zu = VectorXd::Constant(3, inf);
+  const auto r = ctrl::solve_qp(H, VectorXd::Ones(3), C, VectorXd::Zero(1),
+                                VectorXd::Constant(1, inf), zl, zu);
+  static_assert(std::is_same_v<std::decay_t<decltype(r.value())>, VectorXd>);
+  REQUIRE(r.ok());
+  CHECK(r.value().lpNorm<Eigen::Infinity>() <= 1e-14);
+  // Without the row: the unconstrained minimizer, with every argument an expression.
+  const auto free =
+      ctrl::solve_qp(0.5 * (2.0 * H), VectorXd::Ones(3) + VectorXd::Zero(3), MatrixXd::Zero(0, 3),
+                     VectorXd::Zero(0), VectorXd::Zero(0), zl.array().matrix(), zu);
+  REQUIRE(free.ok());
+  CHECK((free.value() - Eigen::Vector3d(-0.5, -0.25, -0.125)).norm() <= 1e-14);
+  Solver solver;
+  REQUIRE(solver.setup(H.transpose(), C).ok());
+  REQUIRE(solver
+              .solve(2.0 * VectorXd::Ones(3), VectorXd::Zero(1), VectorXd::Constant(1, inf),
+                     zl.head(3), zu.tail(3))
+              .ok());
+  CHECK(solver.z().lpNorm<Eigen::Infinity>() <= 1e-14);
+}
+
+TEST_CASE("a wrong size names the argument") {
+  const MatrixXd H = MatrixXd::Identity(3, 3);
+  const MatrixXd C = MatrixXd::Ones(2, 3);
+  Solver solver;
+  const auto message = [](const ctrl::Outcome& o) { return std::string(o.message()); };
+  CHECK(message(solver.setup(MatrixXd::Identity(3, 2), C)) == "H must be square and non-empty");
+  CHECK(message(solver.setup(H, MatrixXd::Ones(2, 4))) == "C must have nz columns (as many as H)");
+  REQUIRE(solver.setup(H, C).ok());
+  const VectorXd n3 = VectorXd::Zero(3), n2 = VectorXd::Zero(2), n1 = VectorXd::Zero(1);
+  CHECK(message(solver.solve(n2, n2, n2, n3, n3)) == "g must have nz entries");
+  CHECK(message(solver.solve(n3, n1, n2, n3, n3)) == "l must have nc entries (one per row of C)");
+  CHECK(message(solver.solve(n3, n2, n3, n3, n3)) == "u must have nc entries (one per row of C)");
+  CHECK(message(solver.solve(n3, n2, n2, n2, n3)) == "zl must have nz entries");
+  CHECK(message(solver.solve(n3, n2, n2, n3, n1)) == "zu must have nz entries");
+  CHECK(solver.solve(n3, n2, n2, n3, n3).ok());
+  CHECK(message(solver.set_working_set(Solver::WorkingSet::Zero(4))) ==
+        "ws must have nc + nz entries");
+  const auto fixed = ctrl::solve_qp<double, 3, 2>(H, n3, C, n2, n2, n3, VectorXd::Zero(4));
+  CHECK(fixed.status() == Status::InvalidInput);
+  CHECK(std::string(fixed.message()) == "zu must have nz entries");
+  CHECK(std::string(
+            ctrl::solve_qp<double, 3, 2>(H, n3, MatrixXd::Ones(1, 3), n2, n2, n3, n3).message()) ==
+        "C must have Nc rows");
 }

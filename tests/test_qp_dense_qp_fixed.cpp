@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <ctrl/qp/dense_qp.hpp>
 #include <limits>
+#include <type_traits>
 
 #include "support/allocation_counter.hpp"
 #include "test_qp_data.hpp"
@@ -19,14 +20,14 @@ void check_fixed(const ctrl_test::Problem& p) {
   using Solver = ctrl::DenseQpSolver<double, Nz, Nc>;
   REQUIRE(p.H.rows() == Nz);
   REQUIRE(p.C.rows() == Nc);
-  const typename Solver::MatrixZ H = p.H;
-  const typename Solver::MatrixCZ C = p.C;
-  const typename Solver::VectorZ g = p.g, zl = p.zl, zu = p.zu;
-  const typename Solver::VectorC l = p.l, u = p.u;
-  typename Solver::VectorC l_bad = l, u_bad = u;
+  const typename Solver::HessianMatrix H = p.H;
+  const typename Solver::ConstraintMatrix C = p.C;
+  const typename Solver::PrimalVector g = p.g, zl = p.zl, zu = p.zu;
+  const typename Solver::ConstraintVector l = p.l, u = p.u;
+  typename Solver::ConstraintVector l_bad = l, u_bad = u;
   l_bad(0) = u_bad(0) = 1e3;  // row 0 pinned far away while z is pinned at z_ref: infeasible
-  const typename Solver::VectorZ z_pin = p.z_ref;
-  const typename Solver::VectorZ g2 = g + Solver::VectorZ::Constant(0.5);
+  const typename Solver::PrimalVector z_pin = p.z_ref;
+  const typename Solver::PrimalVector g2 = g + Solver::PrimalVector::Constant(0.5);
   Solver solver;
   REQUIRE(solver.setup(H, C).ok());
   Status cold = Status::InvalidInput, warm = cold, bad = cold, again = cold;
@@ -37,10 +38,10 @@ void check_fixed(const ctrl_test::Problem& p) {
     again = solver.solve(g, l, u, zl, zu, QpStart::Warm).status();
   });
   CHECK(allocations == 0);
-  CHECK(cold == Status::Optimal);
-  CHECK(warm == Status::Optimal);
+  CHECK(cold == Status::Ok);
+  CHECK(warm == Status::Ok);
   CHECK(bad == Status::Infeasible);
-  REQUIRE(again == Status::Optimal);
+  REQUIRE(again == Status::Ok);
   const Eigen::VectorXd z = solver.z();
   CHECK((z - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
   const Eigen::VectorXd y = solver.y(), w = solver.w();
@@ -64,4 +65,32 @@ TEST_CASE("fixed-size solve_qp") {
   indefinite(0, 0) = -1;
   const auto nc = ctrl::solve_qp<double, 5, 3>(indefinite, p.g, p.C, p.l, p.u, p.zl, p.zu);
   CHECK(nc.status() == Status::NotConvex);
+}
+
+TEST_CASE("fixed-size solve_qp and solver take Eigen expressions without allocating") {
+  // The problem of the run-time-size expression test: H = diag(2, 4, 8), g = 1, rows
+  // z₀ + z₁ + z₂ ≥ 0 (active: z = 0) and z₀ ≤ 10 (inactive).
+  const Eigen::Matrix3d H = Eigen::Vector3d(2, 4, 8).asDiagonal();
+  Eigen::Matrix<double, 2, 3> C;
+  C << 1, 1, 1, 1, 0, 0;
+  const double inf = std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d l(0, -inf), u(inf, 10);
+  const auto r = ctrl::solve_qp(H, Eigen::Vector3d::Ones(), C, l, u,
+                                Eigen::Vector3d::Constant(-inf), Eigen::Vector3d::Constant(inf));
+  static_assert(std::is_same_v<std::decay_t<decltype(r.value())>, Eigen::Vector3d>);
+  REQUIRE(r.ok());
+  CHECK(r.value().lpNorm<Eigen::Infinity>() <= 1e-14);
+  ctrl::DenseQpSolver<double, 3, 2> solver;
+  REQUIRE(solver.setup(2.0 * H, C.eval()).ok());
+  bool ok = false;
+  const long allocations = ctrl_test::count_allocations([&] {
+    ok = solver
+             .solve(2.0 * Eigen::Vector3d::Ones(), l, u.array().matrix(),
+                    Eigen::Vector3d::Constant(-inf), Eigen::Vector3d::Constant(inf))
+             .ok();
+  });
+  CHECK(allocations == 0);
+  REQUIRE(ok);
+  CHECK(solver.z().lpNorm<Eigen::Infinity>() <= 1e-14);
+  CHECK(solver.iterations() >= 1);
 }

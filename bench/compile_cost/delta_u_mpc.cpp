@@ -9,5 +9,6 @@ double probe(const Eigen::Vector2d& x) {
   p.C << 1, 0;
   Mpc mpc;
   if (!mpc.setup(p).ok()) return 0;
-  return mpc.solve(x, Eigen::Matrix<double, 1, 1>::Zero(), Mpc::Reference::Ones().eval()).u0()(0);
+  mpc.solve(x, Eigen::Matrix<double, 1, 1>::Zero(), Mpc::Reference::Ones().eval());
+  return mpc.plan().u0()(0);
 }

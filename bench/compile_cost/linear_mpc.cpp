@@ -11,5 +11,6 @@ double probe(const Eigen::Vector2d& x) {
   p.u_max << 1;
   Mpc mpc;
   if (!mpc.setup(p).ok()) return 0;
-  return mpc.solve(x).u0()(0);
+  mpc.solve(x);
+  return mpc.plan().u0()(0);
 }

@@ -7,18 +7,34 @@
 
 namespace ctrl {
 
-/// Outcome of a numerical routine.
+/// Outcome of a numerical routine. This is the one place where the meaning of each status is
+/// written; a routine's documentation lists which ones it returns and when.
 enum class Status {
-  Ok = 0,            ///< Success; the value is valid.
-  Optimal = Ok,      ///< Success of an optimization (same value as `Ok`).
-  InvalidInput,      ///< Non-finite data, a wrong size, an asymmetric weight, a bad parameter.
-  NotStabilizable,   ///< (A, B) has an uncontrollable mode outside the stable region.
-  NotDetectable,     ///< (A, Q) has an unobservable mode outside the stable region.
-  NotConvex,         ///< A Hessian or weight that must be positive definite is not.
-  Infeasible,        ///< The constraints admit no point.
-  MaxIterations,     ///< An iteration cap was reached before convergence.
-  TimeLimit,         ///< A time budget ran out before convergence.
-  NumericalFailure,  ///< The computation broke down or its result failed the final checks.
+  /// Success, the only success status: the value is valid and passed its own certificate
+  /// (residuals, finite values; for a QP, the KKT conditions).
+  Ok = 0,
+  /// Non-finite data, a wrong size, an asymmetric weight, crossed or NaN bounds, a bad parameter,
+  /// or a call before the object's `setup` succeeded. The message names the wrong argument.
+  InvalidInput,
+  /// (A, B) has an uncontrollable mode outside the stable region.
+  NotStabilizable,
+  /// (A, Q) has an unobservable mode outside the stable region.
+  NotDetectable,
+  /// A Hessian or weight that must be positive definite is not (relative to its own scale):
+  /// for a QP, the Hessian H; for an MPC, the condensed Hessian (R not positive definite); for
+  /// the box QP, the block of H on the free coordinates.
+  NotConvex,
+  /// The constraints admit no point. A QP reports it with a Farkas certificate: multipliers y,
+  /// w with Cᵀy + w = 0 and Σ max(u_i y_i, l_i y_i) + Σ max(zu_j w_j, zl_j w_j) < 0, which no
+  /// feasible z allows.
+  Infeasible,
+  /// An iteration cap (`max_iterations` of the options) was reached before convergence; the
+  /// value is the last iterate the routine documents.
+  MaxIterations,
+  /// A time budget (`time_limit` of the options, seconds) ran out before convergence.
+  TimeLimit,
+  /// The computation broke down or its result failed the final checks (e.g. it is not finite).
+  NumericalFailure,
 };
 
 /// Name of a status, e.g. "NotStabilizable". Never null.
@@ -62,17 +78,26 @@ class Result {
   Result(Status status, const char* message, T value)
       : value_(std::move(value)), status_(status), message_(message) {}
 
+  /// True when the status is `Status::Ok`.
   bool ok() const noexcept { return status_ == Status::Ok; }
+  /// Same as `ok()`.
   explicit operator bool() const noexcept { return ok(); }
+  /// The status of the computation.
   Status status() const noexcept { return status_; }
   /// A short static string: "" on success, otherwise what was wrong.
   const char* message() const noexcept { return message_; }
 
+  /// The value (see the class comment for its meaning on failure).
   const T& value() const& noexcept { return value_; }
+  /// The value, writable.
   T& value() & noexcept { return value_; }
+  /// The value, moved out of a temporary result.
   T&& value() && noexcept { return std::move(value_); }
+  /// Same as `value()`.
   const T& operator*() const& noexcept { return value_; }
+  /// Member access to the value.
   const T* operator->() const noexcept { return &value_; }
+  /// Member access to the value, writable.
   T* operator->() noexcept { return &value_; }
 
  private:
@@ -84,11 +109,17 @@ class Result {
 /// A status and message with no value, for routines that only update state in place.
 class Outcome {
  public:
+  /// Success.
   Outcome() = default;
+  /// The given status with a static message ("" for success).
   Outcome(Status status, const char* message) : status_(status), message_(message) {}
+  /// True when the status is `Status::Ok`.
   bool ok() const noexcept { return status_ == Status::Ok; }
+  /// Same as `ok()`.
   explicit operator bool() const noexcept { return ok(); }
+  /// The status of the call.
   Status status() const noexcept { return status_; }
+  /// A short static string: "" on success, otherwise what was wrong.
   const char* message() const noexcept { return message_; }
 
  private:

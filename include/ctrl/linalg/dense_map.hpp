@@ -36,21 +36,30 @@ using ConstStridedMap = Eigen::Map<const Matrix<Scalar, Dynamic, Dynamic>, 0, Ei
 template <typename Scalar>
 using StridedMap = Eigen::Map<Matrix<Scalar, Dynamic, Dynamic>, 0, Eigen::OuterStride<>>;
 
-/// The strided view of a matrix, map or block with direct access (column-major).
+/// Distance in memory between consecutive columns of m. For a column-major matrix or block it is
+/// the outer stride; a single row (a row vector, or a row of a column-major matrix) is flagged
+/// row-major by Eigen, and its columns are its inner stride apart.
+template <class Derived>
+Index column_stride(const Eigen::DenseBase<Derived>& m) {
+  return Derived::IsRowMajor ? m.derived().innerStride() : m.derived().outerStride();
+}
+
+/// The strided view of a matrix, map or block with direct access (column-major, or one row).
 template <class Derived>
 ConstStridedMap<typename Derived::Scalar> strided_view(const Eigen::DenseBase<Derived>& m) {
   static_assert(!Derived::IsRowMajor || Derived::RowsAtCompileTime == 1,
                 "column-major storage only");
-  return {m.derived().data(), m.rows(), m.cols(), Eigen::OuterStride<>(m.derived().outerStride())};
+  return {m.derived().data(), m.rows(), m.cols(), Eigen::OuterStride<>(column_stride(m))};
 }
 
-/// The writable strided view of a matrix, map or block with direct access (column-major);
+/// The writable strided view of a matrix, map or block with direct access (column-major, or one
+/// row);
 /// takes blocks, which are temporaries, as well as matrices.
 template <class M>
 StridedMap<typename std::decay_t<M>::Scalar> writable_strided_view(M&& m) {
   static_assert(!std::decay_t<M>::IsRowMajor || std::decay_t<M>::RowsAtCompileTime == 1,
                 "column-major storage only");
-  return {m.data(), m.rows(), m.cols(), Eigen::OuterStride<>(m.outerStride())};
+  return {m.data(), m.rows(), m.cols(), Eigen::OuterStride<>(column_stride(m))};
 }
 
 /// The run-time sized view of a plain Eigen matrix or vector (fixed or dynamic size).

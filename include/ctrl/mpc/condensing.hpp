@@ -15,8 +15,8 @@ namespace ctrl {
 /// A^{k−j} B for j ≤ k and zero above.
 template <typename Scalar>
 struct Prediction {
-  Matrix<Scalar, Dynamic, Dynamic> phi;
-  Matrix<Scalar, Dynamic, Dynamic> gamma;
+  Matrix<Scalar, Dynamic, Dynamic> phi;    ///< Φ, N·Nx × Nx: the free response to x_0
+  Matrix<Scalar, Dynamic, Dynamic> gamma;  ///< Γ, N·Nx × N·Nu: the response to U
 };
 
 /// Builds Φ and Γ of eq. 3.55 for x_{k+1} = A x_k + B u_k and a horizon of N ≥ 1 steps. Costs

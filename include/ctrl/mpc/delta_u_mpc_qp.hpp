@@ -10,12 +10,16 @@
 #include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/mpc/condensing.hpp"
+#include "ctrl/qp/arguments.hpp"
 
 namespace ctrl::detail {
 
 /// Sizes of a δu MPC QP: nx states, nu inputs, ny outputs, a horizon of N stages.
 struct DeltaUMpcShape {
-  Index nx, nu, ny, horizon;
+  Index nx;       ///< states
+  Index nu;       ///< inputs
+  Index ny;       ///< outputs
+  Index horizon;  ///< stages N
   /// QP variables: the stacked increments δU.
   Index variables() const { return horizon * nu; }
   /// QP rows: the input box on u_k, then the state box on x_{k+1}, stage by stage.
@@ -43,13 +47,16 @@ template <typename Scalar>
 Outcome check_delta_u_mpc(const DeltaUMpcData<Scalar>& p) {
   if (!all_finite(p.A, p.B, p.C, p.Qy, p.R))
     return {Status::InvalidInput, "A, B, C, Qy or R is not finite"};
-  if (!is_symmetric(p.Qy) || !is_symmetric(p.R))
-    return {Status::InvalidInput, "Qy or R is not symmetric"};
-  if (!((p.u_min.array() <= p.u_max.array()).all()) ||
-      !((p.du_min.array() <= p.du_max.array()).all()) ||
-      !((p.x_min.array() <= p.x_max.array()).all()))
-    return {Status::InvalidInput, "a bound is NaN or crossed"};
-  return {};
+  if (!is_symmetric(p.Qy)) return {Status::InvalidInput, "Qy is not symmetric"};
+  if (!is_symmetric(p.R)) return {Status::InvalidInput, "R is not symmetric"};
+  if (const Outcome u = check_bounds(p.u_min, p.u_max, "u_min, u_max: a bound is NaN or crossed");
+      !u.ok())
+    return u;
+  if (const Outcome du =
+          check_bounds(p.du_min, p.du_max, "du_min, du_max: a bound is NaN or crossed");
+      !du.ok())
+    return du;
+  return check_bounds(p.x_min, p.x_max, "x_min, x_max: a bound is NaN or crossed");
 }
 
 /// The cost terms: with U = E u₋₁ + T δU (eq. 3.60 stacked, T block lower triangular with

@@ -14,14 +14,18 @@
 #include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/mpc/condensing.hpp"
+#include "ctrl/qp/arguments.hpp"
 
 namespace ctrl::detail {
 
 /// Sizes of a linear MPC QP: nx states, nu inputs, a horizon of N stages, np polyhedral rows
 /// per stage, and one slack per state component when the state box is soft.
 struct LinearMpcShape {
-  Index nx, nu, horizon, np;
-  bool soft;
+  Index nx;       ///< states
+  Index nu;       ///< inputs
+  Index horizon;  ///< stages N
+  Index np;       ///< polyhedral rows per stage
+  bool soft;      ///< soft state box (one slack per state component)
   Index slacks() const { return soft ? nx : 0; }
   /// QP variables: the stacked inputs, then the slacks.
   Index variables() const { return horizon * nu + slacks(); }
@@ -54,13 +58,17 @@ Outcome check_linear_mpc(const LinearMpcShape& shape, const LinearMpcData<Scalar
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
   if (!all_finite(p.A, p.B, p.Q, p.R, p.Qf, p.F, p.G))
     return {Status::InvalidInput, "A, B, Q, R, Qf, F or G is not finite"};
-  if (!is_symmetric(p.Q) || !is_symmetric(p.R) || !is_symmetric(p.Qf))
-    return {Status::InvalidInput, "Q, R or Qf is not symmetric"};
-  if (!((p.u_min.array() <= p.u_max.array()).all()) ||
-      !((p.x_min.array() <= p.x_max.array()).all()))
-    return {Status::InvalidInput, "an input or state bound is NaN or crossed"};
-  if (p.h.hasNaN() || (shape.np > 0 && p.h.minCoeff() == -inf))
-    return {Status::InvalidInput, "h is NaN or −∞"};
+  if (!is_symmetric(p.Q)) return {Status::InvalidInput, "Q is not symmetric"};
+  if (!is_symmetric(p.R)) return {Status::InvalidInput, "R is not symmetric"};
+  if (!is_symmetric(p.Qf)) return {Status::InvalidInput, "Qf is not symmetric"};
+  if (const Outcome u = check_bounds(p.u_min, p.u_max, "u_min, u_max: a bound is NaN or crossed");
+      !u.ok())
+    return u;
+  if (const Outcome x = check_bounds(p.x_min, p.x_max, "x_min, x_max: a bound is NaN or crossed");
+      !x.ok())
+    return x;
+  for (Index i = 0; i < shape.np; ++i)
+    if (!valid_bound_pair(-inf, p.h(i))) return {Status::InvalidInput, "h is NaN or −∞"};
   if (!(p.terminal_radius >= Scalar(0))) return {Status::InvalidInput, "r_N is negative or NaN"};
   if (shape.soft &&
       !(p.soft_linear_weight > 0 && p.soft_quadratic_weight > 0 &&

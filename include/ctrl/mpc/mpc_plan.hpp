@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// What one MPC step hands back: the applied input u_0 (eq. 3.53), the predicted inputs and
-/// states over the horizon, the cost, and how the QP went.
+/// What one MPC step leaves behind: the applied input u_0 (eq. 3.53), the predicted inputs and
+/// states over the horizon, the cost and the QP's work. The status of the step is the `Outcome`
+/// its `solve` returns.
 
 #include <ctrl/core/status.hpp>
 #include <ctrl/core/types.hpp>
@@ -22,17 +23,13 @@ struct MpcPlan {
   Matrix<Scalar, Nu, N> inputs = Matrix<Scalar, Nu, N>::Zero();
   /// Predicted states x_0 … x_N, one per column (x_0 the measured state).
   Matrix<Scalar, Nx, N + 1> states = Matrix<Scalar, Nx, N + 1>::Zero();
-  /// Cost of the plan without any slack penalty: eq. 3.57 for `LinearMpc`, eq. 3.61 for
-  /// `DeltaUMpc`.
+  /// Cost of the plan in the ½-weighted convention, without any slack penalty: half of the
+  /// book's eq. 3.57 for `LinearMpc`, half of eq. 3.61 for `DeltaUMpc`.
   Scalar cost = Scalar(0);
-  /// Status of the QP: `Optimal`, or why it failed (then `fallback` is true).
-  Status status = Status::InvalidInput;
-  /// A short static message: "" on success.
-  const char* message = "no step has run";
   /// Working-set changes the QP made.
-  int iterations = 0;
+  Index iterations = 0;
   /// True when the QP failed and the plan is the previous plan shifted by one stage (its last
-  /// input repeated; the first step falls back to the input nearest to zero in the box).
+  /// input repeated; before any plan, the controller's documented hold input).
   bool fallback = false;
 
   /// The input to apply now.
@@ -45,10 +42,28 @@ namespace detail {
 /// stages of `per_stage` entries starting at `first`) one stage earlier; the last stage starts
 /// inactive. The shifted warm start of `LinearMpc` and `DeltaUMpc`.
 template <class WorkingSet>
-void shift_stage_block(WorkingSet& ws, int first, int per_stage, int stages) {
-  for (int k = 0; k < stages; ++k)
-    for (int r = 0; r < per_stage; ++r)
+void shift_stage_block(WorkingSet& ws, Index first, Index per_stage, Index stages) {
+  for (Index k = 0; k < stages; ++k)
+    for (Index r = 0; r < per_stage; ++r)
       ws(first + k * per_stage + r) = k + 1 < stages ? ws(first + (k + 1) * per_stage + r) : 0;
+}
+
+/// The inputs of the fall-back plan of `LinearMpc` and `DeltaUMpc` after a failed step: the
+/// previous plan shifted by one stage (its last input repeated) when there is one, otherwise
+/// `hold` at every stage; marks the plan as a fall-back with the QP's `iterations`. The caller
+/// then re-predicts the states and the cost.
+template <class Plan, class Input>
+void fall_back_inputs(Plan& plan, bool has_plan, const Input& hold, Index iterations) {
+  const Index stages = plan.inputs.cols();
+  if (has_plan) {
+    for (Index k = 0; k + 1 < stages; ++k)
+      plan.inputs.col(k) = plan.inputs.col(k + 1);
+  } else {
+    for (Index k = 0; k < stages; ++k)
+      plan.inputs.col(k) = hold;
+  }
+  plan.iterations = iterations;
+  plan.fallback = true;
 }
 
 }  // namespace detail

@@ -11,18 +11,22 @@
 /// block at the solution is kept, so the caller can form the feedback gain on the free
 /// directions only (the clamped rows of the gain are zero).
 
+#include <Eigen/Core>
 #include <cmath>
 
+#include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/dense_map.hpp"
+#include "ctrl/qp/arguments.hpp"
 
 namespace ctrl {
 
-/// Settings of the projected Newton method (the defaults of the 2014 paper).
+/// Options of the projected Newton method (the defaults of the 2014 paper).
 template <typename Scalar>
 struct BoxQpOptions {
-  int max_iterations = 100;                    ///< Newton iterations before `MaxIterations`
+  Index max_iterations = 100;                  ///< Newton iterations before `MaxIterations`
   Scalar gradient_tolerance = Scalar(1e-8);    ///< stop when ‖∇_free‖ falls below this
   Scalar relative_improvement = Scalar(1e-8);  ///< stop when the decrease is this small
   Scalar step_decrease = Scalar(0.6);          ///< backtracking factor
@@ -30,50 +34,97 @@ struct BoxQpOptions {
   Scalar armijo = Scalar(0.1);                 ///< sufficient-decrease fraction
 };
 
-/// Solver for the box QP with storage for one problem size (fixed N: nothing allocates).
-template <typename Scalar, int N>
+/// Solver for the box QP with storage for one problem size (fixed Nz: nothing allocates).
+template <typename Scalar, int Nz>
 class BoxQp {
  public:
-  using VectorN = Vector<Scalar, N>;
-  using MatrixN = Matrix<Scalar, N, N>;
+  /// A vector of the variables x (and of g and the bounds).
+  using PrimalVector = Vector<Scalar, Nz>;
+  /// The Hessian H, Nz by Nz.
+  using HessianMatrix = SquareMatrix<Scalar, Nz>;
 
-  /// Storage for problems of size n (n = N for fixed sizes).
-  explicit BoxQp(Index n = N)
-      : x_(VectorN::Zero(n)),
-        free_(VectorN::Zero(n)),
+  /// Storage for problems of size n (n = Nz for fixed sizes).
+  explicit BoxQp(Index n = Nz)
+      : x_(PrimalVector::Zero(n)),
+        free_(PrimalVector::Zero(n)),
         grad_(n),
         search_(n),
         trial_(n),
         factor_(n, n) {}
 
   /// Minimizes ½xᵀHx + gᵀx over the box from the start point x0 (projected into the box).
-  /// H must be symmetric; it need only be positive definite on the free coordinates.
-  /// Failure statuses: `InvalidInput` when sizes differ, an entry is not finite or some
-  /// lower > upper; `NotConvex` when the free block of H is not positive definite (the
-  /// solution then holds the last feasible iterate); `MaxIterations` when the cap is reached
-  /// (the solution is feasible and the best found). On success the solution satisfies the
-  /// box exactly and `free_mask()` marks the coordinates not clamped at it.
-  Outcome solve(const MatrixN& H, const VectorN& g, const VectorN& lower, const VectorN& upper,
-                const VectorN& x0, const BoxQpOptions<Scalar>& options = {}) {
+  /// H must be symmetric; it need only be positive definite on the free coordinates. Every
+  /// argument may be an Eigen expression. Failure statuses: `InvalidInput` when a size differs
+  /// from the n given at construction (the message names the argument), an entry is not finite
+  /// or a bound pair fails `detail::valid_bound_pair` (NaN, lower > upper, lower = +∞, upper =
+  /// −∞); `NotConvex` when the free block of H is not positive definite (the solution then
+  /// holds the last feasible iterate); `MaxIterations` when the cap is reached (the solution is
+  /// feasible and the best found); `NumericalFailure` when the solution is not finite (a huge g
+  /// on an unbounded coordinate). On success (`Ok`) the solution is finite, satisfies the box
+  /// exactly, and `free_mask()` marks the coordinates not clamped at it.
+  template <class DH, class DG, class DL, class DU, class DX>
+  Outcome solve(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DG>& g,
+                const Eigen::MatrixBase<DL>& lower, const Eigen::MatrixBase<DU>& upper,
+                const Eigen::MatrixBase<DX>& x0, const BoxQpOptions<Scalar>& options = {}) {
     const Index n = x_.size();
-    if (H.rows() != n || H.cols() != n || g.size() != n || lower.size() != n || upper.size() != n ||
-        x0.size() != n)
-      return {Status::InvalidInput, "box QP sizes differ"};
-    if (!H.allFinite() || !g.allFinite() || !x0.allFinite())
-      return {Status::InvalidInput, "box QP data is not finite"};
-    if ((lower.array() > upper.array()).any() || lower.array().isNaN().any() ||
-        upper.array().isNaN().any())
-      return {Status::InvalidInput, "a lower bound exceeds its upper bound"};
+    if (H.rows() != n || H.cols() != n) return {Status::InvalidInput, "H must be n by n"};
+    if (g.size() != n) return {Status::InvalidInput, "g must have n entries"};
+    if (lower.size() != n) return {Status::InvalidInput, "lower must have n entries"};
+    if (upper.size() != n) return {Status::InvalidInput, "upper must have n entries"};
+    if (x0.size() != n) return {Status::InvalidInput, "x0 must have n entries"};
+    // A matrix of the solver's type is read in place; an expression is evaluated into a
+    // temporary that lives until the solve returns (on the stack with fixed sizes).
+    const HessianMatrix& H_value = H.derived();
+    const PrimalVector& g_value = g.derived();
+    const PrimalVector& lower_value = lower.derived();
+    const PrimalVector& upper_value = upper.derived();
+    h_ = &H_value, g_ = &g_value, lower_ = &lower_value, upper_ = &upper_value;
+    trial_ = x0;
+    return solve_bound(options);
+  }
 
-    x_ = x0.cwiseMax(lower).cwiseMin(upper);
+  /// The minimizer (or the last feasible iterate when solve failed).
+  const PrimalVector& solution() const { return x_; }
+  /// 1 for a free coordinate, 0 for a clamped one, at the last iterate.
+  const PrimalVector& free_mask() const { return free_; }
+  /// Number of Newton iterations of the last solve.
+  Index iterations() const { return iterations_; }
+
+  /// Solves H_ff Y_f = B_f for the free rows, with the clamped rows of the result zero
+  /// (the feedback gain of control-limited DDP). Valid after a solve that reached a free set
+  /// with at least one coordinate; with every coordinate clamped the result is zero.
+  template <class Rhs>
+  void solve_free(Eigen::MatrixBase<Rhs>& rhs) const {
+    for (Index i = 0; i < x_.size(); ++i)
+      if (free_(i) == Scalar(0)) rhs.row(i).setZero();
+    if (free_.sum() > Scalar(0)) cholesky_solve_in_place(factor_, rhs);
+  }
+
+ private:
+  // The solve on the bound arguments h_, g_, lower_, upper_ and the start point in trial_ (one
+  // instantiation per solver type, whatever expressions the caller passes).
+  Outcome solve_bound(const BoxQpOptions<Scalar>& options) {
+    const HessianMatrix& H = *h_;
+    const PrimalVector& g = *g_;
+    const PrimalVector& lower = *lower_;
+    const PrimalVector& upper = *upper_;
+    const Index n = x_.size();
+    iterations_ = 0;
+    if (!all_finite(H, g, trial_)) return {Status::InvalidInput, "H, g or x0 is not finite"};
+    if (const Outcome box = detail::check_bounds<Scalar>(ConstVectorMap<Scalar>(lower.data(), n),
+                                                         ConstVectorMap<Scalar>(upper.data(), n),
+                                                         "lower, upper: a bound is NaN or crossed");
+        !box.ok())
+      return box;
+
+    x_ = trial_.cwiseMax(lower).cwiseMin(upper);
     Scalar value = objective(H, g, x_);
     Scalar old_value = value;
     free_.setConstant(Scalar(-1));  // no factorization yet
-    iterations_ = 0;
-    for (int it = 0; it < options.max_iterations; ++it) {
+    for (Index it = 0; it < options.max_iterations; ++it) {
       iterations_ = it + 1;
       if (it > 0 && old_value - value < options.relative_improvement * std::abs(old_value))
-        return {};
+        return converged();
       old_value = value;
       grad_.noalias() = H * x_;
       grad_ += g;
@@ -87,27 +138,27 @@ class BoxQp {
         free_(i) = f;
         if (!clamped) ++n_free;
       }
-      if (n_free == 0) return {};
+      if (n_free == 0) return converged();
       if (changed && !factor(H)) return {Status::NotConvex, "the free block of H is not definite"};
-      if (grad_.cwiseProduct(free_).norm() < options.gradient_tolerance) return {};
+      if (grad_.cwiseProduct(free_).norm() < options.gradient_tolerance) return converged();
 
       // Newton step on the free coordinates with the clamped ones held: the free part of the
       // minimizer solves H_ff y_f = −(g + H_fc x_c).
-      search_ = x_.cwiseProduct(VectorN::Ones(n) - free_);
+      search_ = x_.cwiseProduct(PrimalVector::Ones(n) - free_);
       trial_.noalias() = H * search_;
       trial_ += g;
       trial_ = -trial_.cwiseProduct(free_);
       cholesky_solve_in_place(factor_, trial_);
       search_ = (trial_ - x_).cwiseProduct(free_);
       const Scalar slope = search_.dot(grad_);
-      if (!(slope < 0)) return {};  // no descent left: at the minimizer to rounding
+      if (!(slope < 0)) return converged();  // no descent left: at the minimizer to rounding
 
       Scalar step = 1;
       trial_ = (x_ + step * search_).cwiseMax(lower).cwiseMin(upper);
       Scalar trial_value = objective(H, g, trial_);
       while ((trial_value - value) / (step * slope) < options.armijo) {
         step *= options.step_decrease;
-        if (step < options.min_step) return {};
+        if (step < options.min_step) return converged();
         trial_ = (x_ + step * search_).cwiseMax(lower).cwiseMin(upper);
         trial_value = objective(H, g, trial_);
       }
@@ -117,31 +168,19 @@ class BoxQp {
     return {Status::MaxIterations, "box QP iteration cap reached"};
   }
 
-  /// The minimizer (or the last feasible iterate when solve failed).
-  const VectorN& solution() const { return x_; }
-  /// 1 for a free coordinate, 0 for a clamped one, at the last iterate.
-  const VectorN& free_mask() const { return free_; }
-  /// Number of Newton iterations of the last solve.
-  int iterations() const { return iterations_; }
-
-  /// Solves H_ff Y_f = B_f for the free rows, with the clamped rows of the result zero
-  /// (the feedback gain of control-limited DDP). Valid after a solve that reached a free set
-  /// with at least one coordinate; with every coordinate clamped the result is zero.
-  template <class Rhs>
-  void solve_free(Eigen::MatrixBase<Rhs>& rhs) const {
-    for (Index i = 0; i < x_.size(); ++i)
-      if (free_(i) == Scalar(0)) rhs.row(i).setZero();
-    if (free_.sum() > Scalar(0)) cholesky_solve_in_place(factor_, rhs);
+  /// Ok for a finite solution; a huge g can drive x to ±∞ (NumericalFailure).
+  Outcome converged() const {
+    if (all_finite(x_)) return {};
+    return {Status::NumericalFailure, "the solution is not finite"};
   }
 
- private:
-  static Scalar objective(const MatrixN& H, const VectorN& g, const VectorN& x) {
+  static Scalar objective(const HessianMatrix& H, const PrimalVector& g, const PrimalVector& x) {
     return x.dot(g) + Scalar(0.5) * x.dot(H * x);
   }
 
   /// Cholesky of D H D + (I − D) with D = diag(free): the free block, identity elsewhere, so
   /// one fixed-size factorization serves every free set.
-  bool factor(const MatrixN& H) {
+  bool factor(const HessianMatrix& H) {
     const Index n = x_.size();
     for (Index j = 0; j < n; ++j)
       for (Index i = 0; i < n; ++i)
@@ -149,13 +188,46 @@ class BoxQp {
     return cholesky_in_place(factor_);
   }
 
-  VectorN x_;
-  VectorN free_;
-  VectorN grad_;
-  VectorN search_;
-  VectorN trial_;
-  MatrixN factor_;  // Cholesky factor of the masked free block (see factor)
-  int iterations_ = 0;
+  PrimalVector x_;
+  PrimalVector free_;
+  PrimalVector grad_;
+  PrimalVector search_;
+  PrimalVector trial_;
+  HessianMatrix factor_;  // Cholesky factor of the masked free block (see factor)
+  Index iterations_ = 0;
+  // The arguments of the running solve (valid only during `solve`).
+  const HessianMatrix* h_ = nullptr;
+  const PrimalVector* g_ = nullptr;
+  const PrimalVector* lower_ = nullptr;
+  const PrimalVector* upper_ = nullptr;
 };
+
+/// One-off box QP with the scalar and size given, `solve_box_qp<double, 3>(H, g, lower, upper,
+/// x0)` (Nz may be `Dynamic`): min ½xᵀHx + gᵀx s.t. lower ≤ x ≤ upper from x0, by `BoxQp`.
+/// Every argument may be an Eigen expression. value() is the minimizer; statuses as
+/// `BoxQp::solve` (value() then holds the last feasible iterate, or zeros when the data were
+/// rejected).
+template <typename Scalar, int Nz, class DH, class DG, class DL, class DU, class DX>
+Result<Vector<Scalar, Nz>> solve_box_qp(const Eigen::MatrixBase<DH>& H,
+                                        const Eigen::MatrixBase<DG>& g,
+                                        const Eigen::MatrixBase<DL>& lower,
+                                        const Eigen::MatrixBase<DU>& upper,
+                                        const Eigen::MatrixBase<DX>& x0,
+                                        const BoxQpOptions<Scalar>& options = {}) {
+  BoxQp<Scalar, Nz> qp(Nz == Dynamic ? g.size() : Nz);
+  const Outcome out = qp.solve(H, g, lower, upper, x0, options);
+  if (!out.ok()) return {out.status(), out.message(), qp.solution()};
+  return Result<Vector<Scalar, Nz>>(qp.solution());
+}
+
+/// `solve_box_qp` with the scalar and the size taken from the arguments (Nz is g's
+/// compile-time size, `Dynamic` for a run-time sized vector).
+template <class DH, class DG, class DL, class DU, class DX>
+Result<Vector<typename DG::Scalar, DG::SizeAtCompileTime>> solve_box_qp(
+    const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DG>& g,
+    const Eigen::MatrixBase<DL>& lower, const Eigen::MatrixBase<DU>& upper,
+    const Eigen::MatrixBase<DX>& x0, const BoxQpOptions<typename DG::Scalar>& options = {}) {
+  return solve_box_qp<typename DG::Scalar, DG::SizeAtCompileTime>(H, g, lower, upper, x0, options);
+}
 
 }  // namespace ctrl

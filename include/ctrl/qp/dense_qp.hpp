@@ -13,6 +13,8 @@
 ///   Hz + g + Cᵀy + w = 0,  y_i ≥ 0 when row i sits at its upper bound, y_i ≤ 0 at its lower
 ///   bound, y_i = 0 when strictly inside (w likewise for the simple bounds).
 /// Bounds may be ±infinity; a row with l_i = u_i (or zl_j = zu_j) is an equality.
+/// The statuses are those of `ctrl/core/status.hpp`: `Ok` means the KKT conditions above hold,
+/// `Infeasible` comes with its Farkas certificate.
 
 #include <Eigen/Core>
 #include <chrono>
@@ -24,7 +26,9 @@
 #include "ctrl/core/tolerance.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/definiteness.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/qp/arguments.hpp"
 
 namespace ctrl {
 
@@ -34,57 +38,170 @@ enum class QpStart {
   Warm,  ///< Start from the working set of the previous solve or of `set_working_set`.
 };
 
-/// Settings of `DenseQpSolver`.
+/// Options of `DenseQpSolver` (and `solve_qp`).
 template <typename Scalar>
-struct QpSettings {
+struct QpOptions {
   /// Cap on the working-set changes of one solve (status `MaxIterations` when reached).
-  int max_iterations = 1000;
+  Index max_iterations = 1000;
   /// A constraint counts as violated when it misses its bound by more than
   /// primal_tolerance · max(1, |bound|) (distance measured along the unit row normal).
   Scalar primal_tolerance = Scalar(1e-10);
   /// Wall-clock budget of one solve in seconds; 0 means none (status `TimeLimit` when spent).
-  double time_limit = 0.0;
+  Scalar time_limit = Scalar(0);
+  /// A constraint normal n counts as linearly dependent on the working set when its component
+  /// outside the span of the active normals is at most dependence_tolerance · ‖n‖ (in the
+  /// metric of H). Such a constraint is skipped when it is consistent and certifies
+  /// infeasibility when it is not.
+  Scalar dependence_tolerance = Scalar(1e4) * std::numeric_limits<Scalar>::epsilon();
+  /// The ratio test of a dual step only considers active inequalities whose entry r_k of the
+  /// dual direction exceeds ratio_tolerance · (1 + max_k |r_k|); smaller entries are rounding.
+  Scalar ratio_tolerance = Scalar(1e3) * std::numeric_limits<Scalar>::epsilon();
 };
 
 /// Dual active-set QP solver that keeps the factorization of H and its working set between
 /// solves, for repeated problems with the same H and C and changing g and bounds (LTI MPC).
 ///
 /// Sizes: Nz variables and Nc general rows, fixed (the default use) or `Dynamic`. With fixed
-/// sizes, `solve` allocates nothing on the heap. `setup` must succeed before `solve`.
+/// sizes, `solve` allocates nothing on the heap. `setup` must succeed before `solve`. Every
+/// matrix and vector argument may be an Eigen expression.
 template <typename Scalar, int Nz, int Nc>
 class DenseQpSolver {
  public:
   /// Number of constraints: Nc general rows followed by Nz simple bounds.
-  static constexpr int Nt = (Nz == Dynamic || Nc == Dynamic) ? Dynamic : Nz + Nc;
-  using VectorZ = Vector<Scalar, Nz>;
-  using VectorC = Vector<Scalar, Nc>;
-  using MatrixZ = SquareMatrix<Scalar, Nz>;
-  using MatrixCZ = Matrix<Scalar, Nc, Nz>;
+  static constexpr int Nt = size_sum(Nz, Nc);
+  /// A vector of the variables z (and of the bound multipliers w).
+  using PrimalVector = Vector<Scalar, Nz>;
+  /// A vector with one entry per row of C (bounds l, u, multipliers y).
+  using ConstraintVector = Vector<Scalar, Nc>;
+  /// The Hessian H, Nz by Nz.
+  using HessianMatrix = SquareMatrix<Scalar, Nz>;
+  /// The constraint matrix C, Nc by Nz.
+  using ConstraintMatrix = Matrix<Scalar, Nc, Nz>;
   /// State of every constraint: entry i < nc is row i of C, entry nc + j is the bound on z_j;
   /// −1 active at its lower bound, +1 active at its upper bound, 0 inactive.
   using WorkingSet = Eigen::Matrix<int, Nt, 1>;
 
-  /// Factors H (once) and stores C. Fails with `InvalidInput` for non-finite or mismatched data
-  /// or an asymmetric H, and `NotConvex` when H is not positive definite.
-  Outcome setup(const MatrixZ& H, const MatrixCZ& C) {
+  /// Factors H (once) and stores C. Fails with `InvalidInput` for non-finite data, a wrong
+  /// size (the message names the argument) or an asymmetric H, and `NotConvex` when H is not
+  /// positive definite relative to its scale (`is_positive_definite`) or is numerically
+  /// singular: a Cholesky pivot below the smallest normal number (a denormal H), or an inverse
+  /// factor that overflows.
+  template <class DH, class DC>
+  Outcome setup(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DC>& C) {
     ready_ = false;
-    if (H.rows() != H.cols() || C.cols() != H.rows() || H.rows() == 0)
-      return {Status::InvalidInput, "H must be square and non-empty, C must have H's columns"};
-    if (!all_finite(H, C)) return {Status::InvalidInput, "H or C is not finite"};
+    if (H.rows() == 0 || H.rows() != H.cols())
+      return {Status::InvalidInput, "H must be square and non-empty"};
+    if (Nz != Dynamic && H.rows() != Nz) return {Status::InvalidInput, "H must be Nz by Nz"};
+    if (C.cols() != H.rows())
+      return {Status::InvalidInput, "C must have nz columns (as many as H)"};
+    if (Nc != Dynamic && C.rows() != Nc) return {Status::InvalidInput, "C must have Nc rows"};
     // The checks and the factorization run on run-time sized copies: setup may allocate, and
     // the code is shared by every fixed size.
-    const DynMatrix h_copy = H;
+    return setup_copies(DynMatrix(H), DynMatrix(C));
+  }
+
+  /// Solves the QP for this g and these bounds. `QpStart::Warm` starts from the last working
+  /// set (or the one given to `set_working_set`); a working set that no longer fits the data is
+  /// trimmed, never trusted, so a warm start cannot stick on an earlier infeasibility.
+  ///
+  /// Statuses: `Ok` (z, y, w satisfy the KKT conditions), `Infeasible` (the certificate
+  /// holds), `MaxIterations`, `TimeLimit` (z is then the last dual-feasible iterate),
+  /// `InvalidInput` (setup missing, a wrong size, NaN, a bound pair that fails
+  /// `detail::valid_bound_pair`: l > u, a lower bound of +∞ or an upper bound of −∞),
+  /// `NumericalFailure` (z, y, w or the objective is not finite, or a step length is not a
+  /// number). The arguments are never modified.
+  template <class DG, class DL, class DU, class DZL, class DZU>
+  Outcome solve(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DL>& l,
+                const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DZL>& zl,
+                const Eigen::MatrixBase<DZU>& zu, QpStart start = QpStart::Warm) {
+    iterations_ = 0;
+    if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
+    if (g.size() != n_) return {Status::InvalidInput, "g must have nz entries"};
+    if (l.size() != m_) return {Status::InvalidInput, "l must have nc entries (one per row of C)"};
+    if (u.size() != m_) return {Status::InvalidInput, "u must have nc entries (one per row of C)"};
+    if (zl.size() != n_) return {Status::InvalidInput, "zl must have nz entries"};
+    if (zu.size() != n_) return {Status::InvalidInput, "zu must have nz entries"};
+    // A vector of the solver's type is read in place; an expression is evaluated into a
+    // temporary that lives until the solve returns (on the stack with fixed sizes).
+    const PrimalVector& g_value = g.derived();
+    const ConstraintVector& l_value = l.derived();
+    const ConstraintVector& u_value = u.derived();
+    const PrimalVector& zl_value = zl.derived();
+    const PrimalVector& zu_value = zu.derived();
+    g_ = &g_value, l_ = &l_value, u_ = &u_value, zl_ = &zl_value, zu_ = &zu_value;
+    return solve_bound(start);
+  }
+
+  /// Sets the working set the next warm solve starts from (entries as in `working_set()`;
+  /// out-of-range values count as inactive). Takes effect at the next `solve(…, Warm)`.
+  /// `InvalidInput` when setup has not succeeded or ws does not have nc + nz entries.
+  Outcome set_working_set(const WorkingSet& ws) {
+    if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
+    if (ws.size() != target_.size()) return {Status::InvalidInput, "ws must have nc + nz entries"};
+    for (Index i = 0; i < ws.size(); ++i)
+      target_(i) = ws(i) < 0 ? -1 : (ws(i) > 0 ? 1 : 0);
+    return {};
+  }
+
+  /// The working set at the end of the last solve.
+  const WorkingSet& working_set() const { return state_; }
+  /// Solution of the last solve (the last iterate when it did not succeed).
+  const PrimalVector& z() const { return z_; }
+  /// Multipliers of the rows of C (sign convention in the file comment).
+  const ConstraintVector& y() const { return y_; }
+  /// Multipliers of the simple bounds.
+  const PrimalVector& w() const { return w_; }
+  /// After `Infeasible`: y and w with Cᵀy + w = 0 and Σ max(u_i y_i, l_i y_i) +
+  /// Σ max(zu_j w_j, zl_j w_j) < 0, which no feasible z allows (Farkas).
+  const ConstraintVector& certificate_y() const { return cert_y_; }
+  /// Bound part of the infeasibility certificate.
+  const PrimalVector& certificate_w() const { return cert_w_; }
+  /// ½ zᵀHz + gᵀz at z.
+  Scalar objective() const { return objective_; }
+  /// Working-set changes made by the last solve.
+  Index iterations() const { return iterations_; }
+  /// Number of active constraints after the last solve.
+  Index active_count() const { return q_; }
+  /// The options (iteration cap, time budget, tolerances), writable between solves.
+  QpOptions<Scalar>& options() { return options_; }
+  /// The options.
+  const QpOptions<Scalar>& options() const { return options_; }
+
+ private:
+  // Run-time sized views of the fixed storage: the heavy expressions below are then the same
+  // types for every size, compiled once, and a view never allocates.
+  using DynMatrix = Matrix<Scalar, Dynamic, Dynamic>;
+  using DynVector = Vector<Scalar, Dynamic>;
+  template <class M>
+  static Eigen::Map<DynMatrix> mat(M& m) {
+    return {m.data(), m.rows(), m.cols()};
+  }
+  template <class V>
+  static Eigen::Map<DynVector> vec(V& v) {
+    return {v.data(), v.size()};
+  }
+  template <class V>
+  static Eigen::Map<const DynVector> cvec(const V& v) {
+    return {v.data(), v.size()};
+  }
+
+  Outcome setup_copies(const DynMatrix& h_copy, const DynMatrix& C) {
+    if (!all_finite(h_copy, C)) return {Status::InvalidInput, "H or C is not finite"};
     if (!is_symmetric(h_copy)) return {Status::InvalidInput, "H is not symmetric"};
-    const Index n = H.rows(), m = C.rows();
+    if (!is_positive_definite(h_copy)) return {Status::NotConvex, "H is not positive definite"};
+    const Index n = h_copy.rows(), m = C.rows();
     resize(n, m);
     DynMatrix factor = h_copy;
     if (!cholesky_in_place(factor)) return {Status::NotConvex, "H is not positive definite"};
-    const auto diag = factor.diagonal();
-    const Scalar low = diag.minCoeff(), high = diag.maxCoeff();  // pivots of H = LLᵀ
-    if (!(low * low > default_check_tolerance<Scalar>() * high * high))
-      return {Status::NotConvex, "H is not positive definite (numerically singular)"};
+    // A pivot below the smallest normal number (a denormal H) leaves L⁻¹ without accuracy and
+    // its products overflow: such an H is numerically singular, whatever its relative test says.
+    for (Index j = 0; j < n; ++j)
+      if (!(factor(j, j) * factor(j, j) >= std::numeric_limits<Scalar>::min()))
+        return {Status::NotConvex, "H is numerically singular (a Cholesky pivot underflows)"};
     DynMatrix j0 = DynMatrix::Identity(n, n);
     lower_transpose_solve_in_place(factor, j0);  // J0 = L⁻ᵀ, so J0ᵀ H J0 = I
+    if (!all_finite(j0))
+      return {Status::NotConvex, "H is numerically singular (its inverse factor overflows)"};
     j0_ = j0;
     for (Index j = 0; j < n; ++j)  // U = Lᵀ
       for (Index i = 0; i < n; ++i)
@@ -100,28 +217,24 @@ class DenseQpSolver {
     return {};
   }
 
-  /// Solves the QP for this g and these bounds. `QpStart::Warm` starts from the last working
-  /// set (or the one given to `set_working_set`); a working set that no longer fits the data is
-  /// trimmed, never trusted, so a warm start cannot stick on an earlier infeasibility.
-  ///
-  /// Statuses: `Optimal` (z, y, w satisfy the KKT conditions), `Infeasible` (the certificate
-  /// holds), `MaxIterations`, `TimeLimit` (z is then the last dual-feasible iterate),
-  /// `InvalidInput` (setup missing, wrong sizes, NaN, l > u, a lower bound of +∞ or an upper
-  /// bound of −∞), `NumericalFailure` (the result is not finite). The arguments are never
-  /// modified.
-  Outcome solve(const VectorZ& g, const VectorC& l, const VectorC& u, const VectorZ& zl,
-                const VectorZ& zu, QpStart start = QpStart::Warm) {
-    iterations_ = 0;
-    if (!ready_) return fail(Status::InvalidInput, "setup has not succeeded");
+  // The solve on the bound arguments g_, l_, u_, zl_, zu_ (one instantiation per solver type,
+  // whatever expressions the caller passes).
+  Outcome solve_bound(QpStart start) {
     const Index n = n_, m = m_;
-    if (g.size() != n || l.size() != m || u.size() != m || zl.size() != n || zu.size() != n)
-      return fail(Status::InvalidInput, "g, l, u, zl, zu have the wrong sizes");
-    if (!all_finite(g)) return fail(Status::InvalidInput, "g is not finite");
-    for (Index i = 0; i < m; ++i)
-      if (!bounds_valid(l(i), u(i))) return fail(Status::InvalidInput, "bad bounds l, u on Cz");
-    for (Index j = 0; j < n; ++j)
-      if (!bounds_valid(zl(j), zu(j))) return fail(Status::InvalidInput, "bad bounds zl, zu on z");
-    g_ = &g, l_ = &l, u_ = &u, zl_ = &zl, zu_ = &zu;
+    const auto& g = *g_;
+    const auto& l = *l_;
+    const auto& u = *u_;
+    const auto& zl = *zl_;
+    const auto& zu = *zu_;
+    if (!all_finite(g)) return {Status::InvalidInput, "g is not finite"};
+    if (const Outcome rows =
+            detail::check_bounds<Scalar>(cvec(l), cvec(u), "l, u: a bound on Cz is NaN or crossed");
+        !rows.ok())
+      return rows;
+    if (const Outcome box = detail::check_bounds<Scalar>(cvec(zl), cvec(zu),
+                                                         "zl, zu: a bound on z is NaN or crossed");
+        !box.ok())
+      return box;
     const auto clock_start = std::chrono::steady_clock::now();
 
     if (start == QpStart::Cold) {
@@ -168,12 +281,11 @@ class DenseQpSolver {
         const Scalar lo = id < m ? l(id) : zl(id - m), hi = id < m ? u(id) : zu(id - m);
         const Scalar value = id < m ? cz_(id) : z_(id - m);
         const Scalar scale = id < m ? row_norm_(id) : Scalar(1);
-        if (value < lo - tolerance(lo)) {
-          const Scalar v = (lo - value) / scale;
-          if (v > p_violation) p_violation = v, p = id, p_side = -1;
-        } else if (value > hi + tolerance(hi)) {
-          const Scalar v = (value - hi) / scale;
-          if (v > p_violation) p_violation = v, p = id, p_side = 1;
+        const Scalar below = (lo - value) / scale, above = (value - hi) / scale;
+        if (below > tolerance(lo / scale)) {
+          if (below > p_violation) p_violation = below, p = id, p_side = -1;
+        } else if (above > tolerance(hi / scale)) {
+          if (above > p_violation) p_violation = above, p = id, p_side = 1;
         }
       }
       if (p < 0) {
@@ -188,11 +300,11 @@ class DenseQpSolver {
       Scalar slack = p_side * (bound(p, p_side) - (p < m ? cz_(p) : z_(p - m)));
       Scalar mult_p = Scalar(0);
       for (;;) {
-        if (iterations_ >= settings_.max_iterations)
+        if (iterations_ >= options_.max_iterations)
           return finish(Status::MaxIterations, "iteration cap reached");
-        if (settings_.time_limit > 0.0 &&
+        if (options_.time_limit > Scalar(0) &&
             std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count() >
-                settings_.time_limit)
+                static_cast<double>(options_.time_limit))
           return finish(Status::TimeLimit, "time budget spent");
         ++iterations_;
         normal_in_basis(p, p_side);  // d = Jᵀ n_p
@@ -210,7 +322,7 @@ class DenseQpSolver {
         Scalar t1 = inf;
         Index leave = -1;
         const Scalar r_tol =
-            Scalar(1e3) * std::numeric_limits<Scalar>::epsilon() *
+            options_.ratio_tolerance *
             (Scalar(1) + (q_ > 0 ? vec(r_).head(q_).cwiseAbs().maxCoeff() : Scalar(0)));
         for (Index k = 0; k < q_; ++k) {
           if (is_equality(active_id_(k)) || !(r_(k) > r_tol)) continue;
@@ -240,73 +352,22 @@ class DenseQpSolver {
           append(p, p_side, mult_p);
           break;
         }
-        drop(leave);  // partial step: a multiplier reached zero
+        // Partial step: a multiplier reached zero. Without a blocking multiplier the primal step
+        // length was not a number (data at the edge of the floating-point range).
+        if (leave < 0) return finish(Status::NumericalFailure, "the step length is not finite");
+        drop(leave);
       }
     }
-    return finish(Status::Optimal, "");
+    return finish(Status::Ok, "");
   }
 
-  /// Sets the working set the next warm solve starts from (entries as in `working_set()`;
-  /// out-of-range values count as inactive). Takes effect at the next `solve(…, Warm)`.
-  Outcome set_working_set(const WorkingSet& ws) {
-    if (!ready_ || ws.size() != target_.size())
-      return {Status::InvalidInput, "working set has the wrong size or setup has not succeeded"};
-    for (Index i = 0; i < ws.size(); ++i)
-      target_(i) = ws(i) < 0 ? -1 : (ws(i) > 0 ? 1 : 0);
-    return {};
-  }
-
-  /// The working set at the end of the last solve.
-  const WorkingSet& working_set() const { return state_; }
-  /// Solution of the last solve (the last iterate when it did not succeed).
-  const VectorZ& z() const { return z_; }
-  /// Multipliers of the rows of C (sign convention in the file comment).
-  const VectorC& y() const { return y_; }
-  /// Multipliers of the simple bounds.
-  const VectorZ& w() const { return w_; }
-  /// After `Infeasible`: y and w with Cᵀy + w = 0 and Σ max(u_i y_i, l_i y_i) +
-  /// Σ max(zu_j w_j, zl_j w_j) < 0, which no feasible z allows (Farkas).
-  const VectorC& certificate_y() const { return cert_y_; }
-  /// Bound part of the infeasibility certificate.
-  const VectorZ& certificate_w() const { return cert_w_; }
-  /// ½ zᵀHz + gᵀz at z.
-  Scalar objective() const { return objective_; }
-  /// Working-set changes made by the last solve.
-  int iterations() const { return iterations_; }
-  /// Number of active constraints after the last solve.
-  Index active_count() const { return q_; }
-  QpSettings<Scalar>& settings() { return settings_; }
-  const QpSettings<Scalar>& settings() const { return settings_; }
-
- private:
-  // Run-time sized views of the fixed storage: the heavy expressions below are then the same
-  // types for every size, compiled once, and a view never allocates.
-  using DynMatrix = Matrix<Scalar, Dynamic, Dynamic>;
-  using DynVector = Vector<Scalar, Dynamic>;
-  template <class M>
-  static Eigen::Map<DynMatrix> mat(M& m) {
-    return {m.data(), m.rows(), m.cols()};
-  }
-  template <class V>
-  static Eigen::Map<DynVector> vec(V& v) {
-    return {v.data(), v.size()};
-  }
-  template <class V>
-  static Eigen::Map<const DynVector> cvec(const V& v) {
-    return {v.data(), v.size()};
-  }
-
-  static bool bounds_valid(Scalar lo, Scalar hi) {
-    const Scalar inf = std::numeric_limits<Scalar>::infinity();
-    return !std::isnan(lo) && !std::isnan(hi) && lo <= hi && lo != inf && hi != -inf;
-  }
-  static Scalar dependence_tol2() {
-    const Scalar e = Scalar(1e4) * std::numeric_limits<Scalar>::epsilon();
+  Scalar dependence_tol2() const {
+    const Scalar e = options_.dependence_tolerance;
     return e * e;
   }
   Scalar tolerance(Scalar b) const {
     const Scalar a = std::abs(b);
-    return settings_.primal_tolerance * (a > Scalar(1) && std::isfinite(a) ? a : Scalar(1));
+    return options_.primal_tolerance * (a > Scalar(1) && std::isfinite(a) ? a : Scalar(1));
   }
   Scalar lower(Index id) const { return id < m_ ? (*l_)(id) : (*zl_)(id - m_); }
   Scalar upper(Index id) const { return id < m_ ? (*u_)(id) : (*zu_)(id - m_); }
@@ -456,48 +517,66 @@ class DenseQpSolver {
     vec(v_).noalias() = mat(upper_).template triangularView<Eigen::Upper>() * vec(z_);
     objective_ = Scalar(0.5) * vec(v_).squaredNorm() + cvec(*g_).dot(vec(z_));
     target_ = state_;
-    if (status == Status::Ok && !vec(z_).allFinite())
-      return {Status::NumericalFailure, "the solution is not finite"};
+    if (status == Status::Ok && !all_finite(vec(z_), vec(y_), vec(w_), objective_))
+      return {Status::NumericalFailure, "the solution or a multiplier is not finite"};
     return {status, message};
   }
 
-  Outcome fail(Status status, const char* message) { return {status, message}; }
-
   Index n_ = Nz == Dynamic ? 0 : Nz, m_ = Nc == Dynamic ? 0 : Nc;
-  QpSettings<Scalar> settings_{};
-  MatrixZ j0_, j_, r_mat_, upper_;
+  QpOptions<Scalar> options_{};
+  HessianMatrix j0_, j_, r_mat_, upper_;
   Matrix<Scalar, Nc, Nz> c_;
-  VectorC row_norm_, cz_;
+  ConstraintVector row_norm_, cz_;
   Eigen::Matrix<Index, Nz, 1> active_id_;
   Eigen::Matrix<int, Nz, 1> active_side_;
-  VectorZ mult_, d_, r_, step_, v_, z_, w_, cert_w_;
-  VectorC y_, cert_y_;
+  PrimalVector mult_, d_, r_, step_, v_, z_, w_, cert_w_;
+  ConstraintVector y_, cert_y_;
   WorkingSet state_, target_;
   Index q_ = 0;
-  int iterations_ = 0;
+  Index iterations_ = 0;
   Scalar objective_ = Scalar(0);
   bool ready_ = false;
-  const VectorZ* g_ = nullptr;
-  const VectorC* l_ = nullptr;
-  const VectorC* u_ = nullptr;
-  const VectorZ* zl_ = nullptr;
-  const VectorZ* zu_ = nullptr;
+  // The arguments of the running solve (valid only during `solve`).
+  const PrimalVector* g_ = nullptr;
+  const ConstraintVector* l_ = nullptr;
+  const ConstraintVector* u_ = nullptr;
+  const PrimalVector* zl_ = nullptr;
+  const PrimalVector* zu_ = nullptr;
 };
 
-/// One-off solve of min ½ zᵀHz + gᵀz s.t. l ≤ Cz ≤ u, zl ≤ z ≤ zu (see `DenseQpSolver`).
-/// value() is z; statuses as `DenseQpSolver::setup` and `solve` (value() then holds the last
-/// iterate, or zeros when the data were rejected).
-template <typename Scalar, int Nz, int Nc>
-Result<Vector<Scalar, Nz>> solve_qp(const SquareMatrix<Scalar, Nz>& H, const Vector<Scalar, Nz>& g,
-                                    const Matrix<Scalar, Nc, Nz>& C, const Vector<Scalar, Nc>& l,
-                                    const Vector<Scalar, Nc>& u, const Vector<Scalar, Nz>& zl,
-                                    const Vector<Scalar, Nz>& zu) {
+/// One-off solve of min ½ zᵀHz + gᵀz s.t. l ≤ Cz ≤ u, zl ≤ z ≤ zu with the sizes given:
+/// `solve_qp<double, 5, 3>(H, g, C, l, u, zl, zu)` (Nz or Nc may be `Dynamic`). Every argument
+/// may be an Eigen expression. value() is z; statuses as `DenseQpSolver::setup` and `solve`
+/// (value() then holds the last iterate, or zeros when the data were rejected).
+template <typename Scalar, int Nz, int Nc, class DH, class DG, class DC, class DL, class DU,
+          class DZL, class DZU>
+Result<Vector<Scalar, Nz>> solve_qp(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DG>& g,
+                                    const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DL>& l,
+                                    const Eigen::MatrixBase<DU>& u,
+                                    const Eigen::MatrixBase<DZL>& zl,
+                                    const Eigen::MatrixBase<DZU>& zu,
+                                    const QpOptions<Scalar>& options = {}) {
   DenseQpSolver<Scalar, Nz, Nc> solver;
+  solver.options() = options;
   const Outcome set = solver.setup(H, C);
-  if (!set.ok()) return {set.status(), set.message(), Vector<Scalar, Nz>::Zero(g.size())};
+  if (!set.ok())
+    return {set.status(), set.message(), Vector<Scalar, Nz>::Zero(Nz == Dynamic ? H.cols() : Nz)};
   const Outcome solved = solver.solve(g, l, u, zl, zu, QpStart::Cold);
   if (!solved.ok()) return {solved.status(), solved.message(), solver.z()};
   return Result<Vector<Scalar, Nz>>(solver.z());
+}
+
+/// `solve_qp` with the scalar and the sizes taken from the arguments: Nz is H's compile-time
+/// row count, Nc is C's (`Dynamic` for run-time sized matrices), so
+/// `solve_qp(H, VectorXd::Ones(3), C, l, u, zl, zu)` solves with run-time sizes.
+template <class DH, class DG, class DC, class DL, class DU, class DZL, class DZU>
+Result<Vector<typename DH::Scalar, DH::RowsAtCompileTime>> solve_qp(
+    const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DC>& C,
+    const Eigen::MatrixBase<DL>& l, const Eigen::MatrixBase<DU>& u,
+    const Eigen::MatrixBase<DZL>& zl, const Eigen::MatrixBase<DZU>& zu,
+    const QpOptions<typename DH::Scalar>& options = {}) {
+  return solve_qp<typename DH::Scalar, DH::RowsAtCompileTime, DC::RowsAtCompileTime>(
+      H, g, C, l, u, zl, zu, options);
 }
 
 }  // namespace ctrl
