@@ -3,7 +3,7 @@
 // ū = 0; P and K come from iterating the Riccati recursion from P = 0 until
 // max|P_k − P_{k−1}| < 1e-4 and from dare, with Q = I₄, R = 1. The nonlinear continuous
 // cart-pole is then simulated under u = −K(s − s̄) sampled at 10 Hz from s = (0, 3π/4, 0, 0).
-// Writes cartpole_lqr.csv.
+// Writes cartpole_lqr.csv and prints its path.
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   const ctrl::Matrix<double, 4, 4> Q = ctrl::Matrix<double, 4, 4>::Identity();
   const ctrl::Matrix<double, 1, 1> R = ctrl::Matrix<double, 1, 1>::Identity();
   const auto iterated =
-      ctrl::iterate_riccati(lin.A, lin.B, Q, R, ctrl::Matrix<double, 4, 4>::Zero().eval(), 1e-4);
+      ctrl::iterate_riccati(lin.A, lin.B, Q, R, ctrl::Matrix<double, 4, 4>::Zero(), 1e-4);
   const auto exact = ctrl::dare(lin.A, lin.B, Q, R);
   if (!iterated.ok() || !exact.ok()) {
     std::printf("design failed: %s / %s\n", iterated.message(), exact.message());
@@ -56,8 +56,8 @@ int main(int argc, char** argv) {
   const ctrl::Matrix<double, 1, 4> Kd =
       (R + lin.B.transpose() * Pd * lin.B).inverse() * lin.B.transpose() * Pd * lin.A;  // (3.23)
   std::printf(
-      "Riccati iteration from P = 0 (%d iterations, tol 1e-4): K = [%.2f, %.2f, %.2f, %.2f]\n",
-      iterated->iterations, Ki(0), Ki(1), Ki(2), Ki(3));
+      "Riccati iteration from P = 0 (%ld iterations, tol 1e-4): K = [%.2f, %.2f, %.2f, %.2f]\n",
+      static_cast<long>(iterated->iterations), Ki(0), Ki(1), Ki(2), Ki(3));
   std::printf("dare:                                            K = [%.2f, %.2f, %.2f, %.2f]\n",
               Kd(0), Kd(1), Kd(2), Kd(3));
   std::printf(
@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
     std::printf("simulation failed: %s\n", sim.message());
     return 1;
   }
-  std::ofstream csv(out_dir + "/cartpole_lqr.csv");
+  const std::string csv_path = out_dir + "/cartpole_lqr.csv";
+  std::ofstream csv(csv_path);
   csv << "t,x,theta,xdot,thetadot,u\n";
   const auto& tr = sim.value();
   double peak_u = 0;
@@ -87,5 +88,10 @@ int main(int argc, char** argv) {
       "from s0 = (0, 3pi/4, 0, 0) at 10 Hz: s(30) - s_bar = (%.1e, %.1e, %.1e, %.1e), "
       "peak |u| = %.1f N\n",
       e(0), e(1), e(2), e(3), peak_u);
+  if (!csv) {
+    std::printf("could not write %s\n", csv_path.c_str());
+    return 1;
+  }
+  std::printf("wrote %s\n", csv_path.c_str());
   return 0;
 }

@@ -1,11 +1,12 @@
 // Exercise 2, part 4: LQR tracking of x̄(t) = a sin(2πt/T) (a = 10, T = 10) with the pendulum
 // kept upright (θ̄ = π, ū = 0), starting upright at s(0) = (0, π, 0, 0), on the nonlinear
-// continuous cart-pole sampled at 10 Hz. The tracking policy u = ū_t − K_t (s − s̄_t) (eq. 3.38)
-// linearizes the Euler map (dt = 0.1) along s̄ (eq. 3.44; along this reference the Jacobians
-// are those of the upright state) with terminal weight the DARE solution, for Q = I and
-// Q = 10 I; a third run with Q = 10 I also feeds the reference's defects c_t = f(s̄_t, ū_t) −
-// s̄_{t+1} forward (eq. 3.28), which the plain design ignores. Prints the RMS tracking error of each
-// state; writes cartpole_tracking.csv.
+// continuous cart-pole sampled at 10 Hz. The tracking policy u = ū_t − K_t (s − s̄_t) (eq. 3.38,
+// returned as an AffinePolicy) linearizes the Euler map (dt = 0.1) along s̄ (eq. 3.44; along this
+// reference the Jacobians are those of the upright state) with terminal weight the DARE solution,
+// for Q = I and Q = 10 I; a third run with Q = 10 I also feeds the reference's defects
+// c_t = f(s̄_t, ū_t) − s̄_{t+1} forward (eq. 3.28, folded into the policy's nominal input), which
+// the plain design ignores. Prints the RMS tracking error of each state and the path of the CSV
+// file it writes, cartpole_tracking.csv.
 
 #include <cmath>
 #include <cstdio>
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
       std::printf("dare failed: %s\n", Pf.message());
       return 1;
     }
-    ctrl::TrackingOptions options;
+    ctrl::TrackingOptions<double> options;
     options.account_for_defects = c.defects;
     const auto policy = ctrl::tracking_lqr(euler, s_bar, u_bar, kDt, Q, R, Pf.value(), options);
     if (!policy.ok()) {
@@ -83,7 +84,8 @@ int main(int argc, char** argv) {
                 rms(2), rms(3));
     runs.push_back(sim.value());
   }
-  std::ofstream csv(out_dir + "/cartpole_tracking.csv");
+  const std::string csv_path = out_dir + "/cartpole_tracking.csv";
+  std::ofstream csv(csv_path);
   csv << "t,x_ref,theta_ref,xdot_ref,thetadot_ref";
   for (const char* tag : {"q1", "q10", "q10ff"})
     for (const char* v : {"x", "theta", "xdot", "thetadot", "u"})
@@ -99,5 +101,10 @@ int main(int argc, char** argv) {
     }
     csv << '\n';
   }
+  if (!csv) {
+    std::printf("could not write %s\n", csv_path.c_str());
+    return 1;
+  }
+  std::printf("wrote %s\n", csv_path.c_str());
   return 0;
 }

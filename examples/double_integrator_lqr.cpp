@@ -2,7 +2,7 @@
 // closed form is P = [[√3, 1], [1, √3]], K = [1, √3]. Prints care's P, K = R⁻¹BᵀP (eq. 3.12) and
 // the eigenvalues of A − BK; then solves the finite-horizon problem (eqs. 3.15–3.16, Qf = 0, tf =
 // 10) by the differential Riccati equation, shows K(t) approaching K as t moves away from tf, and
-// simulates both policies from x0 = (1, 0). Writes double_integrator_lqr.csv.
+// simulates both policies from x0 = (1, 0). Writes double_integrator_lqr.csv and prints its path.
 
 #include <Eigen/LU>
 #include <cmath>
@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
       s.eigenvalues(1).imag());
 
   const double tf = 10.0;
-  const auto dre = ctrl::continuous_finite_horizon_lqr(A, B, Q, R, M2::Zero().eval(), tf, 2000);
+  const auto dre = ctrl::continuous_finite_horizon_lqr(A, B, Q, R, M2::Zero(), tf, 2000);
   if (!dre.ok()) {
     std::printf("DRE failed: %s\n", dre.message());
     return 1;
@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
     std::printf("simulation failed\n");
     return 1;
   }
-  std::ofstream csv(out_dir + "/double_integrator_lqr.csv");
+  const std::string csv_path = out_dir + "/double_integrator_lqr.csv";
+  std::ofstream csv(csv_path);
   csv << "t,x_inf,v_inf,u_inf,x_fin,v_fin,u_fin,k1_fin,k2_fin,k1_inf,k2_inf\n";
   const auto& a = infinite.value();
   const auto& b = finite.value();
@@ -88,5 +89,10 @@ int main(int argc, char** argv) {
   }
   std::printf("from x0 = (1, 0): |x(%.0f)| = %.2e (infinite-horizon K), %.2e (K(t) of the DRE)\n",
               tf, a.x.back().norm(), b.x.back().norm());
+  if (!csv) {
+    std::printf("could not write %s\n", csv_path.c_str());
+    return 1;
+  }
+  std::printf("wrote %s\n", csv_path.c_str());
   return 0;
 }

@@ -62,7 +62,7 @@ TEST_CASE("scalar care and dare match their quadratic roots", "[are]") {
 }
 
 TEST_CASE("the scalar cross term shifts a and q as the closed form says", "[are]") {
-  // With N: a → a − b n / r, q → q − n² / r in the scalar roots.
+  // With S: a → a − b s / r, q → q − s² / r in the scalar roots.
   const double a = 0.7, b = 1.3, q = 2.0, r = 0.5, n = 0.4;
   const double ab = a - b * n / r, qb = q - n * n / r;
   const auto pc = ctrl::care(scalar(a), scalar(b), scalar(q), scalar(r), scalar(n));
@@ -99,23 +99,23 @@ TEST_CASE("the checks report each violated precondition", "[are]") {
   const V2 B(0, 1);
   const M2 Q = M2::Identity();
   const M1 R = scalar(1);
-  const V2 N(0.1, 0.2);
+  const V2 S(0.1, 0.2);
   for (const bool discrete : {false, true}) {
     INFO((discrete ? "dare" : "care"));
     const auto solve = [discrete](const M2& a, const V2& b, const M2& q, const M1& r) {
       return discrete ? ctrl::dare(a, b, q, r) : ctrl::care(a, b, q, r);
     };
-    const auto solve_n = [discrete](const M2& a, const V2& b, const M2& q, const M1& r,
+    const auto solve_s = [discrete](const M2& a, const V2& b, const M2& q, const M1& r,
                                     const V2& n) {
       return discrete ? ctrl::dare(a, b, q, r, n) : ctrl::care(a, b, q, r, n);
     };
     REQUIRE(solve(A, B, Q, R).ok());
-    REQUIRE(solve_n(A, B, Q, R, N).ok());
+    REQUIRE(solve_s(A, B, Q, R, S).ok());
 
     M2 bad = A;
     bad(0, 1) = std::numeric_limits<double>::quiet_NaN();
     CHECK(solve(bad, B, Q, R).status() == Status::InvalidInput);
-    CHECK(solve_n(A, B, Q, R, V2(0, std::numeric_limits<double>::infinity())).status() ==
+    CHECK(solve_s(A, B, Q, R, V2(0, std::numeric_limits<double>::infinity())).status() ==
           Status::InvalidInput);
 
     M2 asym = Q;
@@ -134,10 +134,10 @@ TEST_CASE("the checks report each violated precondition", "[are]") {
     CHECK(r3.status() == Status::NotConvex);
     CHECK(std::string(r3.message()) == "Q is not positive semidefinite");
 
-    // Q − N R⁻¹ Nᵀ = I − [[1, 1], [1, 1]] is indefinite.
-    const auto r4 = solve_n(A, B, Q, R, V2(1, 1));
+    // Q − S R⁻¹ Sᵀ = I − [[1, 1], [1, 1]] is indefinite.
+    const auto r4 = solve_s(A, B, Q, R, V2(1, 1));
     CHECK(r4.status() == Status::NotConvex);
-    CHECK(std::string(r4.message()) == "Q - N R^-1 N^T is not positive semidefinite");
+    CHECK(std::string(r4.message()) == "Q - S R^-1 S^T is not positive semidefinite");
 
     // An unstable mode (1 or 2, depending on the domain) that B does not reach.
     M2 Au;
@@ -206,6 +206,39 @@ TEST_CASE("without the checks, failures surface as MaxIterations or NumericalFai
   CHECK(std::string(r.message()) == "the residual of the solution is too large");
 }
 
+TEST_CASE("an uncontrollable mode at exactly 1 is never reported solved (fuzz findings)", "[are]") {
+  // A = I with one input: the mode along w = (7.25, -0.5625), wᵀB = 0, stays at 1 under every
+  // gain. With Q certified definite the PBH test is skipped; the stability certificate must
+  // then have a margin that rounding cannot fake.
+  M2 Q;
+  Q << 60.2890625, 19.15625, 19.15625, 36.7890625;
+  const auto r = ctrl::dare(M2::Identity(), V2(0.5625, 7.25), Q, scalar(53.47265625));
+  CHECK_FALSE(r.ok());
+  CHECK((r.status() == Status::NotStabilizable || r.status() == Status::NumericalFailure));
+  // The same with a cross term, three states.
+  using M3 = SquareMatrix<double, 3>;
+  using V3 = Matrix<double, 3, 1>;
+  const M3 Q3 = V3(7.1875, 4.1875, 6.875).asDiagonal();
+  const auto r3 = ctrl::dare(M3::Identity(), V3(7.1875, 6.0625, 7.3125), Q3, scalar(16),
+                             V3(-4.9375, -4.9375, 0.703125));
+  CHECK_FALSE(r3.ok());
+  CHECK((r3.status() == Status::NotStabilizable || r3.status() == Status::NumericalFailure));
+  // A genuine closed loop near the boundary is still solved: an integrator with a small state
+  // weight has rho(A - BK) = 1 - O(sqrt(q)), here about 1 - 1e-4.
+  const auto slow = ctrl::dare(scalar(1), scalar(1), scalar(1e-8), scalar(1));
+  REQUIRE(slow.ok());
+  const double k = slow.value()(0) / (1 + slow.value()(0));
+  CHECK(1 - k == Approx(1 - 1e-4).epsilon(1e-6));
+  // The margin is an option, checked like the others.
+  ctrl::AreOptions<double> bad;
+  bad.stability_margin = 1;
+  CHECK(ctrl::dare(scalar(0.5), scalar(1), scalar(1), scalar(1), bad).status() ==
+        Status::InvalidInput);
+  bad.stability_margin = std::numeric_limits<double>::quiet_NaN();
+  CHECK(ctrl::dare(scalar(0.5), scalar(1), scalar(1), scalar(1), bad).status() ==
+        Status::InvalidInput);
+}
+
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;
@@ -226,17 +259,23 @@ TEST_CASE("dynamic sizes give the fixed-size answer and reject wrong sizes", "[a
   const V2 B(0.3, 1);
   const M2 Q = M2::Identity();
   const M1 R = scalar(2);
-  const V2 N(0.1, -0.2);
+  const V2 S(0.1, -0.2);
   for (const bool discrete : {false, true}) {
-    const auto fixed = discrete ? ctrl::dare(A, B, Q, R, N) : ctrl::care(A, B, Q, R, N);
-    const Eigen::MatrixXd Ad = A, Bd = B, Qd = Q, Rd = R, Nd = N;
-    const auto dyn = discrete ? ctrl::dare(Ad, Bd, Qd, Rd, Nd) : ctrl::care(Ad, Bd, Qd, Rd, Nd);
+    const auto fixed = discrete ? ctrl::dare(A, B, Q, R, S) : ctrl::care(A, B, Q, R, S);
+    const Eigen::MatrixXd Ad = A, Bd = B, Qd = Q, Rd = R, Sd = S;
+    const auto dyn = discrete ? ctrl::dare(Ad, Bd, Qd, Rd, Sd) : ctrl::care(Ad, Bd, Qd, Rd, Sd);
     REQUIRE(fixed.ok());
     REQUIRE(dyn.ok());
     CHECK((fixed.value() - dyn.value()).cwiseAbs().maxCoeff() < 1e-13);
     const Eigen::MatrixXd Bwrong = Eigen::MatrixXd::Ones(3, 1);
     const auto wrong = discrete ? ctrl::dare(Ad, Bwrong, Qd, Rd) : ctrl::care(Ad, Bwrong, Qd, Rd);
     CHECK(wrong.status() == Status::InvalidInput);
+    CHECK(std::string(wrong.message()) == "B must have nx rows and nu >= 1 columns");
+    const Eigen::MatrixXd Swrong = Eigen::MatrixXd::Ones(2, 2);
+    const auto wrong_s =
+        discrete ? ctrl::dare(Ad, Bd, Qd, Rd, Swrong) : ctrl::care(Ad, Bd, Qd, Rd, Swrong);
+    CHECK(wrong_s.status() == Status::InvalidInput);
+    CHECK(std::string(wrong_s.message()) == "S must have nx rows and nu columns");
     const Eigen::MatrixXd empty(0, 0);
     CHECK(ctrl::dare(empty, Eigen::MatrixXd(0, 1), empty, Rd).status() == Status::InvalidInput);
   }

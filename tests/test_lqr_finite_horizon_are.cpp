@@ -50,20 +50,22 @@ TEST_CASE("a long time-invariant horizon converges to dare", "[finite_horizon][d
     const auto are = ctrl::dare(dyn(A), dyn(B), dyn(Q), dyn(R));
     REQUIRE(are.ok());
     const Mat<4, 4> Pinf = are.value();
-    ctrl::RiccatiRecursion<double, 4, 2> rec(400);
-    REQUIRE(ctrl::finite_horizon_lqr(rec, A, B, Q, R, Mat<4, 4>::Zero().eval()).ok());
+    const auto designed = ctrl::finite_horizon_lqr(400, A, B, Q, R, Mat<4, 4>::Zero());
+    REQUIRE(designed.ok());
+    const ctrl::RiccatiRecursion<double, 4, 2>& rec = designed.value();
     CHECK(max_abs(rec.P(0) - Pinf) < 1e-9 * max_abs(Pinf));
     const Mat<2, 4> Kinf = (R + B.transpose() * Pinf * B).inverse() * B.transpose() * Pinf * A;
     CHECK(max_abs(rec.K(0) - Kinf) < 1e-8 * max_abs(Kinf));
     // Near the end of the horizon the gains are still far from stationary (P_N = 0).
     CHECK(max_abs(rec.P(399) - Pinf) > 1e-3 * max_abs(Pinf));
 
-    // With a cross weight the recursion converges to dare with N.
+    // With a cross weight the recursion converges to dare with S.
     const Mat<4, 2> S = 0.1 * random_matrix<4, 2>(rng);
-    const auto are_n = ctrl::dare(dyn(A), dyn(B), dyn(Q), dyn(R), dyn(S));
-    REQUIRE(are_n.ok());
-    REQUIRE(ctrl::finite_horizon_lqr(rec, A, B, Q, R, S, Mat<4, 4>::Zero().eval()).ok());
-    CHECK(max_abs(rec.P(0) - are_n.value()) < 1e-9 * max_abs(are_n.value()));
+    const auto are_s = ctrl::dare(dyn(A), dyn(B), dyn(Q), dyn(R), dyn(S));
+    REQUIRE(are_s.ok());
+    const auto cross = ctrl::finite_horizon_lqr(400, A, B, Q, R, S, Mat<4, 4>::Zero());
+    REQUIRE(cross.ok());
+    CHECK(max_abs(cross->P(0) - are_s.value()) < 1e-9 * max_abs(are_s.value()));
   }
 }
 

@@ -104,8 +104,17 @@ TEST_CASE("DRE with dynamic sizes matches fixed sizes", "[dre][dynamic]") {
   REQUIRE(fixed.ok());
   REQUIRE(dynamic.ok());
   CHECK(max_abs(dynamic->K(0.3) - fixed->K(0.3)) < 1e-13 * max_abs(fixed->K(0.3)));
-  CHECK(ctrl::continuous_finite_horizon_lqr(A, B.topRows(2).eval(), Q, R, Qf, 2.0).status() ==
-        ctrl::Status::InvalidInput);
+  const auto wrong = ctrl::continuous_finite_horizon_lqr(A, B.topRows(2), Q, R, Qf, 2.0);
+  CHECK(wrong.status() == ctrl::Status::InvalidInput);
+  CHECK(std::string(wrong.message()) == "B must have nx rows and nu columns");
+  // Eigen expressions are accepted as they are.
+  const auto expression = ctrl::continuous_finite_horizon_lqr(
+      A, B, Q, 2.0 * R, Eigen::MatrixXd::Identity(3, 3), 2.0, 100);
+  const Eigen::MatrixXd R2 = 2.0 * R, I = Eigen::MatrixXd::Identity(3, 3);
+  const auto plain = ctrl::continuous_finite_horizon_lqr(A, B, Q, R2, I, 2.0, 100);
+  REQUIRE(expression.ok());
+  REQUIRE(plain.ok());
+  CHECK(expression->K(0.3) == plain->K(0.3));
 }
 
 TEST_CASE("DRE failure statuses", "[dre][failure]") {
@@ -139,7 +148,7 @@ TEST_CASE("DRE failure statuses", "[dre][failure]") {
     // qf = −1 blows up at tf − t = 1. The integration reports it instead of returning garbage.
     const ctrl::Matrix<double, 1, 1> z = ctrl::Matrix<double, 1, 1>::Zero();
     const ctrl::Matrix<double, 1, 1> one = ctrl::Matrix<double, 1, 1>::Identity();
-    const auto sol = ctrl::continuous_finite_horizon_lqr(z, one, z, one, (-one).eval(), 3.0, 3000);
+    const auto sol = ctrl::continuous_finite_horizon_lqr(z, one, z, one, -one, 3.0, 3000);
     CHECK(sol.status() == ctrl::Status::NumericalFailure);
     // The same equation with qf = +1 has the closed form p(0) = 1 / (1 + tf).
     const auto ok = ctrl::continuous_finite_horizon_lqr(z, one, z, one, one, 3.0, 300);

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <complex>
 #include <random>
+#include <string>
 
 #include "ctrl/linalg/symmetric_eigenvalues.hpp"
 #include "ctrl/lqr/lqr.hpp"
+#include "ctrl/lqr/pbh.hpp"
 #include "support/allocation_counter.hpp"
 
 namespace {
@@ -21,12 +23,12 @@ using Eigen::MatrixXd;
 
 // Cost matrix X of u = −Kx for the stage cost xᵀQx + 2xᵀNu + uᵀRu: the closed loop's Lyapunov
 // equation A_cᵀX + XA_c + M = 0 (continuous) or X = A_cᵀXA_c + M (discrete), with
-// M = Q − NK − KᵀNᵀ + KᵀRK, solved as one n²×n² linear system.
+// M = Q − NK − KᵀSᵀ + KᵀRK, solved as one n²×n² linear system.
 MatrixXd cost_of_gain(bool discrete, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
-                      const MatrixXd& R, const MatrixXd& N, const MatrixXd& K) {
+                      const MatrixXd& R, const MatrixXd& S, const MatrixXd& K) {
   const Eigen::Index n = A.rows();
   const MatrixXd Ac = A - B * K;
-  const MatrixXd M = Q - N * K - K.transpose() * N.transpose() + K.transpose() * R * K;
+  const MatrixXd M = Q - S * K - K.transpose() * S.transpose() + K.transpose() * R * K;
   MatrixXd L = MatrixXd::Zero(n * n, n * n);
   // vec(AcᵀX) = (I ⊗ Acᵀ) vec X, vec(XAc) = (Acᵀ ⊗ I) vec X, vec(AcᵀXAc) = (Acᵀ ⊗ Acᵀ) vec X.
   for (Eigen::Index i = 0; i < n; ++i)
@@ -81,9 +83,53 @@ TEST_CASE("scalar dlqr: K = abp/(r + b²p) from the closed-form p", "[lqr]") {
   CHECK(res->K(0) == Approx(a * b * p / (r + b * b * p)).epsilon(1e-13));
   CHECK(res->eigenvalues(0).real() == Approx(a - b * res->K(0)).epsilon(1e-13));
   CHECK(std::abs(res->eigenvalues(0)) < 1);
+  // The ½-weighted cost ½Σ q x² + r u² of the closed loop from x0 is the cost-to-go ½p x0².
+  const double x0 = 0.8;
+  double x = x0, J = 0;
+  for (int t = 0; t < 2000; ++t) {
+    const double u = -res->K(0) * x;
+    J += 0.5 * (q * x * x + r * u * u);
+    x = a * x + b * u;
+  }
+  CHECK(J == Approx(0.5 * p * x0 * x0).epsilon(1e-12));
 }
 
-TEST_CASE("K minimizes the cost among perturbed gains, with and without N", "[lqr]") {
+TEST_CASE("dlqr and lqr take Eigen expressions and name a wrong size", "[lqr]") {
+  MatrixXd A(2, 2);
+  A << 1, 0.1, 0, 1;
+  const MatrixXd B = Eigen::Vector2d(0, 0.1);
+  const MatrixXd Q = MatrixXd::Identity(2, 2), R = MatrixXd::Constant(1, 1, 2.0);
+  const MatrixXd R01 = 0.1 * R;
+  const auto plain = ctrl::dlqr(A, B, Q, R01);
+  const auto expression = ctrl::dlqr(A, B, Q, 0.1 * R);
+  REQUIRE(plain.ok());
+  REQUIRE(expression.ok());
+  CHECK(expression->K == plain->K);
+  const auto continuous = ctrl::lqr(A, B, 2.0 * Q, R, MatrixXd::Zero(2, 1));
+  REQUIRE(continuous.ok());
+  const auto wrong = ctrl::dlqr(A, B, Q, MatrixXd::Identity(2, 2));
+  CHECK(wrong.status() == Status::InvalidInput);
+  CHECK(std::string(wrong.message()) == "R must have nu rows and nu columns");
+}
+
+TEST_CASE("is_stabilizable and is_detectable take the time domain as a template argument",
+          "[lqr][pbh]") {
+  using ctrl::TimeDomain;
+  // The mode 0.5 is neither controllable from B nor observable from C: unstable in continuous
+  // time, stable in discrete time. The mode 2 is controllable and observable.
+  MatrixXd A(2, 2);
+  A << 0.5, 0, 0, 2;
+  const MatrixXd B = Eigen::Vector2d(0, 1);
+  const MatrixXd C = Eigen::RowVector2d(0, 1);
+  CHECK_FALSE(ctrl::is_stabilizable<TimeDomain::Continuous>(A, B));
+  CHECK(ctrl::is_stabilizable<TimeDomain::Discrete>(A, B));
+  CHECK_FALSE(ctrl::is_detectable<TimeDomain::Continuous>(A, C));
+  CHECK(ctrl::is_detectable<TimeDomain::Discrete>(A, C));
+  CHECK(ctrl::is_stabilizable<TimeDomain::Continuous>(A, MatrixXd::Identity(2, 2)));
+  CHECK_FALSE(ctrl::is_stabilizable<TimeDomain::Discrete>(A, MatrixXd::Ones(3, 1)));
+}
+
+TEST_CASE("K minimizes the cost among perturbed gains, with and without S", "[lqr]") {
   std::mt19937 rng(7);
   std::normal_distribution<double> gauss;
   const auto random = [&](Eigen::Index r, Eigen::Index c) {
@@ -100,18 +146,18 @@ TEST_CASE("K minimizes the cost among perturbed gains, with and without N", "[lq
     const MatrixXd B = random(n, m);
     const MatrixXd Cq = random(n, n);
     const MatrixXd R = MatrixXd::Identity(m, m) + 0.2 * MatrixXd::Ones(m, m);
-    const MatrixXd N = cross ? MatrixXd(0.2 * random(n, m)) : MatrixXd::Zero(n, m);
-    // Q = CᵀC + N R⁻¹ Nᵀ makes Q − N R⁻¹ Nᵀ = CᵀC > 0.
-    const MatrixXd Q = Cq.transpose() * Cq + N * R.llt().solve(N.transpose());
-    const auto res = cross ? (discrete ? ctrl::dlqr(A, B, Q, R, N) : ctrl::lqr(A, B, Q, R, N))
+    const MatrixXd S = cross ? MatrixXd(0.2 * random(n, m)) : MatrixXd::Zero(n, m);
+    // Q = CᵀC + S R⁻¹ Sᵀ makes Q − S R⁻¹ Sᵀ = CᵀC > 0.
+    const MatrixXd Q = Cq.transpose() * Cq + S * R.llt().solve(S.transpose());
+    const auto res = cross ? (discrete ? ctrl::dlqr(A, B, Q, R, S) : ctrl::lqr(A, B, Q, R, S))
                            : (discrete ? ctrl::dlqr(A, B, Q, R) : ctrl::lqr(A, B, Q, R));
     INFO("trial " << trial);
     REQUIRE(res.ok());
-    const MatrixXd X = cost_of_gain(discrete, A, B, Q, R, N, res->K);
+    const MatrixXd X = cost_of_gain(discrete, A, B, Q, R, S, res->K);
     CHECK((X - res->P).cwiseAbs().maxCoeff() < 1e-9 * (1 + res->P.cwiseAbs().maxCoeff()));
     for (int k = 0; k < 5; ++k) {
       const MatrixXd K2 = res->K + 1e-3 * random(m, n);
-      const MatrixXd X2 = cost_of_gain(discrete, A, B, Q, R, N, K2);
+      const MatrixXd X2 = cost_of_gain(discrete, A, B, Q, R, S, K2);
       const auto gap = ctrl::symmetric_eigenvalues(X2 - X);
       REQUIRE(gap.ok());
       CHECK(gap->minCoeff() > -1e-10);
@@ -132,6 +178,7 @@ TEST_CASE("lqr passes on the Riccati solver's failure", "[lqr]") {
   const auto wrong =
       ctrl::dlqr(A, MatrixXd::Ones(3, 1), MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
   CHECK(wrong.status() == Status::InvalidInput);
+  CHECK(std::string(wrong.message()) == "B must have nx rows and nu >= 1 columns");
 }
 
 TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic sizes",
@@ -139,7 +186,7 @@ TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic
   SquareMatrix<double, 4> A;
   A << 1, 0.1, 0, 0, 0, 1, 0.1, 0, 0, 0, 1, 0.1, 0.05, 0, 0, 1;
   const Matrix<double, 4, 1> B(0, 0, 0.005, 0.1);
-  const Matrix<double, 4, 1> N(0.01, 0, 0, 0.02);
+  const Matrix<double, 4, 1> S(0.01, 0, 0, 0.02);
   const SquareMatrix<double, 4> Q = SquareMatrix<double, 4>::Identity();
   const Matrix<double, 1, 1> R = Matrix<double, 1, 1>::Constant(1);
   ctrl::AreOptions<double> off;
@@ -148,11 +195,11 @@ TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic
   ctrl::LqrSolution<double, 4, 1> s1, s2;
   SquareMatrix<double, 4> p_on, p_off;
   const long allocations = ctrl_test::count_allocations([&] {
-    const auto d = ctrl::dlqr(A, B, Q, R, N);
+    const auto d = ctrl::dlqr(A, B, Q, R, S);
     const auto c = ctrl::lqr(A, B, Q, R);
     const auto on = ctrl::dare(A, B, Q, R);
     const auto off_d = ctrl::dare(A, B, Q, R, off);
-    const auto off_c = ctrl::care(A, B, Q, R, N, off);
+    const auto off_c = ctrl::care(A, B, Q, R, S, off);
     all_ok = d.ok() && c.ok() && on.ok() && off_d.ok() && off_c.ok();
     s1 = d.value();
     s2 = c.value();
@@ -165,8 +212,8 @@ TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic
   CHECK(p_on == p_off);
   // Rd is built from R's entry: GCC 12 takes Eigen's vectorized copy of a 1 × 1 matrix for an
   // out-of-bounds read.
-  const MatrixXd Ad = A, Bd = B, Qd = Q, Rd = MatrixXd::Constant(1, 1, R(0, 0)), Nd = N;
-  const auto dd = ctrl::dlqr(Ad, Bd, Qd, Rd, Nd);
+  const MatrixXd Ad = A, Bd = B, Qd = Q, Rd = MatrixXd::Constant(1, 1, R(0, 0)), Sd = S;
+  const auto dd = ctrl::dlqr(Ad, Bd, Qd, Rd, Sd);
   const auto cd = ctrl::lqr(Ad, Bd, Qd, Rd);
   REQUIRE((dd.ok() && cd.ok()));
   // Fixed sizes invert by Gauss–Jordan with lazy products, dynamic sizes solve with LU and

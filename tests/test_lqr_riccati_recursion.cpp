@@ -111,14 +111,19 @@ std::pair<double, VectorXd> solve_kkt(const Problem<Nx, Nu>& pb, const VectorXd&
   return {0.5 * w.dot(H * w) + g.dot(w) + constant, w};
 }
 
-// Applies u_t = −K_t x_t − k_t from x0 and sums the stage and terminal costs (eq. 3.27).
+// Applies the recursion's policy u_t = −K_t x_t − k_t (as an AffinePolicy with stages of length
+// 0.5) from x0 and sums the stage and terminal costs (eq. 3.27).
 template <int Nx, int Nu, class Rec>
 double rollout_cost(const Problem<Nx, Nu>& pb, const Rec& rec, const ctrl::Vector<double, Nx>& x0) {
+  const auto policy = rec.policy(0.5);
+  REQUIRE(policy.ok());
+  REQUIRE(policy->horizon() == rec.horizon());
   ctrl::Vector<double, Nx> x = x0;
   double J = 0;
   for (Eigen::Index t = 0; t < rec.horizon(); ++t) {
     const auto& s = pb.stages[static_cast<std::size_t>(t)];
-    const ctrl::Vector<double, Nu> u = rec.control(t, x);
+    const ctrl::Vector<double, Nu> u = policy.value()(0.5 * double(t), x);
+    CHECK((u - (-(rec.K(t) * x) - rec.k(t))).norm() <= 1e-14 * std::max(1.0, u.norm()));
     J += 0.5 * x.dot(s.Q * x) + 0.5 * u.dot(s.R * u) + x.dot(s.S * u) + s.q.dot(x) + s.r.dot(u) +
          s.alpha;
     x = s.A * x + s.B * u + s.c;
@@ -148,7 +153,7 @@ TEST_CASE("recursion cost equals the stacked KKT optimum on random problems", "[
     const auto [J_kkt, w] = solve_kkt(pb, x0);
     CHECK(rel_err(rec.cost_to_go(0, x0), J_kkt) < 1e-9);
     // The first input of the QP's optimum is the policy's first input.
-    const ctrl::Vector<double, 2> u0 = rec.control(0, x0);
+    const ctrl::Vector<double, 2> u0 = rec.policy(1.0).value()(0.0, x0);
     CHECK((u0 - w.segment(3 * (N + 1), 2)).norm() < 1e-8 * std::max(1.0, u0.norm()));
     // beta_0 plus the quadratic and linear terms is the cost of rolling the policy forward.
     CHECK(rel_err(rec.cost_to_go(0, x0), rollout_cost(pb, rec, x0)) < 1e-10);
@@ -381,4 +386,26 @@ TEST_CASE("failure statuses of the recursion", "[riccati][failure]") {
     CHECK(rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());
     CHECK(rec.failed_stage() == -1);
   }
+}
+
+TEST_CASE("the policy of a recursion needs a successful solve and a valid dt",
+          "[riccati][policy]") {
+  std::mt19937 rng(11);
+  const int N = 4;
+  const auto pb = random_problem<3, 2>(rng, N);
+  ctrl::RiccatiRecursion<double, 3, 2> rec(N);
+  CHECK(rec.policy(0.1).status() == ctrl::Status::InvalidInput);
+  const auto stage = [&](Eigen::Index t) -> const Stage<3, 2>& {
+    return pb.stages[static_cast<std::size_t>(t)];
+  };
+  REQUIRE(rec.solve(stage, pb.Qf, pb.qf, pb.alpha_f).ok());
+  CHECK(rec.policy(0.0).status() == ctrl::Status::InvalidInput);
+  const auto policy = rec.policy(0.1);
+  REQUIRE(policy.ok());
+  // The nominal input is the feedforward −k_t around x̄ = 0; the last law is held after N.
+  CHECK(policy->nominal_input(2) == -rec.k(2));
+  CHECK(policy->nominal_state(2).norm() == 0);
+  CHECK(policy->stage(0.3) == 3);
+  CHECK(policy->stage(100.0) == N - 1);
+  CHECK(ctrl::RiccatiRecursion<double, 3, 2>().policy(0.1).status() == ctrl::Status::InvalidInput);
 }

@@ -1,10 +1,11 @@
-// LQR tracking (eqs. 3.38 and 3.44): the policy u = ū_t − K_t (x − x̄_t) − k_t built by
+// LQR tracking (eqs. 3.38 and 3.44): the AffinePolicy u = (ū_t − k_t) − K_t (x − x̄_t) built by
 // linearizing along a nominal trajectory, checked against the finite-horizon recursion, against
 // rolled-out costs, against the linear prediction of the deviations, and under simulate.
 
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "ctrl/lqr/finite_horizon.hpp"
@@ -86,16 +87,21 @@ TEST_CASE("tracking a feasible nominal of a linear map is finite-horizon LQR", "
   feasible_nominal(f, N, xs, us);
   const auto policy = ctrl::tracking_lqr(f, xs, us, dt, kQ, kR, kQf);
   REQUIRE(policy.ok());
-  ctrl::RiccatiRecursion<double, 2, 1> rec(N);
-  REQUIRE(ctrl::finite_horizon_lqr(rec, f.A, f.B, kQ, kR, kQf).ok());
+  const auto designed = ctrl::finite_horizon_lqr(N, f.A, f.B, kQ, kR, kQf);
+  REQUIRE(designed.ok());
+  const ctrl::RiccatiRecursion<double, 2, 1>& rec = designed.value();
+  REQUIRE(policy->horizon() == N);
   for (Eigen::Index t = 0; t < N; ++t) {
-    CHECK((policy->recursion().K(t) - rec.K(t)).norm() < 1e-12 * rec.K(t).norm());
-    CHECK(policy->recursion().k(t).norm() == 0);
+    CHECK((policy->gain(t) - rec.K(t)).norm() < 1e-12 * rec.K(t).norm());
+    // Without defects k_t = 0: the nominal input is ū_t itself.
+    CHECK(policy->nominal_input(t) == us[std::size_t(t)]);
+    CHECK(policy->nominal_state(t) == xs[std::size_t(t)]);
   }
-  // The deviations are exactly linear, so the closed-loop cost is ½δx0ᵀP_0δx0.
+  // The deviations are exactly linear, so the closed-loop cost is the ½-weighted ½δx0ᵀP_0δx0 of
+  // the independent finite-horizon design.
   const V2 x0 = xs[0] + V2(0.5, -0.3);
   const double J = closed_loop_cost(f, policy.value(), xs, us, x0, dt);
-  CHECK(std::abs(J - policy->recursion().cost_to_go(0, x0 - xs[0])) < 1e-12 * J);
+  CHECK(std::abs(J - rec.cost_to_go(0, x0 - xs[0])) < 1e-12 * J);
   // On the nominal the policy returns the nominal input.
   CHECK((policy.value()(dt * 7, xs[7]) - us[7]).norm() == 0);
   CHECK(policy->stage(dt * 7) == 7);
@@ -112,20 +118,42 @@ TEST_CASE("defects of an infeasible nominal enter as the affine term of eq. 3.28
   Inputs us(N, V1::Zero());
   for (int t = 0; t <= N; ++t)
     xs.push_back(V2(std::sin(0.2 * t), 0.0));
-  ctrl::TrackingOptions with;
+  ctrl::TrackingOptions<double> with;
   with.account_for_defects = true;
   const auto affine = ctrl::tracking_lqr(f, xs, us, dt, kQ, kR, kQf, with);
   const auto plain = ctrl::tracking_lqr(f, xs, us, dt, kQ, kR, kQf);
   REQUIRE(affine.ok());
   REQUIRE(plain.ok());
+  // The reference solution: the affine recursion of eq. 3.28 on the deviations, with the
+  // defects c_t = f(x̄_t, ū_t) − x̄_{t+1} as its affine term.
+  ctrl::RiccatiRecursion<double, 2, 1> rec(N);
+  auto stage = ctrl::AffineQuadraticStage<double, 2, 1>::zero();
+  stage.A = f.A;
+  stage.B = f.B;
+  stage.Q = kQ;
+  stage.R = kR;
+  const auto stage_at = [&](Eigen::Index t) -> const ctrl::AffineQuadraticStage<double, 2, 1>& {
+    const auto i = std::size_t(t);
+    stage.c = f(xs[i], us[i]) - xs[i + 1];
+    return stage;
+  };
+  REQUIRE(rec.solve(stage_at, kQf, V2::Zero().eval(), 0.0).ok());
+  for (Eigen::Index t = 0; t < N; ++t) {
+    const auto i = std::size_t(t);
+    // The feedforward k_t is folded into the nominal input; the gains do not depend on c_t.
+    CHECK((affine->nominal_input(t) - (us[i] - rec.k(t))).norm() <= 1e-12);
+    CHECK((affine->gain(t) - rec.K(t)).norm() <= 1e-12 * rec.K(t).norm());
+    CHECK(plain->nominal_input(t) == us[i]);
+    CHECK(plain->gain(t) == affine->gain(t));
+  }
+  CHECK((affine->nominal_input(10) - us[10]).norm() > 0);
   const V2 x0 = xs[0] + V2(0.1, 0.2);
-  // The affine policy's cost is the optimum ½δx0ᵀP0δx0 + p0ᵀδx0 + β0 it predicts, and it beats
-  // the policy that ignores the defects.
+  // The affine policy's cost is the optimum ½δx0ᵀP0δx0 + p0ᵀδx0 + β0 the recursion predicts,
+  // and it beats the policy that ignores the defects.
   const double J_affine = closed_loop_cost(f, affine.value(), xs, us, x0, dt);
   const double J_plain = closed_loop_cost(f, plain.value(), xs, us, x0, dt);
-  CHECK(std::abs(J_affine - affine->recursion().cost_to_go(0, x0 - xs[0])) < 1e-10 * J_affine);
+  CHECK(std::abs(J_affine - rec.cost_to_go(0, x0 - xs[0])) < 1e-10 * J_affine);
   CHECK(J_affine < 0.5 * J_plain);
-  CHECK(affine->recursion().k(10).norm() > 0);
 }
 
 TEST_CASE("nonlinear deviations follow the linearization to second order", "[tracking]") {
@@ -150,7 +178,7 @@ TEST_CASE("nonlinear deviations follow the linearization to second order", "[tra
     double worst = 0;
     for (int t = 0; t < N; ++t) {
       const auto J = ctrl::linearize(f, xs[std::size_t(t)], us[std::size_t(t)]);
-      const auto& K = policy->recursion().K(t);
+      const auto& K = policy->gain(t);
       x = f(x, policy.value()(dt * t, x));
       dx_lin = (J.A - J.B * K) * dx_lin;
       worst = std::max(worst, (x - xs[std::size_t(t) + 1] - dx_lin).norm());
@@ -247,8 +275,29 @@ TEST_CASE("tracking failure statuses", "[tracking][failure]") {
     CHECK(ctrl::tracking_lqr(Blowup{}, zero, us, 0.1, kQ, kR, kQf).status() ==
           ctrl::Status::InvalidInput);
   }
+  SECTION("a weight of the wrong size") {
+    // With fixed sizes a wrong size is a compile error; a run-time sized weight is checked.
+    const auto out = ctrl::tracking_lqr(f, xs, us, 0.1, kQ, Eigen::MatrixXd::Identity(2, 2), kQf);
+    CHECK(out.status() == ctrl::Status::InvalidInput);
+    CHECK(std::string(out.message()) == "R must have nu rows and nu columns");
+  }
   SECTION("R that makes Huu indefinite") {
     const M1 Rneg = M1::Constant(-100.0);
     CHECK(ctrl::tracking_lqr(f, xs, us, 0.1, kQ, Rneg, kQf).status() == ctrl::Status::NotConvex);
   }
+}
+
+TEST_CASE("tracking_lqr takes Eigen expressions as weights", "[tracking]") {
+  const LinearMap f;
+  States xs;
+  Inputs us;
+  feasible_nominal(f, 15, xs, us);
+  const auto expression =
+      ctrl::tracking_lqr(f, xs, us, 0.1, 2.0 * kQ, M1::Identity(), M2::Identity() * 4.0);
+  const M2 Q2 = 2.0 * kQ, Qf4 = 4.0 * M2::Identity();
+  const auto plain = ctrl::tracking_lqr(f, xs, us, 0.1, Q2, M1::Identity().eval(), Qf4);
+  REQUIRE(expression.ok());
+  REQUIRE(plain.ok());
+  for (Eigen::Index t = 0; t < 15; ++t)
+    CHECK(expression->gain(t) == plain->gain(t));
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <complex>
+#include <limits>
 
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
@@ -33,14 +34,19 @@ namespace ctrl::detail {
 
 /// The checks of the data of `care` and `dare` that need no fixed sizes, on run-time views (so
 /// compiled once per scalar type): finiteness always; with `check_preconditions` the symmetry of
-/// Q and R and the definiteness of R. N may be null. Workspace: 2m² + 2m scalars.
+/// Q and R and the definiteness of R. S may be null. Workspace: 2m² + 2m scalars.
 template <typename Scalar>
 Outcome check_are_inputs(ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> B,
                          ConstMatrixMap<Scalar> Q, ConstMatrixMap<Scalar> R,
-                         const ConstMatrixMap<Scalar>* N, const AreOptions<Scalar>& options,
+                         const ConstMatrixMap<Scalar>* S, const AreOptions<Scalar>& options,
                          Workspace<Scalar> ws) {
-  if (!all_finite(A, B, Q, R) || (N != nullptr && !all_finite(*N)))
-    return {Status::InvalidInput, "A, B, Q, R or N has a non-finite entry"};
+  if (!all_finite(A, B, Q, R) || (S != nullptr && !all_finite(*S)))
+    return {Status::InvalidInput, "A, B, Q, R or S has a non-finite entry"};
+  if (options.max_iterations < 0 || !(options.tolerance >= Scalar(0)) ||
+      !(options.check_tolerance >= Scalar(0)) || !(options.residual_tolerance >= Scalar(0)))
+    return {Status::InvalidInput, "options: max_iterations and the tolerances must be >= 0"};
+  if (!(options.stability_margin >= Scalar(0) && options.stability_margin < Scalar(1)))
+    return {Status::InvalidInput, "options.stability_margin must lie in [0, 1)"};
   if (!options.check_preconditions) return {};
   const Scalar tol = options.check_tolerance;
   if (!is_symmetric(Q, tol)) return {Status::InvalidInput, "Q is not symmetric"};
@@ -51,34 +57,33 @@ Outcome check_are_inputs(ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> B,
 
 /// The PBH tests of the reduced equation: (Ā, B) stabilizable and, with Qbar non-null, (Ā, Q̄)
 /// detectable. `cross` only words the message. Workspace as pbh_view with p = max(n, m).
-template <typename Scalar>
-Outcome are_pbh(TimeDomain domain, ConstMatrixMap<Scalar> Abar, ConstMatrixMap<Scalar> B,
+template <TimeDomain domain, typename Scalar>
+Outcome are_pbh(ConstMatrixMap<Scalar> Abar, ConstMatrixMap<Scalar> B,
                 const ConstMatrixMap<Scalar>* Qbar, bool cross, Scalar tol, Workspace<Scalar> ws,
                 Workspace<std::complex<Scalar>> complex_ws) {
-  if (!pbh_view(PbhTest::Stabilizability, Abar, B, domain, tol, ws, complex_ws))
+  if (!pbh_view<domain>(PbhTest::Stabilizability, Abar, B, tol, ws, complex_ws))
     return {Status::NotStabilizable, "(A, B) is not stabilizable"};
   if (Qbar != nullptr &&
-      !pbh_view(PbhTest::Detectability, Abar, *Qbar, domain, tol, ws, complex_ws))
-    return {Status::NotDetectable, cross ? "(A - B R^-1 N^T, Q - N R^-1 N^T) is not detectable"
+      !pbh_view<domain>(PbhTest::Detectability, Abar, *Qbar, tol, ws, complex_ws))
+    return {Status::NotDetectable, cross ? "(A - B R^-1 S^T, Q - S R^-1 S^T) is not detectable"
                                          : "(A, Q) is not detectable"};
   return {};
 }
 
 /// The precondition checks once Q̄ (exactly symmetric) was not certified definite: Q̄ must be
 /// semidefinite by its eigenvalues, and both PBH tests run before the solve.
-template <typename Scalar>
-Outcome check_semidefinite_are(TimeDomain domain, ConstMatrixMap<Scalar> Abar,
-                               ConstMatrixMap<Scalar> B, ConstMatrixMap<Scalar> Qbar, bool cross,
-                               Scalar tol, Workspace<Scalar> ws,
-                               Workspace<std::complex<Scalar>> complex_ws) {
+template <TimeDomain domain, typename Scalar>
+Outcome check_semidefinite_are(ConstMatrixMap<Scalar> Abar, ConstMatrixMap<Scalar> B,
+                               ConstMatrixMap<Scalar> Qbar, bool cross, Scalar tol,
+                               Workspace<Scalar> ws, Workspace<std::complex<Scalar>> complex_ws) {
   if (!all_finite(Qbar) || !definite_by_eigenvalues(Qbar, tol, false, ws))
-    return {Status::NotConvex, cross ? "Q - N R^-1 N^T is not positive semidefinite"
+    return {Status::NotConvex, cross ? "Q - S R^-1 S^T is not positive semidefinite"
                                      : "Q is not positive semidefinite"};
-  return are_pbh(domain, Abar, B, &Qbar, cross, tol, ws, complex_ws);
+  return are_pbh<domain>(Abar, B, &Qbar, cross, tol, ws, complex_ws);
 }
 
 /// One solve of the CARE (domain Continuous) or the DARE (Discrete) for data of checked sizes;
-/// N may be null (no cross term). Failures before a solution exists hand back P = 0.
+/// S may be null (no cross term). Failures before a solution exists hand back P = 0.
 template <TimeDomain domain, typename Scalar, int Nx, int Nu>
 class AreSolver {
  public:
@@ -88,23 +93,25 @@ class AreSolver {
   static constexpr bool continuous = domain == TimeDomain::Continuous;
 
   AreSolver(const Square& A, const InputMatrix& B, const Square& Q,
-            const SquareMatrix<Scalar, Nu>& R, const InputMatrix* N,
+            const SquareMatrix<Scalar, Nu>& R, const InputMatrix* S,
             const AreOptions<Scalar>& options)
       : A_(A),
         B_(B),
         Q_(Q),
         R_(R),
-        N_(N),
+        S_(S),
         options_(options),
         n_(A.rows()),
         k_(std::max(A.rows(), B.cols())),
+        max_steps_(static_cast<int>(
+            std::clamp<Index>(options.max_iterations, 0, std::numeric_limits<int>::max()))),
         real_buffer_(2 * k_ * k_ + 4 * k_),
         complex_buffer_(3 * k_ * k_) {}
 
   Out solve() {
     if (const Outcome inputs = check_inputs(); !inputs.ok())
       return fail(inputs.status(), inputs.message());
-    if (!reduce_riccati<continuous>(A_, B_, Q_, R_, N_, d_))
+    if (!reduce_riccati<continuous>(A_, B_, Q_, R_, S_, d_))
       return fail(Status::NotConvex, "R is not positive definite");
     if (options_.check_preconditions) {
       if (const Outcome pre = check_reduced(); !pre.ok()) return fail(pre.status(), pre.message());
@@ -113,14 +120,13 @@ class AreSolver {
       return diagnose(
           fail(Status::NumericalFailure, "the Cayley transform of the CARE broke down"));
     bool predicted = false;
-    if (const int steps = sda_iterate(s_, options_.max_iterations, options_.tolerance, &predicted);
-        steps < 0)
+    if (const int steps = sda_iterate(s_, max_steps_, options_.tolerance, &predicted); steps < 0)
       return diagnose(stopped(steps));
     Out out = finish(s_.H);
     if (!out.ok() && predicted) {
       // The predicted stop may have come before slow modes took over; continue the iteration
       // from where it stopped under the plain rule.
-      if (const int steps = sda_iterate(s_, options_.max_iterations, options_.tolerance); steps < 0)
+      if (const int steps = sda_iterate(s_, max_steps_, options_.tolerance); steps < 0)
         return diagnose(stopped(steps));
       out = finish(s_.H);
     }
@@ -134,10 +140,10 @@ class AreSolver {
 
   // The shared input checks on views of the data.
   Outcome check_inputs() {
-    if (N_ == nullptr)
+    if (S_ == nullptr)
       return check_are_inputs<Scalar>(const_view(A_), const_view(B_), const_view(Q_),
                                       const_view(R_), nullptr, options_, workspace());
-    const ConstMatrixMap<Scalar> cross = const_view(*N_);
+    const ConstMatrixMap<Scalar> cross = const_view(*S_);
     return check_are_inputs<Scalar>(const_view(A_), const_view(B_), const_view(Q_), const_view(R_),
                                     &cross, options_, workspace());
   }
@@ -150,17 +156,17 @@ class AreSolver {
     Square factor(n_, n_), inverse(n_, n_);
     q_definite_ = certified_positive_definite(d_.Q, options_.check_tolerance, factor, inverse);
     if (q_definite_) return {};
-    return check_semidefinite_are<Scalar>(domain, const_view(d_.A), const_view(B_),
-                                          const_view(d_.Q), N_ != nullptr, options_.check_tolerance,
-                                          workspace(), complex_workspace());
+    return check_semidefinite_are<domain, Scalar>(
+        const_view(d_.A), const_view(B_), const_view(d_.Q), S_ != nullptr, options_.check_tolerance,
+        workspace(), complex_workspace());
   }
 
   // A failed solve of checked data with Q̄ > 0: the PBH test says whether (A, B) was the cause.
   Out diagnose(Out failed) {
     if (!q_definite_) return failed;
     const Outcome stabilizable =
-        are_pbh<Scalar>(domain, const_view(d_.A), const_view(B_), nullptr, N_ != nullptr,
-                        options_.check_tolerance, workspace(), complex_workspace());
+        are_pbh<domain, Scalar>(const_view(d_.A), const_view(B_), nullptr, S_ != nullptr,
+                                options_.check_tolerance, workspace(), complex_workspace());
     return stabilizable.ok() ? failed : fail(stabilizable.status(), stabilizable.message());
   }
 
@@ -196,15 +202,13 @@ class AreSolver {
     bool stable = false;
     if constexpr (!continuous) {
       if (dare_residual(d_, B_, R_, P, closed, residual, terms)) {
-        refine_dare(d_, B_, R_, P, closed, residual, terms, options_.max_iterations,
-                    options_.tolerance);
-        stable =
-            certified_schur_stable(closed) && dare_residual(d_, B_, R_, P, closed, residual, terms);
+        refine_dare(d_, B_, R_, P, closed, residual, terms, max_steps_, options_.tolerance);
+        stable = certified_schur_stable(closed, options_.stability_margin) &&
+                 dare_residual(d_, B_, R_, P, closed, residual, terms);
       }
     } else {
       terms = care_residual(d_, P, residual, closed);
-      terms =
-          refine_care(d_, P, residual, closed, terms, options_.max_iterations, options_.tolerance);
+      terms = refine_care(d_, P, residual, closed, terms, max_steps_, options_.tolerance);
       stable = hurwitz_by_cayley(closed);
     }
     if (!stable)
@@ -223,17 +227,18 @@ class AreSolver {
     if (!invert(minus, cayley)) return false;
     cayley *= Scalar(2) * shift;
     cayley.diagonal().array() -= Scalar(1);
-    return certified_schur_stable(cayley);
+    return certified_schur_stable(cayley, options_.stability_margin);
   }
 
   const Square& A_;
   const InputMatrix& B_;
   const Square& Q_;
   const SquareMatrix<Scalar, Nu>& R_;
-  const InputMatrix* N_;
+  const InputMatrix* S_;
   const AreOptions<Scalar>& options_;
   const Index n_;
-  const Index k_;  // max(n, m), the order the workspaces are sized for
+  const Index k_;        // max(n, m), the order the workspaces are sized for
+  const int max_steps_;  // options.max_iterations in the iteration kernels' type
   static constexpr int WorkOrder = Nx == Dynamic || Nu == Dynamic ? Dynamic : (Nx > Nu ? Nx : Nu);
   WorkspaceBuffer<Scalar, workspace_capacity(WorkOrder, 2, 4)> real_buffer_;
   WorkspaceBuffer<std::complex<Scalar>, workspace_capacity(WorkOrder, 3, 0)> complex_buffer_;
@@ -243,37 +248,38 @@ class AreSolver {
   bool q_definite_ = false;
 };
 
-/// The first size mismatch among A (n × n), B (n × m), Q (n × n), R (m × m) and N (n × m), named,
-/// or null when the sizes fit (n, m ≥ 1).
-template <class DA, class DB, class DQ, class DR, class DN>
-const char* are_size_error(const DA& A, const DB& B, const DQ& Q, const DR& R, const DN* N) {
+/// The first size mismatch among A (nx × nx), B (nx × nu), Q (nx × nx), R (nu × nu) and S
+/// (nx × nu), naming the wrong argument, or null when the sizes fit (nx, nu ≥ 1).
+template <class DA, class DB, class DQ, class DR, class DS>
+const char* are_size_error(const DA& A, const DB& B, const DQ& Q, const DR& R, const DS* S) {
   const Index n = A.rows(), m = B.cols();
-  if (n == 0 || A.cols() != n) return "A must be square and non-empty";
-  if (B.rows() != n || m == 0) return "B must have A's rows and at least one column";
-  if (Q.rows() != n || Q.cols() != n) return "Q must be n-by-n, the size of A";
-  if (R.rows() != m || R.cols() != m) return "R must be m-by-m, m the columns of B";
-  if (N != nullptr && (N->rows() != n || N->cols() != m)) return "N must be n-by-m, the size of B";
+  if (n == 0 || A.cols() != n) return "A must be square (nx rows and nx columns, nx >= 1)";
+  if (B.rows() != n || m == 0) return "B must have nx rows and nu >= 1 columns";
+  if (Q.rows() != n || Q.cols() != n) return "Q must have nx rows and nx columns";
+  if (R.rows() != m || R.cols() != m) return "R must have nu rows and nu columns";
+  if (S != nullptr && (S->rows() != n || S->cols() != m))
+    return "S must have nx rows and nu columns";
   return nullptr;
 }
 
 /// Checks the sizes, copies the inputs into plain matrices and solves.
-template <TimeDomain domain, class DA, class DB, class DQ, class DR, class DN>
+template <TimeDomain domain, class DA, class DB, class DQ, class DR, class DS>
 auto solve_are(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
-               const Eigen::MatrixBase<DN>* N, const AreOptions<typename DA::Scalar>& options) {
+               const Eigen::MatrixBase<DS>* S, const AreOptions<typename DA::Scalar>& options) {
   using Scalar = typename DA::Scalar;
   constexpr int Nx = DA::RowsAtCompileTime;
   constexpr int Nu = DB::ColsAtCompileTime;
   using Solver = AreSolver<domain, Scalar, Nx, Nu>;
-  if (const char* error = are_size_error(A, B, Q, R, N))
+  if (const char* error = are_size_error(A, B, Q, R, S))
     return typename Solver::Out(Status::InvalidInput, error,
                                 SquareMatrix<Scalar, Nx>::Zero(A.rows(), A.rows()));
   const SquareMatrix<Scalar, Nx> a = A;
   const Matrix<Scalar, Nx, Nu> b = B;
   const SquareMatrix<Scalar, Nx> q = Q;
   const SquareMatrix<Scalar, Nu> r = R;
-  if (N == nullptr) return Solver(a, b, q, r, nullptr, options).solve();
-  const Matrix<Scalar, Nx, Nu> cross = *N;
+  if (S == nullptr) return Solver(a, b, q, r, nullptr, options).solve();
+  const Matrix<Scalar, Nx, Nu> cross = *S;
   return Solver(a, b, q, r, &cross, options).solve();
 }
 

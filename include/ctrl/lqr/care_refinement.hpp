@@ -16,6 +16,7 @@
 #include "ctrl/linalg/lyapunov.hpp"
 #include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/workspace.hpp"
+#include "ctrl/lqr/are_options.hpp"
 #include "ctrl/lqr/care_transform.hpp"
 #include "ctrl/lqr/doubling.hpp"
 #include "ctrl/lqr/riccati_reduction.hpp"
@@ -39,23 +40,23 @@ Scalar care_residual_reduced(const ReducedRiccati<Scalar, Nx, Nu>& d,
   return terms;
 }
 
-/// The CARE residual AᵀP + PA − FR⁻¹Fᵀ + Q, F = PB + N, and the closed loop A − BR⁻¹Fᵀ of the
+/// The CARE residual AᵀP + PA − FR⁻¹Fᵀ + Q, F = PB + S, and the closed loop A − BR⁻¹Fᵀ of the
 /// original data in the wider type T, R⁻¹ applied through its Cholesky factor L (FR⁻¹Fᵀ = ZᵀZ
 /// with Z = L⁻¹Fᵀ), so that G = BR⁻¹Bᵀ is never formed. Plain loops on run-time views, compiled
 /// once per scalar type; workspace: 2n² + 2nm entries of T. Returns the sum of the 1-norms of
 /// the residual's terms.
 template <typename T, typename Scalar>
 Scalar care_residual_wide(ConstMatrixMap<T> A, ConstMatrixMap<T> B, ConstMatrixMap<T> Q,
-                          ConstMatrixMap<T> N, ConstMatrixMap<T> L, ConstMatrixMap<Scalar> P,
+                          ConstMatrixMap<T> S, ConstMatrixMap<T> L, ConstMatrixMap<Scalar> P,
                           MatrixMap<Scalar> residual, MatrixMap<Scalar> closed, Workspace<T> ws) {
   const Index n = A.rows(), m = B.cols();
   MatrixMap<T> Pw = ws.matrix(n, n), PA = ws.matrix(n, n), Z = ws.matrix(m, n), W = ws.matrix(m, n);
   for (Index j = 0; j < n; ++j)
     for (Index i = 0; i < n; ++i)
       Pw(i, j) = T(P(i, j));
-  for (Index i = 0; i < n; ++i)  // Z = Fᵀ = BᵀP + Nᵀ (P symmetric)
+  for (Index i = 0; i < n; ++i)  // Z = Fᵀ = BᵀP + Sᵀ (P symmetric)
     for (Index k = 0; k < m; ++k) {
-      T s = N(i, k);
+      T s = S(i, k);
       for (Index l = 0; l < n; ++l)
         s += Pw(i, l) * B(l, k);
       Z(k, i) = s;
@@ -102,7 +103,7 @@ Scalar care_residual(const ReducedRiccati<Scalar, Nx, Nu>& d, const SquareMatrix
   const Index k = n > m ? n : m;
   WorkspaceBuffer<Wide, workspace_capacity(K, 4, 0)> buffer(4 * k * k);
   return care_residual_wide<Wide, Scalar>(
-      const_view(d.A_wide), const_view(d.B_wide), const_view(d.Q_wide), const_view(d.N_wide),
+      const_view(d.A_wide), const_view(d.B_wide), const_view(d.Q_wide), const_view(d.S_wide),
       const_view(d.L_wide), const_view(P), dynamic_view(residual), dynamic_view(closed),
       buffer.workspace());
 }
@@ -159,13 +160,15 @@ Scalar refine_care(const ReducedRiccati<Scalar, Nx, Nu>& d, SquareMatrix<Scalar,
     terms2 = care_residual(d, corrected, residual2, closed2);
     return true;
   };
-  for (int step = 0; step < 2 && norm1(residual) > refine_above * terms; ++step) {
+  for (int step = 0;
+       step < AreConstants::refinement_steps && norm1(residual) > refine_above * terms; ++step) {
     const Scalar before = norm1(residual);
     Scalar terms2 = Scalar(0);
     bool computed = false;
     if (before <= newton_below * terms) {
       computed = correct(CareCorrection::Newton, terms2);
-      if (computed && norm1(residual2) > Scalar(10) * before) computed = false;  // inaccurate
+      if (computed && norm1(residual2) > Scalar(AreConstants::newton_inaccurate_growth) * before)
+        computed = false;  // inaccurate
     }
     if (!computed && !correct(CareCorrection::Riccati, terms2)) break;
     if (!(norm1(residual2) < before)) break;
@@ -173,7 +176,8 @@ Scalar refine_care(const ReducedRiccati<Scalar, Nx, Nu>& d, SquareMatrix<Scalar,
     residual = residual2;
     closed = closed2;
     terms = terms2;
-    if (norm1(residual) > Scalar(0.1) * before) break;  // at the rounding floor
+    if (norm1(residual) > Scalar(AreConstants::refinement_floor_ratio) * before)
+      break;  // at the rounding floor
   }
   return terms;
 }

@@ -13,6 +13,7 @@
 #include "ctrl/linalg/lyapunov.hpp"
 #include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/lqr/are_options.hpp"
 #include "ctrl/lqr/riccati_reduction.hpp"
 
 namespace ctrl::detail {
@@ -94,13 +95,15 @@ bool refine_dare(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, N
                  SquareMatrix<Scalar, Nx>& closed, const SquareMatrix<Scalar, Nx>& residual,
                  Scalar terms, int max_iterations, Scalar tolerance) {
   const Index n = P.rows();
-  const Scalar refine_above = Scalar(4 * n) * std::numeric_limits<Scalar>::epsilon();
+  const Scalar refine_above =
+      Scalar(AreConstants::dare_refine_above_n_eps * n) * std::numeric_limits<Scalar>::epsilon();
   if (!(norm1(residual) > refine_above * terms)) return false;
   SquareMatrix<Scalar, Nx> res(n, n), U(n, n), delta(n, n), corrected(n, n), closed2(n, n),
       res2(n, n), unused(n, n);
   if (!dare_residual_standard(d, B, R, P, res, terms)) return false;
   bool changed = false;
-  for (int step = 0; step < 2 && norm1(res) > refine_above * terms; ++step) {
+  for (int step = 0; step < AreConstants::refinement_steps && norm1(res) > refine_above * terms;
+       ++step) {
     U = closed;
     symmetric_part(res, delta);
     if (smith_stein(U, delta, max_iterations, tolerance) < 0) return changed;
@@ -109,7 +112,7 @@ bool refine_dare(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, N
     if (!dare_residual_standard(d, B, R, corrected, res2, terms2) || !(norm1(res2) < norm1(res)) ||
         !dare_residual(d, B, R, corrected, closed2, unused, unused_terms))
       return changed;
-    const bool at_floor = norm1(res2) > Scalar(0.1) * norm1(res);
+    const bool at_floor = norm1(res2) > Scalar(AreConstants::refinement_floor_ratio) * norm1(res);
     P = corrected;
     closed = closed2;
     res = res2;

@@ -18,6 +18,7 @@
 #include "ctrl/linalg/lu.hpp"
 #include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/lqr/are_options.hpp"
 
 namespace ctrl::detail {
 
@@ -44,14 +45,15 @@ bool doubling_converged(Scalar change, Scalar norm, Scalar tol, Scalar& previous
   return predicted;
 }
 
-/// W⁻¹A_k into X1 and W⁻¹G_k into X2. Small fixed sizes invert W explicitly by Gauss–Jordan,
+/// W⁻¹A_k into X1 and W⁻¹G_k into X2. Small fixed sizes (up to
+/// AreConstants::explicit_inverse_max_size) invert W explicitly by Gauss–Jordan,
 /// whose inverse and two products cost less than two LU solves with n right-hand sides each (W
 /// stays well conditioned along the iteration, G_k, H_k ≥ 0); other sizes solve with the LU
 /// factors. False when W is singular or the result not finite.
 template <typename Scalar, int Nx>
 bool doubling_solve(SquareMatrix<Scalar, Nx>& W, const SdaState<Scalar, Nx>& s,
                     SquareMatrix<Scalar, Nx>& X1, SquareMatrix<Scalar, Nx>& X2) {
-  if constexpr (Nx != Dynamic && Nx <= 16) {
+  if constexpr (Nx != Dynamic && Nx <= AreConstants::explicit_inverse_max_size) {
     if (!invert_in_place(W)) return false;
     multiply(X1, W, s.A);
     multiply(X2, W, s.G);

@@ -7,7 +7,7 @@
 ///
 /// The tests run on run-time sized views of fixed-capacity storage: the eigenvalue and rank
 /// kernels are compiled once per scalar type, whatever the sizes, and nothing allocates with
-/// fixed sizes.
+/// fixed sizes. The time domain is a template argument, as everywhere in lqr/.
 
 #include <cmath>
 #include <complex>
@@ -29,11 +29,13 @@ namespace detail {
 /// True when λ is outside the stable region or within √ε of its boundary (relative to `scale`
 /// in continuous time): such modes are tested, so a mode that is numerically marginal has to
 /// be controllable (observable) too.
-template <typename Scalar>
-bool pbh_needs_test(const std::complex<Scalar>& lambda, TimeDomain domain, Scalar scale) {
+template <TimeDomain domain, typename Scalar>
+bool pbh_needs_test(const std::complex<Scalar>& lambda, Scalar scale) {
   const Scalar margin = std::sqrt(std::numeric_limits<Scalar>::epsilon());
-  if (domain == TimeDomain::Continuous) return lambda.real() >= -margin * scale;
-  return std::abs(lambda) >= Scalar(1) - margin;
+  if constexpr (domain == TimeDomain::Continuous)
+    return lambda.real() >= -margin * scale;
+  else
+    return std::abs(lambda) >= Scalar(1) - margin;
 }
 
 /// Which PBH matrix to stack: [(A − λI)ᴴ; Bᵀ] for stabilizability (rank [A − λI, B] is the rank
@@ -45,10 +47,10 @@ enum class PbhTest { Stabilizability, Detectability };
 /// how A and B or C are scaled against each other) and has full column rank when the last
 /// pivot of its column-pivoted QR exceeds rel_tol times the first. Workspace: n scalars and
 /// (n + p)·n complex entries, p the rows of C or the columns of B.
-template <typename Scalar>
+template <TimeDomain domain, typename Scalar>
 bool pbh_test(PbhTest test, ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> bottom,
-              const std::complex<Scalar>* eigenvalues, TimeDomain domain, Scalar rel_tol,
-              Workspace<Scalar> ws, Workspace<std::complex<Scalar>> complex_ws) {
+              const std::complex<Scalar>* eigenvalues, Scalar rel_tol, Workspace<Scalar> ws,
+              Workspace<std::complex<Scalar>> complex_ws) {
   using Complex = std::complex<Scalar>;
   const Index n = A.rows();
   const bool stabilizability = test == PbhTest::Stabilizability;
@@ -61,7 +63,7 @@ bool pbh_test(PbhTest test, ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> bot
   MatrixMap<Complex> stacked = complex_ws.matrix(n + p, n);
   for (Index e = 0; e < n; ++e) {
     const Complex lambda = eigenvalues[e];
-    if (!pbh_needs_test(lambda, domain, region_scale)) continue;
+    if (!pbh_needs_test<domain>(lambda, region_scale)) continue;
     Scalar top_scale = Scalar(0);
     for (Index j = 0; j < n; ++j)
       for (Index i = 0; i < n; ++i) {
@@ -84,39 +86,38 @@ bool pbh_test(PbhTest test, ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> bot
 
 /// The eigenvalues of A, then the PBH test of (A, bottom), on views: false when the eigenvalues
 /// cannot be computed or the test fails. Workspace: n² + 3n scalars, (2n + p)·n complex entries.
-template <typename Scalar>
-bool pbh_view(PbhTest test, ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> bottom,
-              TimeDomain domain, Scalar rel_tol, Workspace<Scalar> ws,
-              Workspace<std::complex<Scalar>> complex_ws) {
+template <TimeDomain domain, typename Scalar>
+bool pbh_view(PbhTest test, ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> bottom, Scalar rel_tol,
+              Workspace<Scalar> ws, Workspace<std::complex<Scalar>> complex_ws) {
   const Index n = A.rows();
   std::complex<Scalar>* ev = complex_ws.vector(n).data();
   Workspace<Scalar> eigen_ws = ws;
   if (!eigenvalues_view(A, ev, eigen_ws)) return false;
-  return pbh_test(test, A, bottom, ev, domain, rel_tol, ws, complex_ws);
+  return pbh_test<domain>(test, A, bottom, ev, rel_tol, ws, complex_ws);
 }
 
 /// pbh_view of any A and second block, with fixed-size storage when the sizes are fixed.
-template <int Nx, int Np, typename Scalar, class DA, class DB>
-bool pbh(PbhTest test, const DA& A, const DB& bottom, TimeDomain domain, Scalar rel_tol) {
+template <TimeDomain domain, int Nx, int Np, typename Scalar, class DA, class DB>
+bool pbh(PbhTest test, const DA& A, const DB& bottom, Scalar rel_tol) {
   const Index n = A.rows(), p = test == PbhTest::Stabilizability ? bottom.cols() : bottom.rows();
   constexpr int K = Nx == Dynamic || Np == Dynamic ? Dynamic : (Nx > Np ? Nx : Np);
   const Index k = n > p ? n : p;
   WorkspaceBuffer<Scalar, workspace_capacity(K, 1, 3)> buffer(k * k + 3 * k);
   WorkspaceBuffer<std::complex<Scalar>, workspace_capacity(K, 3, 0)> complex_buffer(3 * k * k);
-  return pbh_view<Scalar>(test, const_view(A), const_view(bottom), domain, rel_tol,
-                          buffer.workspace(), complex_buffer.workspace());
+  return pbh_view<domain, Scalar>(test, const_view(A), const_view(bottom), rel_tol,
+                                  buffer.workspace(), complex_buffer.workspace());
 }
 
 }  // namespace detail
 
-/// True when (A, B) is stabilizable: rank [A − λI, B] = n for every eigenvalue λ of A with
-/// Re λ ≥ 0 (continuous) or |λ| ≥ 1 (discrete), modes within √ε of the boundary included. The
-/// rank is judged by a column-pivoted QR with relative tolerance rel_tol. False when A is not
-/// square, B does not have A's rows, an entry is not finite, or the eigenvalues cannot be
-/// computed.
-template <class DerivedA, class DerivedB>
+/// True when (A, B) is stabilizable in the time domain `domain` (the one template argument to
+/// give, e.g. `is_stabilizable<TimeDomain::Discrete>(A, B)`): rank [A − λI, B] = n for every
+/// eigenvalue λ of A with Re λ ≥ 0 (continuous) or |λ| ≥ 1 (discrete), modes within √ε of the
+/// boundary included. The rank is judged by a column-pivoted QR with relative tolerance rel_tol.
+/// False when A is not square, B does not have A's rows, an entry is not finite, or the
+/// eigenvalues cannot be computed. A pure predicate: it has no failure status.
+template <TimeDomain domain, class DerivedA, class DerivedB>
 bool is_stabilizable(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedB>& B,
-                     TimeDomain domain,
                      typename DerivedA::RealScalar rel_tol =
                          default_check_tolerance<typename DerivedA::RealScalar>()) {
   using Scalar = typename DerivedA::Scalar;
@@ -126,16 +127,17 @@ bool is_stabilizable(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBa
   if (!all_finite(A, B)) return false;
   const SquareMatrix<Scalar, Nx> a = A;
   const Matrix<Scalar, Nx, Nu> b = B;
-  return detail::pbh<Nx, Nu>(detail::PbhTest::Stabilizability, a, b, domain, rel_tol);
+  return detail::pbh<domain, Nx, Nu>(detail::PbhTest::Stabilizability, a, b, rel_tol);
 }
 
-/// True when (A, C) is detectable: rank [A − λI; C] = n for every eigenvalue λ of A with
-/// Re λ ≥ 0 (continuous) or |λ| ≥ 1 (discrete), modes within √ε of the boundary included. A
-/// weight Q = CᵀC ≥ 0 may be passed as C. False when A is not square, C does not have A's
-/// columns, an entry is not finite, or the eigenvalues cannot be computed.
-template <class DerivedA, class DerivedC>
+/// True when (A, C) is detectable in the time domain `domain` (the one template argument to
+/// give, e.g. `is_detectable<TimeDomain::Continuous>(A, C)`): rank [A − λI; C] = n for every
+/// eigenvalue λ of A with Re λ ≥ 0 (continuous) or |λ| ≥ 1 (discrete), modes within √ε of the
+/// boundary included. A weight Q = CᵀC ≥ 0 may be passed as C. False when A is not square, C
+/// does not have A's columns, an entry is not finite, or the eigenvalues cannot be computed. A
+/// pure predicate: it has no failure status.
+template <TimeDomain domain, class DerivedA, class DerivedC>
 bool is_detectable(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedC>& C,
-                   TimeDomain domain,
                    typename DerivedA::RealScalar rel_tol =
                        default_check_tolerance<typename DerivedA::RealScalar>()) {
   using Scalar = typename DerivedA::Scalar;
@@ -145,7 +147,7 @@ bool is_detectable(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase
   if (!all_finite(A, C)) return false;
   const SquareMatrix<Scalar, Nx> a = A;
   const Matrix<Scalar, Np, Nx> c = C;
-  return detail::pbh<Nx, Np>(detail::PbhTest::Detectability, a, c, domain, rel_tol);
+  return detail::pbh<domain, Nx, Np>(detail::PbhTest::Detectability, a, c, rel_tol);
 }
 
 }  // namespace ctrl

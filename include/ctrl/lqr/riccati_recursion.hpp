@@ -8,6 +8,7 @@
 #include <Eigen/StdVector>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "ctrl/core/checks.hpp"
@@ -15,6 +16,7 @@
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/cholesky.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/lqr/affine_policy.hpp"
 
 namespace ctrl {
 
@@ -56,16 +58,17 @@ struct AffineQuadraticStage {
 /// hu = r + Bᵀ(p + P c), eta = alpha + beta + pᵀc + ½cᵀP c (P, p, beta those of stage t+1).
 template <typename Scalar, int Nx, int Nu>
 struct StageHamiltonian {
-  Matrix<Scalar, Nx, Nx> Hxx;
-  Matrix<Scalar, Nx, Nu> Hxu;
-  Matrix<Scalar, Nu, Nu> Huu;
-  Vector<Scalar, Nx> hx;
-  Vector<Scalar, Nu> hu;
-  Scalar eta = 0;
+  Matrix<Scalar, Nx, Nx> Hxx;  ///< Q + AᵀP A
+  Matrix<Scalar, Nx, Nu> Hxu;  ///< S + AᵀP B
+  Matrix<Scalar, Nu, Nu> Huu;  ///< R + BᵀP B
+  Vector<Scalar, Nx> hx;       ///< q + Aᵀ(p + P c)
+  Vector<Scalar, Nu> hu;       ///< r + Bᵀ(p + P c)
+  Scalar eta = 0;              ///< alpha + beta + pᵀc + ½cᵀP c
 };
 
 /// The modification hook that changes nothing (plain LQR and iLQR).
 struct NoModification {
+  /// Leaves H as it is.
   template <class H, class P, class V>
   void operator()(Index, H&, const P&, const V&) const {}
 };
@@ -75,6 +78,7 @@ struct NoModification {
 /// (the policy of `cholesky_in_place`: a squared pivot at most n·ε·max|Huu| counts as zero, so
 /// that a numerically singular Huu is not taken for a definite one).
 struct CholeskyGainStep {
+  /// K = Huu⁻¹ Hxuᵀ and k = Huu⁻¹ hu at stage t; `NotConvex` when Huu is not positive definite.
   template <typename Scalar, int Nx, int Nu>
   Outcome operator()(Index, const StageHamiltonian<Scalar, Nx, Nu>& H, Matrix<Scalar, Nu, Nx>& K,
                      Vector<Scalar, Nu>& k) const {
@@ -93,18 +97,23 @@ struct CholeskyGainStep {
 /// construction, so with fixed sizes `solve` allocates nothing and the object can be reused for
 /// any number of solves.
 ///
-/// After a successful solve the optimal policy is u_t = −K_t x_t − k_t (eq. 3.30) and the
-/// optimal cost-to-go from state x at stage t is ½xᵀP_t x + p_tᵀx + beta_t, so the optimal cost
-/// of the whole problem from x0 is ½x0ᵀP_0 x0 + p_0ᵀx0 + beta_0 (`cost_to_go(0, x0)`).
+/// After a successful solve the optimal policy is u_t = −K_t x_t − k_t (eq. 3.30; `policy(dt)`
+/// returns it as an `AffinePolicy`) and the optimal cost-to-go from state x at stage t is
+/// ½xᵀP_t x + p_tᵀx + beta_t, so the optimal cost of the whole problem from x0 is
+/// ½x0ᵀP_0 x0 + p_0ᵀx0 + beta_0 (`cost_to_go(0, x0)`).
 template <typename Scalar, int Nx, int Nu>
 class RiccatiRecursion {
  public:
-  using StateMatrix = Matrix<Scalar, Nx, Nx>;
-  using GainMatrix = Matrix<Scalar, Nu, Nx>;
-  using StateVector = Vector<Scalar, Nx>;
-  using InputVector = Vector<Scalar, Nu>;
-  using Stage = AffineQuadraticStage<Scalar, Nx, Nu>;
-  using Hamiltonian = StageHamiltonian<Scalar, Nx, Nu>;
+  using StateMatrix = Matrix<Scalar, Nx, Nx>;            ///< P_t
+  using GainMatrix = Matrix<Scalar, Nu, Nx>;             ///< K_t
+  using StateVector = Vector<Scalar, Nx>;                ///< x, p_t
+  using InputVector = Vector<Scalar, Nu>;                ///< u, k_t
+  using Stage = AffineQuadraticStage<Scalar, Nx, Nu>;    ///< stage data
+  using Hamiltonian = StageHamiltonian<Scalar, Nx, Nu>;  ///< local quadratic model
+  using Policy = AffinePolicy<Scalar, Nx, Nu>;           ///< the policy of `policy`
+
+  /// An empty recursion (horizon 0, the fixed sizes or 0), what a failed design hands back.
+  RiccatiRecursion() : RiccatiRecursion(0) {}
 
   /// Storage for `horizon` stages with state size nx and input size nu (the defaults are the
   /// fixed sizes). A negative horizon or size, or a size that contradicts a fixed one, makes
@@ -162,12 +171,13 @@ class RiccatiRecursion {
     expected_linear_ = Scalar(0);
     expected_quadratic_ = Scalar(0);
     failed_stage_ = horizon_;
+    solved_ = false;
     if (!valid_) return {Status::InvalidInput, "the recursion was built with invalid sizes"};
     if (Qf.rows() != nx_ || Qf.cols() != nx_ || qf.size() != nx_)
       return {Status::InvalidInput, "Qf or qf has the wrong size"};
     if (!all_finite(Qf, qf, alpha_f))
       return {Status::InvalidInput, "the terminal cost has a non-finite entry"};
-    P_.back() = Scalar(0.5) * (Qf + Qf.transpose());
+    symmetric_part(Qf, P_.back());
     p_.back() = qf;
     beta_.back() = alpha_f;
 
@@ -191,6 +201,7 @@ class RiccatiRecursion {
       if (!first.ok()) return first;
     }
     failed_stage_ = -1;
+    solved_ = true;
     return {};
   }
 
@@ -218,10 +229,23 @@ class RiccatiRecursion {
   /// The stage at which the last solve failed (N for the terminal data), −1 after a success.
   Index failed_stage() const { return failed_stage_; }
 
-  /// The policy of eq. 3.30 at stage t (0 ≤ t < N): u = −K_t x − k_t.
-  InputVector control(Index t, const StateVector& x) const {
-    const auto i = static_cast<std::size_t>(t);
-    return -(K_[i] * x) - k_[i];
+  /// The policy of eq. 3.30 of the last solve, u = −K_t x − k_t at stage t =
+  /// `stage_index(time, dt, N)`, as an `AffinePolicy` with x̄_t = 0, ū_t = −k_t and the gains
+  /// K_t. Allocates the policy's storage; evaluating it allocates nothing with fixed sizes.
+  ///
+  /// Fails with `InvalidInput` when there was no successful solve, the horizon is 0, or dt is not
+  /// positive and finite.
+  Result<Policy> policy(Scalar dt) const {
+    if (!solved_ || horizon_ < 1)
+      return Result<Policy>(Status::InvalidInput,
+                            "the recursion has no successful solve of at least one stage");
+    const auto n = static_cast<std::size_t>(horizon_);
+    typename Policy::States x_bar(n, StateVector::Zero(nx_));
+    typename Policy::Inputs u_bar(n);
+    for (std::size_t i = 0; i < n; ++i)
+      u_bar[i] = -k_[i];
+    typename Policy::Gains K(K_.begin(), K_.end());
+    return Policy::create(std::move(x_bar), std::move(u_bar), std::move(K), dt);
   }
 
   /// The cost-to-go ½xᵀP_t x + p_tᵀx + beta_t from state x at stage t (0 ≤ t ≤ N); at t = 0
@@ -331,6 +355,7 @@ class RiccatiRecursion {
   Scalar expected_linear_ = 0;
   Scalar expected_quadratic_ = 0;
   Index failed_stage_ = -1;
+  bool solved_ = false;
   Hamiltonian H_;
   StateMatrix AtP_;
   Matrix<Scalar, Nu, Nx> BtP_;

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// The reduced form of an algebraic Riccati equation: the cross weight N and the input weight R
-/// folded into Ā = A − B R⁻¹ Nᵀ, Q̄ = Q − N R⁻¹ Nᵀ and G = B R⁻¹ Bᵀ, after which the CARE and the
-/// DARE are the N = 0 equations in (Ā, G, Q̄). With an ill-conditioned R the same matrices are
+/// The reduced form of an algebraic Riccati equation: the cross weight S and the input weight R
+/// folded into Ā = A − B R⁻¹ Sᵀ, Q̄ = Q − S R⁻¹ Sᵀ and G = B R⁻¹ Bᵀ, after which the CARE and the
+/// DARE are the S = 0 equations in (Ā, G, Q̄). With an ill-conditioned R the same matrices are
 /// also formed in the next wider floating-point type, for the CARE residual.
 
 #include <limits>
@@ -10,6 +10,7 @@
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/cholesky.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/lqr/are_options.hpp"
 
 namespace ctrl::detail {
 
@@ -31,7 +32,7 @@ struct Wider<double> {
 /// Ā, Q̄ and G of one equation. With an ill-conditioned R, the CARE residual evaluated in working
 /// precision carries errors of about cond(R)·ε relative (both in forming G and in applying
 /// R⁻¹), which stall its defect correction far from the solution. Then `wide` is set, and the
-/// data A, B, Q, N and the Cholesky factor L of R are kept in the wider type, for a residual
+/// data A, B, Q, S and the Cholesky factor L of R are kept in the wider type, for a residual
 /// evaluated without forming G (see care_residual_wide: G's own rounding, even in the wider
 /// type, is amplified by ‖P‖² in PGP).
 template <typename Scalar, int Nx, int Nu>
@@ -40,16 +41,16 @@ struct ReducedRiccati {
   SquareMatrix<Scalar, Nx> A, Q, G;
   bool wide = false;
   SquareMatrix<Wide, Nx> A_wide, Q_wide;
-  Matrix<Wide, Nx, Nu> B_wide, N_wide;
+  Matrix<Wide, Nx, Nu> B_wide, S_wide;
   SquareMatrix<Wide, Nu> L_wide;
 };
 
 /// With R = LLᵀ (L the lower triangle of `factor`, in the type T of the outputs), Y = L⁻¹Bᵀ and
-/// Z = L⁻¹Nᵀ: G = YᵀY, Ā = A − YᵀZ and Q̄ = Q − ZᵀZ (exactly symmetric). N may be null. Plain
+/// Z = L⁻¹Sᵀ: G = YᵀY, Ā = A − YᵀZ and Q̄ = Q − ZᵀZ (exactly symmetric). S may be null. Plain
 /// loops, unrolled for fixed sizes.
 template <typename T, int Nx, int Nu, typename Real>
 void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
-             const SquareMatrix<Real, Nx>& Q, const Matrix<Real, Nx, Nu>* N,
+             const SquareMatrix<Real, Nx>& Q, const Matrix<Real, Nx, Nu>* S,
              const SquareMatrix<T, Nu>& factor, SquareMatrix<T, Nx>& Abar,
              SquareMatrix<T, Nx>& Qbar, SquareMatrix<T, Nx>& G) {
   const Index n = A.rows(), m = B.cols();
@@ -58,8 +59,8 @@ void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
   Abar = A.template cast<T>();
   Qbar = Q.template cast<T>();
   Matrix<T, Nu, Nx> Z(m, n);
-  if (N != nullptr) {
-    Z = N->transpose().template cast<T>();
+  if (S != nullptr) {
+    Z = S->transpose().template cast<T>();
     lower_solve_in_place(factor, Z);
   }
   for (Index j = 0; j < n; ++j)
@@ -67,7 +68,7 @@ void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
       T g = T(0), a = T(0), q = T(0);
       for (Index k = 0; k < m; ++k) {
         g += Y(k, i) * Y(k, j);
-        if (N != nullptr) {
+        if (S != nullptr) {
           a += Y(k, i) * Z(k, j);
           q += Z(k, i) * Z(k, j);
         }
@@ -79,19 +80,20 @@ void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
   symmetrize(Qbar);
 }
 
-/// Folds R and N into d (see fold_in); with `WideIfIllConditioned`, also in the wider type when
-/// the Cholesky factor of R shows cond(R) ≥ (max Lᵢᵢ / min Lᵢᵢ)² > 10⁴, from where the CARE
-/// residual's rounding matters. False when R is not numerically positive definite.
+/// Folds R and S into d (see fold_in); with `WideIfIllConditioned`, also in the wider type when
+/// the Cholesky factor of R shows cond(R) ≥ (max Lᵢᵢ / min Lᵢᵢ)² >
+/// AreConstants::wide_residual_condition (10⁴), from where the CARE residual's rounding matters.
+/// False when R is not numerically positive definite.
 template <bool WideIfIllConditioned, typename Scalar, int Nx, int Nu>
 bool reduce_riccati(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
                     const SquareMatrix<Scalar, Nx>& Q, const SquareMatrix<Scalar, Nu>& R,
-                    const Matrix<Scalar, Nx, Nu>* N, ReducedRiccati<Scalar, Nx, Nu>& d) {
+                    const Matrix<Scalar, Nx, Nu>* S, ReducedRiccati<Scalar, Nx, Nu>& d) {
   using Wide = typename ReducedRiccati<Scalar, Nx, Nu>::Wide;
   const Index n = A.rows();
   SquareMatrix<Scalar, Nu> factor = R;
   if (!cholesky_in_place(factor)) return false;
   d.A.resize(n, n), d.Q.resize(n, n), d.G.resize(n, n);
-  fold_in(A, B, Q, N, factor, d.A, d.Q, d.G);
+  fold_in(A, B, Q, S, factor, d.A, d.Q, d.G);
   d.wide = false;
   if constexpr (!WideIfIllConditioned ||
                 std::numeric_limits<Wide>::digits <= std::numeric_limits<Scalar>::digits) {
@@ -99,16 +101,16 @@ bool reduce_riccati(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, 
   } else {
     const auto diagonal = factor.diagonal().cwiseAbs();
     const Scalar ratio = diagonal.maxCoeff() / diagonal.minCoeff();
-    if (!(ratio * ratio > Scalar(1e4))) return true;
+    if (!(ratio * ratio > Scalar(AreConstants::wide_residual_condition))) return true;
     d.L_wide = R.template cast<Wide>();
     if (!cholesky_in_place(d.L_wide)) return true;
     d.A_wide = A.template cast<Wide>();
     d.B_wide = B.template cast<Wide>();
     d.Q_wide = Q.template cast<Wide>();
-    if (N != nullptr)
-      d.N_wide = N->template cast<Wide>();
+    if (S != nullptr)
+      d.S_wide = S->template cast<Wide>();
     else
-      d.N_wide.setZero(n, B.cols());
+      d.S_wide.setZero(n, B.cols());
     d.wide = true;
     return true;
   }
