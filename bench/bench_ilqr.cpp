@@ -107,7 +107,7 @@ void swing_up(benchmark::State& state, const Map& f, bool second_order) {
     benchmark::DoNotOptimize(J);
   }
   state.counters["iterations"] = iterations;
-  state.counters["accepted"] = solver.summary().iterations;
+  state.counters["accepted"] = static_cast<double>(solver.summary().iterations);
   state.counters["cost"] = J;
   state.counters["s_per_iter"] = benchmark::Counter(
       iterations, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);

@@ -4,7 +4,8 @@
 // on energy the Euler model invents and fails on the true plant; a last case plans with the same
 // limit on the RK4-discretized model, multi-started from energy-pumping guesses, and succeeds.
 //
-// Usage: cartpole_swingup [output_dir]   (writes cartpole_swingup_<case>.csv there)
+// Usage: cartpole_swingup [output_dir]   (writes cartpole_swingup_<case>.csv there and prints
+// the path of each file it wrote)
 
 #include <algorithm>
 #include <cmath>
@@ -85,13 +86,21 @@ bool run(const Case& c, const std::string& dir) {
   options.second_order = c.second_order;
   if (c.pumping_guess) options.max_iterations = 1000;
   Solver solver(N, options);
-  if (std::isfinite(c.limit)) solver.set_input_bounds(U(-c.limit), U(c.limit));
+  if (std::isfinite(c.limit)) {
+    if (const ctrl::Outcome bounds = solver.set_input_bounds(U(-c.limit), U(c.limit)); !bounds) {
+      std::printf("%s: %s\n", c.name, bounds.message());
+      return false;
+    }
+  }
   const auto result =
       c.pumping_guess ? solve_multistart(solver, f, cost, s0, c.limit) : solver.solve(f, cost, s0);
-  std::printf("%s (%s model, guess %s): %s (%s) after %d iterations, cost %.6g\n", c.name,
+  // On success the summary says which convergence test ended the solve; on failure the
+  // message says what went wrong.
+  std::printf("%s (%s model, guess %s): %s (%s) after %lld iterations, cost %.6g\n", c.name,
               c.model == ctrl::Integrator::Euler ? "Euler" : "RK4",
               c.pumping_guess ? "pumping" : "u = 0", ctrl::to_string(result.status()),
-              result.message(), result->iterations, result->cost);
+              result.ok() ? ctrl::to_string(result->converged_by) : result.message(),
+              static_cast<long long>(result->iterations), result->cost);
   if (!result.ok()) return false;
   const X& sN = solver.x_bar(N);
   double peak = 0;
@@ -101,10 +110,15 @@ bool run(const Case& c, const std::string& dir) {
               sN(3), peak);
 
   const auto policy = solver.policy(dt);
+  if (!policy.ok()) {
+    std::printf("  no tracking policy: %s\n", policy.message());
+    return false;
+  }
   const double t_final = N * dt;
   const auto open = ctrl::simulate(
-      plant, [&](double t, const X&) { return policy.nominal_input(t); }, s0, t_final, dt);
-  const auto closed = ctrl::simulate(plant, policy, s0, t_final, dt);
+      plant, [&](double t, const X&) { return policy->nominal_input(policy->stage(t)); }, s0,
+      t_final, dt);
+  const auto closed = ctrl::simulate(plant, *policy, s0, t_final, dt);
   if (!open.ok() || !closed.ok()) {
     std::printf("  simulation failed: %s %s\n", open.message(), closed.message());
     return false;
@@ -142,6 +156,7 @@ bool run(const Case& c, const std::string& dir) {
         p(0), p(1), p(2), p(3), up, o(0), o(1), o(2), o(3), q(0), q(1), q(2), q(3), uc);
   }
   std::fclose(out);
+  std::printf("  wrote %s\n", path.c_str());
   return true;
 }
 

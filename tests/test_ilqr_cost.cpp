@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <ctrl/ilqr/cost.hpp>
+#include <string>
 
 #include "support/allocation_counter.hpp"
 
@@ -101,6 +102,37 @@ TEST_CASE("QuadraticCost along a reference uses the stage's reference") {
   CHECK((e.r - U(-2, 1)).norm() < 1e-14);
 }
 
+TEST_CASE("QuadraticCost toward a goal with a reference input") {
+  const Matrix<double, 3, 3> Q = spd3();
+  Matrix<double, 2, 2> R;
+  R << 0.5, 0.1, 0.1, 0.3;
+  const X goal(1, -2, 0.5);
+  const U u_ref(3, -1);
+  const QuadraticCost<double, 3, 2> cost(Q, R, 10 * Q, goal, u_ref);
+  REQUIRE(cost.validate(4).ok());
+  CHECK_FALSE(cost.tracks_reference());
+  const X x(0.3, 0.4, -1);
+  const U u(2, -1);
+  const X dx = x - goal;
+  const U du = u - u_ref;
+  for (Index t : {0, 3}) {
+    CHECK(cost.stage(t, x, u) ==
+          Approx(0.5 * dx.dot(Q * dx) + 0.5 * du.dot(R * du)).epsilon(1e-14));
+    StageCostExpansion<double, 3, 2> e;
+    cost.stage_expansion(t, x, u, e);
+    CHECK((e.r - R * du).norm() < 1e-14);
+    CHECK((e.q - Q * dx).norm() < 1e-14);
+  }
+  // At the goal and its input nothing is left to pay.
+  CHECK(cost.stage(0, goal, u_ref) == 0.0);
+  CHECK(cost.terminal(goal) == 0.0);
+  // The goal constructor without an input is the one with u_ref = 0.
+  const QuadraticCost<double, 3, 2> plain(Q, R, 10 * Q, goal);
+  const QuadraticCost<double, 3, 2> zero(Q, R, 10 * Q, goal, U::Zero());
+  CHECK(plain.stage(1, x, u) == zero.stage(1, x, u));
+  CHECK(plain.stage(1, x, u) == Approx(0.5 * dx.dot(Q * dx) + 0.5 * u.dot(R * u)).epsilon(1e-14));
+}
+
 TEST_CASE("QuadraticCost::validate rejects bad weights and references") {
   const Matrix<double, 3, 3> Q = spd3();
   const Matrix<double, 2, 2> R = Matrix<double, 2, 2>::Identity();
@@ -117,11 +149,36 @@ TEST_CASE("QuadraticCost::validate rejects bad weights and references") {
   QuadraticCost<double, 3, 2>::States xr{X::Zero(), X(NAN, 0, 0)};
   QuadraticCost<double, 3, 2>::Inputs ur{U::Zero()};
   CHECK(QuadraticCost<double, 3, 2>(Q, R, Q, xr, ur).validate(1).status() == Status::InvalidInput);
+  // With run-time sizes the message names the argument of the wrong size.
   using Dyn = QuadraticCost<double, Dynamic, Dynamic>;
-  CHECK(Dyn(MatrixXd::Identity(3, 3), MatrixXd::Identity(2, 2), MatrixXd::Identity(2, 2),
-            VectorXd::Zero(3))
-            .validate(3)
-            .status() == Status::InvalidInput);
+  const MatrixXd I3 = MatrixXd::Identity(3, 3), I2 = MatrixXd::Identity(2, 2);
+  const auto message = [](const Dyn& c) {
+    const Outcome o = c.validate(3);
+    return o.ok() ? std::string("ok") : std::string(o.message());
+  };
+  CHECK(message(Dyn(I3, I2, I3, VectorXd::Zero(3), VectorXd::Zero(2))) == "ok");
+  CHECK(message(Dyn(I3, I2, I2, VectorXd::Zero(3))) == "Qf must have the size of Q");
+  CHECK(message(Dyn(MatrixXd::Identity(3, 2), I2, I3, VectorXd::Zero(3))) == "Q must be square");
+  CHECK(message(Dyn(I3, MatrixXd::Identity(2, 1), I3, VectorXd::Zero(3))) == "R must be square");
+  CHECK(message(Dyn(I3, I2, I3, VectorXd::Zero(2))) == "x_goal must have one entry per state");
+  CHECK(message(Dyn(I3, I2, I3, VectorXd::Zero(3), VectorXd::Zero(3))) ==
+        "u_ref must have one entry per input");
+  CHECK(message(Dyn(I3, I2, I3, VectorXd::Zero(3), VectorXd::Constant(2, NAN))) ==
+        "u_ref is not finite");
+  Dyn::States xs(4, VectorXd::Zero(3));
+  Dyn::Inputs us(3, VectorXd::Zero(2));
+  CHECK(message(Dyn(I3, I2, I3, xs, us)) == "ok");
+  CHECK(message(Dyn(I3, I2, I3, Dyn::States(3, VectorXd::Zero(3)), us)) ==
+        "x_ref must hold N+1 states");
+  CHECK(message(Dyn(I3, I2, I3, xs, Dyn::Inputs(2, VectorXd::Zero(2)))) ==
+        "u_ref must hold N inputs");
+  xs[2] = VectorXd::Zero(2);
+  CHECK(message(Dyn(I3, I2, I3, xs, us)) == "an x_ref state has the wrong size");
+  xs[2] = VectorXd::Zero(3);
+  us[1] = VectorXd::Zero(1);
+  CHECK(message(Dyn(I3, I2, I3, xs, us)) == "a u_ref input has the wrong size");
+  // Weights may be Eigen expressions.
+  CHECK(message(Dyn(2 * I3, 0.1 * I2, I3 + I3, VectorXd::Ones(3), VectorXd::Zero(2))) == "ok");
 }
 
 TEST_CASE("AutoDiffCost matches hand derivatives of a non-quadratic cost") {

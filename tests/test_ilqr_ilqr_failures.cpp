@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <ctrl/ilqr/ilqr.hpp>
 #include <ctrl/model/discretize.hpp>
 #include <ctrl/models/pendulum.hpp>
@@ -52,27 +53,80 @@ bool finite_trajectory(const Solver& s) {
   return true;
 }
 
+// The message of r contains `text` (the name of the wrong argument).
+bool names(const Result<IlqrSummary<double>>& r, const char* text) {
+  return std::strstr(r.message(), text) != nullptr;
+}
+
 }  // namespace
 
-TEST_CASE("Non-finite or malformed input gives InvalidInput") {
+TEST_CASE("Non-finite or malformed input gives InvalidInput naming the argument") {
   Solver solver(N);
-  CHECK(solver.solve(pendulum, cost(), X(NAN, 0)).status() == Status::InvalidInput);
+  const auto nan_x0 = solver.solve(pendulum, cost(), X(NAN, 0));
+  CHECK(nan_x0.status() == Status::InvalidInput);
+  CHECK(names(nan_x0, "x0"));
   Solver::Inputs guess(N, U::Zero());
   guess[7](0) = INFINITY;
-  CHECK(solver.solve(pendulum, cost(), x0, guess).status() == Status::InvalidInput);
-  CHECK(solver.solve(pendulum, cost(), x0, Solver::Inputs(N - 1, U::Zero())).status() ==
-        Status::InvalidInput);
+  const auto inf_guess = solver.solve(pendulum, cost(), x0, guess);
+  CHECK(inf_guess.status() == Status::InvalidInput);
+  CHECK(names(inf_guess, "u_guess"));
+  const auto short_guess = solver.solve(pendulum, cost(), x0, Solver::Inputs(N - 1, U::Zero()));
+  CHECK(short_guess.status() == Status::InvalidInput);
+  CHECK(names(short_guess, "u_guess"));
   Solver empty(0);
   CHECK(empty.solve(pendulum, cost(), x0).status() == Status::InvalidInput);
+  CHECK(empty.policy(0.05).status() == Status::InvalidInput);
   Solver bounded(N);
-  bounded.set_input_bounds(U(1.0), U(-1.0));
+  CHECK(bounded.set_input_bounds(U(1.0), U(-1.0)).status() == Status::InvalidInput);
+  const auto crossed = bounded.solve(pendulum, cost(), x0);
+  CHECK(crossed.status() == Status::InvalidInput);
+  CHECK(names(crossed, "bound"));
+  CHECK(bounded.set_input_bounds(U(NAN), U(1.0)).status() == Status::InvalidInput);
   CHECK(bounded.solve(pendulum, cost(), x0).status() == Status::InvalidInput);
+  CHECK(bounded.set_input_bounds(U(-1.0), U(INFINITY)).ok());
+  CHECK(bounded.solve(pendulum, cost(), x0).status() != Status::InvalidInput);
   Matrix<double, 2, 2> asym;
   asym << 1, 1, 0, 1;
   const QuadraticCost<double, 2, 1> bad(asym, Matrix<double, 1, 1>::Ones(), asym, X::Zero());
   const auto r = solver.solve(pendulum, bad, x0);
   CHECK(r.status() == Status::InvalidInput);
-  CHECK(r->reason == StopReason::Failure);
+  CHECK(names(r, "Q must be"));
+  CHECK(r->converged_by == ConvergenceTest::None);
+}
+
+TEST_CASE("Options out of range give InvalidInput naming the option") {
+  const auto check = [](void (*edit)(IlqrOptions<double>&), const char* name) {
+    IlqrOptions<double> options;
+    edit(options);
+    Solver solver(N, options);
+    const auto r = solver.solve(pendulum, cost(), x0);
+    INFO(name << ": " << r.message());
+    CHECK(r.status() == Status::InvalidInput);
+    CHECK(names(r, name));
+    CHECK(r->converged_by == ConvergenceTest::None);
+  };
+  check([](IlqrOptions<double>& o) { o.max_iterations = -1; }, "options.max_iterations");
+  check([](IlqrOptions<double>& o) { o.cost_tolerance = NAN; }, "options.cost_tolerance");
+  check([](IlqrOptions<double>& o) { o.control_tolerance = -1; }, "options.control_tolerance");
+  check([](IlqrOptions<double>& o) { o.mu_initial = INFINITY; }, "options.mu_initial");
+  check([](IlqrOptions<double>& o) { o.mu_min = 0; }, "options.mu_min");
+  check([](IlqrOptions<double>& o) { o.mu_max = 1e-7; }, "options.mu_max");
+  check([](IlqrOptions<double>& o) { o.mu_max = INFINITY; }, "options.mu_max");
+  check([](IlqrOptions<double>& o) { o.mu_factor = 1; }, "options.mu_factor");
+  check([](IlqrOptions<double>& o) { o.line_search_steps = 0; }, "options.line_search_steps");
+  check([](IlqrOptions<double>& o) { o.line_search_factor = 1; }, "options.line_search_factor");
+  check([](IlqrOptions<double>& o) { o.acceptance_ratio = NAN; }, "options.acceptance_ratio");
+
+  // set_options reports the same at once; the solver works again with valid options.
+  Solver solver(N);
+  IlqrOptions<double> bad;
+  bad.mu_factor = 0.5;
+  const Outcome rejected = solver.set_options(bad);
+  CHECK(rejected.status() == Status::InvalidInput);
+  CHECK(std::strstr(rejected.message(), "options.mu_factor") != nullptr);
+  CHECK(solver.solve(pendulum, cost(), x0).status() == Status::InvalidInput);
+  CHECK(solver.set_options(IlqrOptions<double>{}).ok());
+  CHECK(solver.solve(pendulum, cost(), x0).ok());
 }
 
 TEST_CASE("NaN from the dynamics rejects the step, never the trajectory") {
@@ -103,13 +157,15 @@ TEST_CASE("NaN from the dynamics rejects the step, never the trajectory") {
   CHECK(r->cost < solver.log().front().cost + 1e-12);
 }
 
-TEST_CASE("Stopping rules are reported as status and reason") {
+TEST_CASE("Stopping rules: the status, and on success the convergence test") {
   IlqrOptions<double> options;
   options.max_iterations = 2;
   Solver capped(N, options);
   const auto r = capped.solve(pendulum, cost(), x0);
   CHECK(r.status() == Status::MaxIterations);
-  CHECK(r->reason == StopReason::IterationCap);
+  CHECK(names(r, "max_iterations"));
+  CHECK(r->converged_by == ConvergenceTest::None);
+  CHECK(r->iterations == 2);
   CHECK(capped.log().size() == 2u);
   CHECK(finite_trajectory(capped));
 
@@ -118,8 +174,10 @@ TEST_CASE("Stopping rules are reported as status and reason") {
   Solver coarse(N, options);
   const auto c = coarse.solve(pendulum, cost(), x0);
   CHECK(c.ok());
+  CHECK(std::strcmp(c.message(), "") == 0);
   // A coarse tolerance stops on a small change, actual or predicted, well before the cap.
-  CHECK((c->reason == StopReason::CostChange || c->reason == StopReason::ExpectedReduction));
+  CHECK((c->converged_by == ConvergenceTest::CostChange ||
+         c->converged_by == ConvergenceTest::ExpectedReduction));
   Solver tight(N);
   const auto t = tight.solve(pendulum, cost(), x0);
   REQUIRE(t.ok());
@@ -131,7 +189,7 @@ TEST_CASE("Stopping rules are reported as status and reason") {
   Solver by_control(N, options);
   const auto u = by_control.solve(pendulum, cost(), x0);
   CHECK(u.ok());
-  CHECK(u->reason == StopReason::ControlChange);
+  CHECK(u->converged_by == ConvergenceTest::ControlChange);
 
   // CostChange on its own: with a large regularization the expected-reduction rule cannot fire
   // (it needs μ ≤ mu_min), and the first, heavily damped step changes J by less than the
@@ -142,7 +200,7 @@ TEST_CASE("Stopping rules are reported as status and reason") {
   Solver damped(N, options);
   const auto d = damped.solve(pendulum, cost(), x0);
   CHECK(d.ok());
-  CHECK(d->reason == StopReason::CostChange);
+  CHECK(d->converged_by == ConvergenceTest::CostChange);
   CHECK(d->iterations == 1);
   REQUIRE(damped.log().size() == 1u);
   CHECK(damped.log().front().regularization > options.mu_min);
@@ -160,6 +218,7 @@ TEST_CASE("Stopping rules are reported as status and reason") {
   Solver nc(N, options);
   const auto n = nc.solve(pendulum, concave, x0);
   CHECK(n.status() == Status::NotConvex);
+  CHECK(n->converged_by == ConvergenceTest::None);
   CHECK(finite_trajectory(nc));
 }
 

@@ -84,7 +84,7 @@ TEST_CASE("On a linear model with a quadratic cost iLQR converges in one iterati
     const auto result = solver.solve(f, cost, x0);
     REQUIRE(result.ok());
     CHECK(result->iterations == 1);
-    CHECK(result->reason == StopReason::ExpectedReduction);
+    CHECK(result->converged_by == ConvergenceTest::ExpectedReduction);
     CHECK(result->cost == Approx(J_ref).epsilon(1e-12));
     double du = 0;
     for (int t = 0; t < N; ++t)
@@ -103,7 +103,7 @@ TEST_CASE("A solve with fixed sizes allocates nothing") {
       Matrix<double, 3, 3>::Identity(), Matrix<double, 2, 2>::Identity(),
       Matrix<double, 3, 3>::Identity(), Vector<double, 3>::Ones());
   Ilqr<double, 3, 2> solver(N);
-  solver.set_input_bounds(Vector<double, 2>(-0.5, -0.5), Vector<double, 2>(0.5, 0.5));
+  REQUIRE(solver.set_input_bounds(Vector<double, 2>(-0.5, -0.5), Vector<double, 2>(0.5, 0.5)).ok());
   const Ilqr<double, 3, 2>::Inputs guess(N, Vector<double, 2>::Zero());
   const Vector<double, 3> x0(0, 0, 0);
   bool ok = false;

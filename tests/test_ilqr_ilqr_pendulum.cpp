@@ -114,7 +114,7 @@ TEST_CASE("Box limits hold at every step and cost at least the unlimited optimum
     IlqrOptions<double> options;
     options.second_order = ddp;
     Solver limited(N, options);
-    limited.set_input_bounds(U(-4.0), U(4.0));
+    REQUIRE(limited.set_input_bounds(U(-4.0), U(4.0)).ok());
     const auto r = limited.solve(pendulum, cost, x0);
     REQUIRE(r.ok());
     int at_bound = 0;
@@ -147,13 +147,21 @@ TEST_CASE("Box limits hold at every step and cost at least the unlimited optimum
     }
     CHECK(gain_error < 1e-9);
     CHECK(saturated_gain > 1.0);
-    // The policy respects the limits away from the nominal too.
+    // The policy respects the limits away from the nominal too, and the time t = 0.05·k
+    // (computed in floating point, so sometimes a hair below k·dt) is stage k.
     const auto policy = limited.policy(0.05);
+    REQUIRE(policy.ok());
+    CHECK(policy->horizon() == N);
     for (int t = 0; t < N; ++t) {
       const X off = limited.x_bar(t) + X(0.5, -2.0);
-      CHECK(std::abs(policy(0.05 * t, off)(0)) <= 4.0);
-      CHECK((policy(0.05 * t, limited.x_bar(t)) - limited.u_bar(t)).norm() == 0.0);
+      CHECK(policy->stage(0.05 * t) == t);
+      CHECK((policy->gain(t) - limited.policy_gain(t)).norm() == 0.0);
+      CHECK(std::abs((*policy)(0.05 * t, off)(0)) <= 4.0);
+      CHECK(((*policy)(0.05 * t, limited.x_bar(t)) - limited.u_bar(t)).norm() == 0.0);
     }
+    CHECK(policy->stage(0.05 * N + 1.0) == N - 1);  // the last law is held after the horizon
+    CHECK(limited.policy(0.0).status() == Status::InvalidInput);
+    CHECK(limited.policy(NAN).status() == Status::InvalidInput);
   }
 }
 
@@ -162,11 +170,51 @@ TEST_CASE("DDP and bounded solves allocate nothing with fixed sizes") {
   IlqrOptions<double> options;
   options.second_order = true;
   Solver solver(N, options);
-  solver.set_input_bounds(U(-4.0), U(4.0));
+  REQUIRE(solver.set_input_bounds(U(-4.0), U(4.0)).ok());
   const Solver::Inputs guess(N, U::Zero());
   bool ok = false;
   const long allocations =
       ctrl_test::count_allocations([&] { ok = solver.solve(pendulum, cost, x0, guess).ok(); });
   CHECK(ok);
   CHECK(allocations == 0);
+}
+
+TEST_CASE("A goal with its holding input: the optimum holds the pendulum at an angle") {
+  // Held at θ* = 0.5 rad from upright the pendulum needs the torque that cancels gravity,
+  // m l² θ̈ = m g l sin θ* + u = 0, so u* = −m g l sin θ* (m = l = 1, g = 9.81).
+  const double theta = 0.5;
+  const X goal(theta, 0.0);
+  const U u_hold(-9.81 * std::sin(theta));
+  REQUIRE((pendulum(goal, u_hold) - goal).norm() < 1e-14);  // an equilibrium of the map too
+  const Matrix<double, 2, 2> Q = X(1.0, 0.1).asDiagonal().toDenseMatrix();
+  const Matrix<double, 1, 1> R = Matrix<double, 1, 1>::Constant(0.05);
+  const Matrix<double, 2, 2> Qf = 100 * Matrix<double, 2, 2>::Identity();
+  const QuadraticCost<double, 2, 1> held(Q, R, Qf, goal, u_hold);
+  const QuadraticCost<double, 2, 1> zero_input(Q, R, Qf, goal);
+
+  // Started at the goal, the optimum is to hold it: u_t = u* at every stage, zero cost.
+  Solver solver(N);
+  const auto r = solver.solve(pendulum, held, goal, Solver::Inputs(N, U::Zero()));
+  REQUIRE(r.ok());
+  double du = 0, dx = 0;
+  for (int t = 0; t < N; ++t)
+    du = std::max(du, std::abs(solver.u_bar(t)(0) - u_hold(0)));
+  for (int t = 0; t <= N; ++t)
+    dx = std::max(dx, (solver.x_bar(t) - goal).norm());
+  CHECK(du < 1e-7);
+  CHECK(dx < 1e-7);
+  CHECK(r->cost < 1e-12);
+
+  // With u_ref = 0 the weight R pulls the torque toward zero and the pendulum sags off the
+  // goal: the trap the reference input removes.
+  Solver sagging(N);
+  REQUIRE(sagging.solve(pendulum, zero_input, goal, Solver::Inputs(N, U::Zero())).ok());
+  CHECK(std::abs(sagging.u_bar(N / 2)(0) - u_hold(0)) > 1.0);
+  CHECK((sagging.x_bar(N / 2) - goal).norm() > 0.1);
+
+  // From elsewhere the plan converges to the goal and ends holding it with u*.
+  Solver from_rest(N);
+  REQUIRE(from_rest.solve(pendulum, held, X(0.0, 0.0)).ok());
+  CHECK((from_rest.x_bar(N) - goal).norm() < 1e-3);
+  CHECK(std::abs(from_rest.u_bar(N - 1)(0) - u_hold(0)) < 0.02);
 }

@@ -53,46 +53,76 @@ struct TerminalCostExpansion {
 ///     g_t(x, u) = ½ (x − x_ref,t)ᵀ Q (x − x_ref,t) + ½ (u − u_ref,t)ᵀ R (u − u_ref,t),
 ///     h(x)      = ½ (x − x_ref,N)ᵀ Qf (x − x_ref,N).
 ///
-/// Its expansions are exact. Preconditions (checked by `validate`): Q, R, Qf finite and
-/// symmetric, references finite and, for a reference trajectory, N+1 states and N inputs.
+/// The goal constructors hold x_ref,t = x_goal and u_ref,t = u_ref at every stage. u_ref is the
+/// input that holds the goal, f(x_goal, u_ref) = x_goal: zero for a goal that needs no effort (a
+/// hanging pendulum, a resting cart), the hover thrust or the holding torque for a
+/// gravity-loaded goal. With the wrong u_ref the weight R pulls the optimum away from the goal.
+///
+/// Its expansions are exact; the cross weight S is zero. Sizes may be fixed or `Dynamic`.
+/// Preconditions (checked by `validate`, which `Ilqr::solve` calls): Q, R, Qf finite and
+/// symmetric of matching sizes, references finite of those sizes and, for a reference
+/// trajectory, N+1 states and N inputs.
 template <typename Scalar, int Nx, int Nu>
 class QuadraticCost {
  public:
-  using StateVector = Vector<Scalar, Nx>;
-  using InputVector = Vector<Scalar, Nu>;
+  using StateVector = Vector<Scalar, Nx>;      ///< a state x
+  using InputVector = Vector<Scalar, Nu>;      ///< an input u
+  using StateMatrix = Matrix<Scalar, Nx, Nx>;  ///< Q, Qf
+  using InputMatrix = Matrix<Scalar, Nu, Nu>;  ///< R
+  /// A state reference x_ref,0..x_ref,N.
   using States = std::vector<StateVector, Eigen::aligned_allocator<StateVector>>;
+  /// An input reference u_ref,0..u_ref,N−1.
   using Inputs = std::vector<InputVector, Eigen::aligned_allocator<InputVector>>;
 
-  /// Regulation to a fixed goal state with zero reference input.
-  QuadraticCost(const Matrix<Scalar, Nx, Nx>& Q, const Matrix<Scalar, Nu, Nu>& R,
-                const Matrix<Scalar, Nx, Nx>& Qf, const StateVector& goal)
-      : Q_(Q), R_(R), Qf_(Qf), goal_(goal), u_goal_(InputVector::Zero(R.rows())) {}
+  /// Regulation to the goal state x_goal with reference input u_ref, the input that holds
+  /// x_goal (see the class comment).
+  QuadraticCost(const StateMatrix& Q, const InputMatrix& R, const StateMatrix& Qf,
+                const StateVector& x_goal, const InputVector& u_ref)
+      : Q_(Q), R_(R), Qf_(Qf), goal_(x_goal), u_goal_(u_ref) {}
+
+  /// Regulation to the goal state x_goal with reference input u_ref = 0: right when zero input
+  /// holds x_goal; for a gravity-loaded goal use the constructor with u_ref.
+  QuadraticCost(const StateMatrix& Q, const InputMatrix& R, const StateMatrix& Qf,
+                const StateVector& x_goal)
+      : QuadraticCost(Q, R, Qf, x_goal, InputVector::Zero(R.rows())) {}
 
   /// Tracking of a reference: x_ref has N+1 states, u_ref has N inputs.
-  QuadraticCost(const Matrix<Scalar, Nx, Nx>& Q, const Matrix<Scalar, Nu, Nu>& R,
-                const Matrix<Scalar, Nx, Nx>& Qf, States x_ref, Inputs u_ref)
+  QuadraticCost(const StateMatrix& Q, const InputMatrix& R, const StateMatrix& Qf, States x_ref,
+                Inputs u_ref)
       : Q_(Q), R_(R), Qf_(Qf), x_ref_(std::move(x_ref)), u_ref_(std::move(u_ref)) {}
 
-  /// Checks the preconditions for a horizon of N stages: `InvalidInput` with a message when a
-  /// weight is not finite or not symmetric, a size is wrong, or a reference is not finite.
+  /// Checks the preconditions for a horizon of N stages. `InvalidInput`, with a message that
+  /// names the argument, when a weight is not square, not finite or not symmetric, Qf or a
+  /// reference does not match the size of Q or R, a reference is not finite, or a reference
+  /// trajectory does not hold N+1 states and N inputs.
   Outcome validate(Index horizon) const {
-    if (Q_.rows() != Q_.cols() || Qf_.rows() != Q_.rows() || Qf_.cols() != Q_.rows() ||
-        R_.rows() != R_.cols())
-      return {Status::InvalidInput, "Q and Qf must be nx-square and R nu-square"};
-    if (!is_symmetric(Q_) || !is_symmetric(R_) || !is_symmetric(Qf_))
-      return {Status::InvalidInput, "Q, R and Qf must be finite and symmetric"};
-    if (tracks_reference()) {
-      if (static_cast<Index>(x_ref_.size()) != horizon + 1 ||
-          static_cast<Index>(u_ref_.size()) != horizon)
-        return {Status::InvalidInput, "the reference needs N+1 states and N inputs"};
-      for (const auto& x : x_ref_)
-        if (x.size() != Q_.rows() || !x.allFinite())
-          return {Status::InvalidInput, "the state reference is not finite or has a wrong size"};
-      for (const auto& u : u_ref_)
-        if (u.size() != R_.rows() || !u.allFinite())
-          return {Status::InvalidInput, "the input reference is not finite or has a wrong size"};
-    } else if (goal_.size() != Q_.rows() || !goal_.allFinite()) {
-      return {Status::InvalidInput, "the goal is not finite or has a wrong size"};
+    const Index nx = Q_.rows(), nu = R_.rows();
+    if (Q_.cols() != nx) return {Status::InvalidInput, "Q must be square"};
+    if (R_.cols() != nu) return {Status::InvalidInput, "R must be square"};
+    if (Qf_.rows() != nx || Qf_.cols() != nx)
+      return {Status::InvalidInput, "Qf must have the size of Q"};
+    if (!is_symmetric(Q_)) return {Status::InvalidInput, "Q must be finite and symmetric"};
+    if (!is_symmetric(R_)) return {Status::InvalidInput, "R must be finite and symmetric"};
+    if (!is_symmetric(Qf_)) return {Status::InvalidInput, "Qf must be finite and symmetric"};
+    if (!tracks_reference()) {
+      if (goal_.size() != nx) return {Status::InvalidInput, "x_goal must have one entry per state"};
+      if (!goal_.allFinite()) return {Status::InvalidInput, "x_goal is not finite"};
+      if (u_goal_.size() != nu)
+        return {Status::InvalidInput, "u_ref must have one entry per input"};
+      if (!u_goal_.allFinite()) return {Status::InvalidInput, "u_ref is not finite"};
+      return {};
+    }
+    if (static_cast<Index>(x_ref_.size()) != horizon + 1)
+      return {Status::InvalidInput, "x_ref must hold N+1 states"};
+    if (static_cast<Index>(u_ref_.size()) != horizon)
+      return {Status::InvalidInput, "u_ref must hold N inputs"};
+    for (const auto& x : x_ref_) {
+      if (x.size() != nx) return {Status::InvalidInput, "an x_ref state has the wrong size"};
+      if (!x.allFinite()) return {Status::InvalidInput, "an x_ref state is not finite"};
+    }
+    for (const auto& u : u_ref_) {
+      if (u.size() != nu) return {Status::InvalidInput, "a u_ref input has the wrong size"};
+      if (!u.allFinite()) return {Status::InvalidInput, "a u_ref input is not finite"};
     }
     return {};
   }
@@ -142,9 +172,9 @@ class QuadraticCost {
     return tracks_reference() ? u_ref_[static_cast<std::size_t>(t)] : u_goal_;
   }
 
-  Matrix<Scalar, Nx, Nx> Q_;
-  Matrix<Scalar, Nu, Nu> R_;
-  Matrix<Scalar, Nx, Nx> Qf_;
+  StateMatrix Q_;
+  InputMatrix R_;
+  StateMatrix Qf_;
   StateVector goal_;
   InputVector u_goal_;
   States x_ref_;
@@ -166,10 +196,12 @@ class QuadraticCost {
 template <typename Scalar, int Nx, int Nu, class StageFn, class TerminalFn>
 class AutoDiffCost {
  public:
-  using StateVector = Vector<Scalar, Nx>;
-  using InputVector = Vector<Scalar, Nu>;
-  static constexpr int Nz = detail::stacked_size(Nx, Nu);
+  using StateVector = Vector<Scalar, Nx>;      ///< a state x
+  using InputVector = Vector<Scalar, Nu>;      ///< an input u
+  static constexpr int Nz = size_sum(Nx, Nu);  ///< size of the stacked z = (x, u)
 
+  /// The cost with stage functor `stage_fn` and terminal functor `terminal_fn`, differentiated
+  /// by `method`.
   AutoDiffCost(StageFn stage_fn, TerminalFn terminal_fn,
                Differentiation method = Differentiation::AutoDiff)
       : stage_fn_(std::move(stage_fn)), terminal_fn_(std::move(terminal_fn)), method_(method) {}

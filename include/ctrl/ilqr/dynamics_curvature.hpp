@@ -3,66 +3,91 @@
 /// The second-order dynamics term of DDP (eq. 3.49): Σ_i p_i ∇²f_i at (x, u), the Hessian of
 /// pᵀf(x, u) in z = (x, u), which DDP adds to the local quadratic model of the backward pass.
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
+#include <Eigen/Core>
 
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/model/jacobians.hpp"
 #include "ctrl/model/linearize.hpp"
+#include "ctrl/model/model.hpp"
 
 namespace ctrl {
 
-/// Σ_i p_i ∇²_{(x,u)} f_i(x, u), an (Nx + Nu)-square symmetric matrix, for DDP.
-///
-/// With `Differentiation::AutoDiff` (or when f has closed-form `jacobians`) it is the central
-/// difference, along each coordinate of z = (x, u), of the exact gradient ∇(pᵀf) = [A B]ᵀp, with
-/// steps ε^{1/3}·max(1, |z_j|): error O(h²), about 10⁻¹¹ relative on the cart-pole. That costs
-/// 2(Nx + Nu) Jacobians, which on the RK4 cart-pole run faster than one nested-AutoDiff Hessian
-/// (7.3 µs against 9.4 µs), and needs no second-order scalar type, whose instantiation through
-/// the user's model is the largest part of a DDP program's compile time. With
-/// `Differentiation::CentralDifference` it is the four-point second difference of pᵀf.
-/// (`weighted_hessian` gives the exact nested-AutoDiff Hessian.) Allocates nothing with fixed
-/// sizes.
-template <class F, typename Scalar, int Nx, int Nu>
-Matrix<Scalar, Nx + Nu, Nx + Nu> dynamics_curvature(const F& f, const Vector<Scalar, Nx>& x,
-                                                    const Vector<Scalar, Nu>& u,
-                                                    const Vector<Scalar, Nx>& p,
-                                                    Differentiation method) {
-  static_assert(Nx != Dynamic && Nu != Dynamic, "fixed sizes");
-  constexpr int Nz = Nx + Nu;
+namespace detail {
+
+/// `dynamics_curvature` on evaluated vectors; sizes fixed or `Dynamic`.
+template <typename Scalar, int Nx, int Nu, class F>
+Matrix<Scalar, size_sum(Nx, Nu), size_sum(Nx, Nu)> dynamics_curvature_of(
+    const F& f, const Vector<Scalar, Nx>& x, const Vector<Scalar, Nu>& u,
+    const Vector<Scalar, Nx>& p, Differentiation method) {
+  constexpr int Nz = size_sum(Nx, Nu);
+  using StateVector = Vector<Scalar, Nx>;
+  using InputVector = Vector<Scalar, Nu>;
   using Stacked = Vector<Scalar, Nz>;
-  Stacked z;
+  const Index nx = x.size(), nu = u.size(), nz = nx + nu;
+  Stacked z(nz);
   z << x, u;
   if (method == Differentiation::CentralDifference &&
-      !detail::has_jacobians<F, Vector<Scalar, Nx>, Vector<Scalar, Nu>, Matrix<Scalar, Nx, Nx>,
-                             Matrix<Scalar, Nx, Nu>>::value) {
+      !has_jacobians<F, StateVector, InputVector, Matrix<Scalar, Nx, Nx>,
+                     Matrix<Scalar, Nx, Nu>>::value) {
     const auto contracted = [&](const Stacked& zs) {
-      return p.dot(f(Vector<Scalar, Nx>(zs.template head<Nx>()),
-                     Vector<Scalar, Nu>(zs.template tail<Nu>())));
+      return p.dot(
+          f(StateVector(zs.template head<Nx>(nx)), InputVector(zs.template segment<Nu>(nx, nu))));
     };
-    return detail::hessian_by_differences(contracted, z);
+    return hessian_by_differences(contracted, z);
   }
-  Matrix<Scalar, Nx, Nx> A;
-  Matrix<Scalar, Nx, Nu> B;
+  Matrix<Scalar, Nx, Nx> A(nx, nx);
+  Matrix<Scalar, Nx, Nu> B(nx, nu);
   const auto gradient_at = [&](const Stacked& zs) {
-    jacobians(f, Vector<Scalar, Nx>(zs.template head<Nx>()),
-              Vector<Scalar, Nu>(zs.template tail<Nu>()), method, A, B);
-    Stacked g;
+    jacobians(f, StateVector(zs.template head<Nx>(nx)),
+              InputVector(zs.template segment<Nu>(nx, nu)), method, A, B);
+    Stacked g(nz);
     g << A.transpose() * p, B.transpose() * p;
     return g;
   };
-  const Scalar base = std::cbrt(std::numeric_limits<Scalar>::epsilon());
-  Matrix<Scalar, Nz, Nz> H;
+  const Scalar base = first_difference_base<Scalar>();
+  Matrix<Scalar, Nz, Nz> H(nz, nz);
   Stacked plus = z, minus = z;
-  for (Index j = 0; j < Nz; ++j) {
-    const Scalar h = detail::difference_step(z(j), base);
+  for (Index j = 0; j < nz; ++j) {
+    const Scalar h = difference_step(z(j), base);
     plus(j) = z(j) + h;
     minus(j) = z(j) - h;
     H.col(j) = (gradient_at(plus) - gradient_at(minus)) / (plus(j) - minus(j));
     plus(j) = minus(j) = z(j);
   }
-  return Matrix<Scalar, Nz, Nz>((H + H.transpose()) / Scalar(2));
+  symmetrize(H);
+  return H;
+}
+
+}  // namespace detail
+
+/// Σ_i p_i ∇²_{(x,u)} f_i(x, u) (eq. 3.49), an (nx + nu)-square symmetric matrix with blocks
+/// [[f_xx, f_xu], [f_ux, f_uu]] contracted with p, for DDP's backward pass.
+///
+/// f is a map templated on the scalar, x⁺ = f(x, u), optionally with a closed-form
+/// `jacobians(x, u, A, B)` member (see `ctrl::jacobians`). x, u and p are any Eigen vector
+/// expressions of sizes nx, nu and nx; the sizes may be fixed or `Dynamic`.
+///
+/// With `Differentiation::AutoDiff`, or when f has closed-form `jacobians`, the result is the
+/// central difference, along each coordinate of z = (x, u), of the exact gradient
+/// ∇(pᵀf) = [A B]ᵀp, with steps ε^{1/3}·max(1, |z_j|): error O(h²). That costs 2(nx + nu)
+/// Jacobians and needs no second-order scalar type, whose instantiation through the user's
+/// model dominates the compile time of a DDP program. With `Differentiation::CentralDifference`
+/// it is the four-point second difference of pᵀf. `weighted_hessian` gives the exact
+/// nested-AutoDiff Hessian. Preconditions: p has as many entries as x and f(x, u) does.
+/// Allocates nothing with fixed sizes.
+template <class F, class DerivedX, class DerivedU, class DerivedP>
+Matrix<typename DerivedX::Scalar,
+       size_sum(DerivedX::RowsAtCompileTime, DerivedU::RowsAtCompileTime),
+       size_sum(DerivedX::RowsAtCompileTime, DerivedU::RowsAtCompileTime)>
+dynamics_curvature(const F& f, const Eigen::MatrixBase<DerivedX>& x,
+                   const Eigen::MatrixBase<DerivedU>& u, const Eigen::MatrixBase<DerivedP>& p,
+                   Differentiation method = Differentiation::AutoDiff) {
+  using Scalar = typename DerivedX::Scalar;
+  constexpr int Nx = DerivedX::RowsAtCompileTime;
+  constexpr int Nu = DerivedU::RowsAtCompileTime;
+  return detail::dynamics_curvature_of<Scalar, Nx, Nu>(
+      f, Vector<Scalar, Nx>(x), Vector<Scalar, Nu>(u), Vector<Scalar, Nx>(p), method);
 }
 
 }  // namespace ctrl

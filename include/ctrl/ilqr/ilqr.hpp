@@ -18,6 +18,9 @@
 /// and Todorov 2014), whose clamped directions are removed from K; the tracking policy of a
 /// bounded solve takes its feedback from a time-varying LQR along the limited trajectory
 /// instead, so that it corrects model error on saturated arcs too (see `Ilqr::policy`).
+///
+/// Costs are the ½-weighted ones of docs/conventions.md ("Cost scaling"); the solver reports
+/// J = h(x_N) + Σ g_t as the cost type computes it.
 
 #include <Eigen/StdVector>
 #include <algorithm>
@@ -33,11 +36,12 @@
 #include "ctrl/core/types.hpp"
 #include "ctrl/ilqr/cost.hpp"
 #include "ctrl/ilqr/dynamics_curvature.hpp"
-#include "ctrl/ilqr/policy.hpp"
 #include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/lqr/affine_policy.hpp"
 #include "ctrl/lqr/riccati_recursion.hpp"
 #include "ctrl/model/jacobians.hpp"
 #include "ctrl/model/linearize.hpp"
+#include "ctrl/model/model.hpp"
 #include "ctrl/qp/box_qp.hpp"
 
 namespace ctrl {
@@ -48,33 +52,53 @@ enum class Regularization {
   State  ///< P_{t+1} + μI inside Huu and Hxu: Huu + μBᵀB, Hxu + μAᵀB (penalizes state change)
 };
 
-/// Why a solve stopped.
-enum class StopReason {
+/// The convergence test that ended a successful solve (`IlqrSummary::converged_by`). Why a
+/// solve failed is the status and message of its `Result`, not this.
+enum class ConvergenceTest {
+  None,               ///< no test fired: the solve did not converge (see the Result's status)
   ExpectedReduction,  ///< the backward pass predicts a reduction below cost_tolerance
   CostChange,         ///< an accepted step changed the cost by less than cost_tolerance
-  ControlChange,      ///< a full step changed every control by less than control_tolerance
-  IterationCap,       ///< max_iterations reached
-  Failure             ///< bad input, a backward pass that stayed indefinite, or no acceptable step
+  ControlChange       ///< a full step changed every control by less than control_tolerance
 };
 
-/// Settings of `Ilqr::solve`.
+/// A short description of a convergence test, e.g. "cost change below tolerance". Never null.
+constexpr const char* to_string(ConvergenceTest test) noexcept {
+  switch (test) {
+    case ConvergenceTest::None:
+      return "not converged";
+    case ConvergenceTest::ExpectedReduction:
+      return "expected reduction below tolerance";
+    case ConvergenceTest::CostChange:
+      return "cost change below tolerance";
+    case ConvergenceTest::ControlChange:
+      return "control change below tolerance";
+  }
+  return "unknown";
+}
+
+/// Settings of `Ilqr::solve`. `Ilqr::solve` fails with `InvalidInput`, naming the member, when
+/// a setting is outside the range its comment gives.
 template <typename Scalar>
 struct IlqrOptions {
   bool second_order = false;  ///< DDP: add Σ_i p_{t+1,i} ∇²f_i to H (eq. 3.49)
-  int max_iterations = 200;   ///< iterations (backward pass + line search) before MaxIterations
+  /// Iterations (backward pass + line search) before `MaxIterations`; ≥ 0.
+  Index max_iterations = 200;
   /// Stop when the expected reduction of a full step (with μ ≤ mu_min), or the actual
-  /// reduction of an accepted step, is below cost_tolerance · max(1, |J|).
+  /// reduction of an accepted step, is below cost_tolerance · max(1, |J|); ≥ 0.
   Scalar cost_tolerance = Scalar(1e-10);
   /// Stop when a full step (α = 1) moves every control by less than
-  /// control_tolerance · max(1, max|u|).
+  /// control_tolerance · max(1, max|u|); ≥ 0.
   Scalar control_tolerance = Scalar(1e-9);
-  Regularization regularization = Regularization::Control;
-  Scalar mu_initial = Scalar(0);   ///< μ of the first backward pass
-  Scalar mu_min = Scalar(1e-6);    ///< smallest nonzero μ; below it μ drops to 0
-  Scalar mu_max = Scalar(1e10);    ///< beyond it the solve gives up
-  Scalar mu_factor = Scalar(1.6);  ///< base factor Δ₀ of the schedule
-  int line_search_steps = 12;      ///< step sizes α = 1, ½, ¼, … tried per iteration
-  /// A step is accepted when (J_new − J) / ΔJ_expected(α) exceeds this ratio.
+  Regularization regularization = Regularization::Control;  ///< where μ enters
+  Scalar mu_initial = Scalar(0);  ///< μ of the first backward pass; finite, ≥ 0
+  Scalar mu_min = Scalar(1e-6);   ///< smallest nonzero μ, below which μ drops to 0; > 0
+  Scalar mu_max = Scalar(1e10);   ///< beyond it the solve gives up; finite, ≥ mu_min
+  /// Base factor Δ₀ of the schedule: μ grows by at least Δ₀ after a failure; > 1.
+  Scalar mu_factor = Scalar(1.6);
+  /// Step sizes α = 1, c, c², … (c = line_search_factor) tried per iteration; ≥ 1.
+  Index line_search_steps = 12;
+  Scalar line_search_factor = Scalar(0.5);  ///< the factor c of the line search; in (0, 1)
+  /// A step is accepted when (J − J_new) / ΔJ_expected(α) exceeds this ratio; finite.
   Scalar acceptance_ratio = Scalar(1e-4);
   Differentiation differentiation = Differentiation::AutoDiff;  ///< for Jacobians and ∇²f
   BoxQpOptions<Scalar> box_qp;  ///< settings of the control-limited gain step
@@ -83,7 +107,7 @@ struct IlqrOptions {
 /// One entry of the per-iteration log.
 template <typename Scalar>
 struct IlqrIteration {
-  int iteration = 0;              ///< 1-based iteration number
+  Index iteration = 0;            ///< 1-based iteration number
   Scalar cost = 0;                ///< cost after the iteration (unchanged when rejected)
   Scalar step = 0;                ///< accepted α, 0 when no step was accepted
   Scalar regularization = 0;      ///< μ used by this iteration's backward pass
@@ -91,20 +115,25 @@ struct IlqrIteration {
   bool accepted = false;          ///< whether the nominal trajectory moved
 };
 
-/// Summary of a solve.
+/// Summary of a solve: the value of the `Result` that `Ilqr::solve` returns, on success and on
+/// failure alike.
 template <typename Scalar>
 struct IlqrSummary {
-  int iterations = 0;         ///< accepted steps (nominal updates)
+  Index iterations = 0;       ///< accepted steps (nominal updates)
   Scalar cost = 0;            ///< J of the returned nominal trajectory
   Scalar regularization = 0;  ///< μ at the end
-  StopReason reason = StopReason::Failure;
+  /// The test that ended a successful solve; `ConvergenceTest::None` when the solve failed.
+  ConvergenceTest converged_by = ConvergenceTest::None;
 };
 
 /// iLQR / DDP solver with storage for a horizon of N stages (fixed sizes Nx, Nu).
 ///
-/// The map f is a functor templated on the scalar, `Vector<T, Nx> f(const Vector<T, Nx>&,
-/// const Vector<T, Nu>&)`. Its Jacobians come from `ctrl::linearize` (AutoDiff or central
-/// differences, `options.differentiation`) unless f has a member
+/// The map f is a discrete model in the sense of `ctrl/model/model.hpp` (e.g. a
+/// `DiscreteModel` from `ctrl::discretize`; `solve` checks the concept at compile time with
+/// `check_model` when f declares `nx` or `nu`) or a plain functor templated on the scalar,
+/// `Vector<T, Nx> f(const Vector<T, Nx>&, const Vector<T, Nu>&)`. Its Jacobians come from
+/// `ctrl::linearize` (AutoDiff or central differences, `options.differentiation`) unless f has
+/// a member
 /// `void jacobians(const StateVector& x, const InputVector& u, Matrix<Scalar, Nx, Nx>& A,
 /// Matrix<Scalar, Nx, Nu>& B) const` giving exact A = ∂f/∂x, B = ∂f/∂u, which is then used
 /// instead (closed-form derivatives are cheaper than AutoDiff). DDP's second-order term comes
@@ -115,20 +144,23 @@ struct IlqrSummary {
 /// allocates nothing. After a solve, `x_bar`, `u_bar`, `K`, `k` give the nominal trajectory and
 /// the gains of the last backward pass, and `policy` the tracking policy of eq. 3.48. A later
 /// solve without a guess starts from the stored ū (warm start); `shift` moves it one step
-/// for receding-horizon use.
+/// for receding-horizon use. Sizes are fixed (a `static_assert` rejects `Dynamic`).
 template <typename Scalar, int Nx, int Nu>
 class Ilqr {
   static_assert(Nx != Dynamic && Nu != Dynamic, "Ilqr works with fixed sizes");
 
  public:
-  using StateVector = Vector<Scalar, Nx>;
-  using InputVector = Vector<Scalar, Nu>;
-  using GainMatrix = Matrix<Scalar, Nu, Nx>;
-  using Stage = AffineQuadraticStage<Scalar, Nx, Nu>;
-  using Hamiltonian = StageHamiltonian<Scalar, Nx, Nu>;
+  using StateVector = Vector<Scalar, Nx>;                ///< a state x
+  using InputVector = Vector<Scalar, Nu>;                ///< an input u
+  using StateMatrix = Matrix<Scalar, Nx, Nx>;            ///< an nx-square matrix
+  using GainMatrix = Matrix<Scalar, Nu, Nx>;             ///< a feedback gain K
+  using Stage = AffineQuadraticStage<Scalar, Nx, Nu>;    ///< stage data of the recursion
+  using Hamiltonian = StageHamiltonian<Scalar, Nx, Nu>;  ///< local quadratic model
+  /// A state trajectory x_0..x_N.
   using States = std::vector<StateVector, Eigen::aligned_allocator<StateVector>>;
+  /// An input sequence u_0..u_{N−1}.
   using Inputs = std::vector<InputVector, Eigen::aligned_allocator<InputVector>>;
-  using Policy = AffineTrajectoryPolicy<Scalar, Nx, Nu>;
+  using Policy = AffinePolicy<Scalar, Nx, Nu>;  ///< the tracking policy of eq. 3.48
 
   /// Storage for `horizon` ≥ 1 stages (a smaller horizon makes every solve fail with
   /// `InvalidInput`). The initial guess is ū ≡ 0 and there are no input bounds.
@@ -145,60 +177,78 @@ class Ilqr {
         stages_(size(horizon_), Stage::zero()),
         lower_(InputVector::Constant(-std::numeric_limits<Scalar>::infinity())),
         upper_(InputVector::Constant(std::numeric_limits<Scalar>::infinity())) {
-    log_.reserve(size(std::max(options.max_iterations, 0)));
+    log_.reserve(size(std::max<Index>(options.max_iterations, 0)));
   }
 
   /// Replaces the options; the log keeps room for options.max_iterations entries (this
-  /// allocates when the cap grows).
-  void set_options(const IlqrOptions<Scalar>& options) {
+  /// allocates when the cap grows). Returns `InvalidInput`, naming the member, when a setting
+  /// is out of its range; the options are stored anyway, and solves fail the same way until
+  /// valid ones are set.
+  Outcome set_options(const IlqrOptions<Scalar>& options) {
     options_ = options;
-    log_.reserve(size(std::max(options.max_iterations, 0)));
+    log_.reserve(size(std::max<Index>(options.max_iterations, 0)));
+    if (const char* bad = invalid_option(options)) return {Status::InvalidInput, bad};
+    return {};
   }
+  /// The options of the next solve.
   const IlqrOptions<Scalar>& options() const { return options_; }
 
-  /// Box bounds lower ≤ u_t ≤ upper at every stage (±∞ entries for unbounded inputs). Solves
-  /// fail with `InvalidInput` when an entry is NaN or lower > upper.
-  void set_input_bounds(const InputVector& lower, const InputVector& upper) {
+  /// Box bounds lower ≤ u_t ≤ upper at every stage (±∞ entries for unbounded inputs). Returns
+  /// `InvalidInput` when an entry is NaN or a lower bound exceeds its upper bound; the bounds
+  /// are stored anyway, and solves fail the same way until valid ones are set.
+  Outcome set_input_bounds(const InputVector& lower, const InputVector& upper) {
     lower_ = lower;
     upper_ = upper;
     bounded_ = lower.array().isFinite().any() || upper.array().isFinite().any() ||
                lower.array().isNaN().any() || upper.array().isNaN().any();
+    if (!bounds_valid()) return {Status::InvalidInput, bounds_message};
+    return {};
   }
 
-  /// Solves from x0 starting from the initial guess u_guess (N inputs, projected into the
-  /// bounds). Statuses: `Ok` (converged; `reason` says how), `MaxIterations` (the last good
-  /// trajectory is kept), `InvalidInput` (non-finite x0 or guess, a guess of the wrong length,
-  /// bad bounds or an invalid cost), `NumericalFailure` (the guess rolls out to a non-finite
-  /// trajectory, or no step size gave a finite, decreasing cost even at the largest μ),
-  /// `NotConvex` (the backward pass, or with bounds the tracking LQR, stayed indefinite up to
-  /// mu_max). On every failure after
-  /// the first rollout the stored trajectory is the last accepted one, never NaN.
+  /// Solves eq. 3.45 for the map f and the cost from x0, starting from the initial guess
+  /// u_guess (N inputs, projected into the bounds).
+  ///
+  /// f is a functor templated on the scalar (see the class comment) and `cost` a cost type of
+  /// `ilqr/cost.hpp`. The returned summary says, on success, which convergence test ended the
+  /// solve (`converged_by`). Statuses: `Ok` (converged), `MaxIterations` (max_iterations
+  /// reached first; the last accepted trajectory and its gains are kept), `InvalidInput`
+  /// (non-finite x0 or guess, a guess of the wrong length, NaN or crossed bounds, an option out
+  /// of range, or a cost whose `validate` fails), `NumericalFailure` (the guess rolls out to a
+  /// non-finite trajectory, the expansion about the nominal is not finite, or no step size gave
+  /// a finite, decreasing cost up to mu_max), `NotConvex` (the backward pass, or with bounds
+  /// the tracking LQR, stayed indefinite up to mu_max). On every failure after the first
+  /// rollout the stored trajectory is the last accepted one, never NaN; the summary then
+  /// has `converged_by == ConvergenceTest::None`.
   template <class Dynamics, class Cost>
   Result<IlqrSummary<Scalar>> solve(const Dynamics& f, const Cost& cost, const StateVector& x0,
                                     const Inputs& u_guess) {
+    static_assert(detail::check_if_model<Dynamics>());
     if (static_cast<Index>(u_guess.size()) != horizon_)
-      return fail(Status::InvalidInput, "the initial guess must hold N inputs");
+      return fail(Status::InvalidInput, "u_guess must hold N inputs");
     for (const auto& u : u_guess)
-      if (!u.allFinite()) return fail(Status::InvalidInput, "the initial guess is not finite");
+      if (!u.allFinite()) return fail(Status::InvalidInput, "u_guess is not finite");
     std::copy(u_guess.begin(), u_guess.end(), u_bar_.begin());
     return solve(f, cost, x0);
   }
 
   /// Solves from x0 starting from the stored ū (zeros, or the previous solution: warm start).
+  /// Statuses as for the solve with a guess.
   template <class Dynamics, class Cost>
   Result<IlqrSummary<Scalar>> solve(const Dynamics& f, const Cost& cost, const StateVector& x0) {
+    static_assert(detail::check_if_model<Dynamics>());
     log_.clear();
     summary_ = IlqrSummary<Scalar>{};
     tracking_from_lqr_ = false;
+    schedule_ = MuSchedule{};
     if (!valid_) return fail(Status::InvalidInput, "the horizon must be at least 1");
-    if (!x0.allFinite()) return fail(Status::InvalidInput, "the initial state is not finite");
-    if ((lower_.array() > upper_.array()).any() || lower_.array().isNaN().any() ||
-        upper_.array().isNaN().any())
-      return fail(Status::InvalidInput, "the input bounds are NaN or lower > upper");
+    if (const char* bad = invalid_option(options_)) return fail(Status::InvalidInput, bad);
+    if (!x0.allFinite()) return fail(Status::InvalidInput, "x0 is not finite");
+    if (!bounds_valid()) return fail(Status::InvalidInput, bounds_message);
     if (const Outcome valid = cost.validate(horizon_); !valid.ok())
       return fail(valid.status(), valid.message());
     for (auto& u : u_bar_) {
-      if (!u.allFinite()) return fail(Status::InvalidInput, "the initial guess is not finite");
+      if (!u.allFinite())
+        return fail(Status::InvalidInput, "the stored initial guess is not finite");
       u = u.cwiseMax(lower_).cwiseMin(upper_);
     }
     x0_ = x0;
@@ -223,7 +273,7 @@ class Ilqr {
     }
 
     schedule_ = MuSchedule{options_.mu_initial, Scalar(1)};
-    for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
+    for (Index iteration = 1; iteration <= options_.max_iterations; ++iteration) {
       expand(f, cost);
       if (const Outcome back = backward(f); !back.ok()) return fail(back.status(), back.message());
       IlqrIteration<Scalar> entry;
@@ -235,13 +285,12 @@ class Ilqr {
       entry.expected_reduction = full;
       if (schedule_.mu <= options_.mu_min && full <= options_.cost_tolerance * scale) {
         log_.push_back(entry);
-        return finish(Status::Ok, "expected reduction below tolerance",
-                      StopReason::ExpectedReduction);
+        return finish(ConvergenceTest::ExpectedReduction);
       }
       Scalar alpha = Scalar(1);
       bool accepted = false;
       Scalar J_new = 0;
-      for (int s = 0; s < options_.line_search_steps; ++s, alpha *= Scalar(0.5)) {
+      for (Index s = 0; s < options_.line_search_steps; ++s, alpha *= options_.line_search_factor) {
         const Scalar expected = expected_reduction(alpha);
         if (!(expected > Scalar(0))) continue;
         if (!forward(f, cost, alpha, J_new)) continue;  // NaN or Inf: reject this step
@@ -253,8 +302,7 @@ class Ilqr {
       }
       if (!accepted) {
         log_.push_back(entry);
-        schedule_.increase(options_);
-        if (schedule_.mu > options_.mu_max)
+        if (!schedule_.increase(options_))
           return fail(Status::NumericalFailure,
                       "no step decreased the cost up to the largest regularization");
         continue;
@@ -277,18 +325,15 @@ class Ilqr {
       entry.accepted = true;
       log_.push_back(entry);
       if (reduction <= options_.cost_tolerance * scale)
-        return finalize(f, cost, Status::Ok, "cost change below tolerance", StopReason::CostChange);
+        return finalize(f, cost, ConvergenceTest::CostChange);
       if (alpha == Scalar(1) &&
           control_change <= options_.control_tolerance * std::max(Scalar(1), control_size))
-        return finalize(f, cost, Status::Ok, "control change below tolerance",
-                        StopReason::ControlChange);
+        return finalize(f, cost, ConvergenceTest::ControlChange);
     }
     // Gains for the returned nominal: expand again unless the last iteration was rejected
     // (its expansion is already about the nominal).
-    if (log_.empty() || log_.back().accepted)
-      return finalize(f, cost, Status::MaxIterations, "iteration limit reached",
-                      StopReason::IterationCap);
-    return finish(Status::MaxIterations, "iteration limit reached", StopReason::IterationCap);
+    if (log_.empty() || log_.back().accepted) return finalize(f, cost, ConvergenceTest::None);
+    return finish(ConvergenceTest::None);
   }
 
   /// Shifts the stored nominal one stage earlier for receding-horizon use: ū_t ← ū_{t+1},
@@ -301,8 +346,12 @@ class Ilqr {
     x_bar_.back() = x_bar_[x_bar_.size() - 2];
   }
 
-  /// The tracking policy u = clamp(ū_t − K_t (x − x̄_t), lower, upper) of eq. 3.48, for
-  /// `simulate` with sample time dt (the step of the discrete map). Copies the trajectory.
+  /// The tracking policy u = clamp(ū_t − K_t (x − x̄_t), lower, upper) of eq. 3.48 along the
+  /// stored nominal, for `simulate` with sample time dt (the step of the discrete map): an
+  /// `AffinePolicy` whose stage at time t is `stage_index(t, dt, N)`. Copies the trajectory and
+  /// the gains (this allocates). Fails with `InvalidInput` when dt is not positive and finite,
+  /// the horizon is below 1, the bounds are NaN or crossed, or the stored trajectory or gains
+  /// are not finite (the policy's own checks).
   ///
   /// Without bounds K_t is the gain of the last backward pass. With bounds it is not: the
   /// optimizer's gain has the rows of the inputs clamped at the bound removed (control-limited
@@ -313,19 +362,22 @@ class Ilqr {
   /// Hessians as weights, computed through the same Riccati recursion at the end of a bounded
   /// solve. Every row acts; when the plant is off the plan the correction pushes the input
   /// off the bound in the direction that helps, and the clip keeps the output in the box.
-  Policy policy(Scalar dt) const {
+  Result<Policy> policy(Scalar dt) const {
     typename Policy::Gains gains(size(horizon_));
     for (Index t = 0; t < horizon_; ++t)
       gains[size(t)] = policy_gain(t);
-    return Policy(x_bar_, u_bar_, std::move(gains), dt, lower_, upper_);
+    return Policy::create(x_bar_, u_bar_, std::move(gains), dt, lower_, upper_);
   }
 
+  /// Number of stages N.
   Index horizon() const { return horizon_; }
   /// Nominal state x̄_t, t = 0..N.
   const StateVector& x_bar(Index t) const { return x_bar_[size(t)]; }
   /// Nominal input ū_t, t = 0..N−1.
   const InputVector& u_bar(Index t) const { return u_bar_[size(t)]; }
+  /// The nominal states x̄_0..x̄_N.
   const States& states() const { return x_bar_; }
+  /// The nominal inputs ū_0..ū_{N−1}.
   const Inputs& inputs() const { return u_bar_; }
   /// Feedback gain K_t of the last backward pass (δu = −K δx − k, eq. 3.47).
   const GainMatrix& K(Index t) const { return riccati_.K(t); }
@@ -345,41 +397,69 @@ class Ilqr {
   void print_log(std::FILE* out) const {
     std::fprintf(out, "%5s %16s %10s %10s %12s\n", "iter", "cost", "step", "mu", "expected");
     for (const auto& e : log_)
-      std::fprintf(out, "%5d %16.9g %10.3g %10.3g %12.4g%s\n", e.iteration,
-                   static_cast<double>(e.cost), static_cast<double>(e.step),
-                   static_cast<double>(e.regularization), static_cast<double>(e.expected_reduction),
-                   e.accepted ? "" : "  rejected");
+      std::fprintf(out, "%5lld %16.9g %10.3g %10.3g %12.4g%s\n",
+                   static_cast<long long>(e.iteration), static_cast<double>(e.cost),
+                   static_cast<double>(e.step), static_cast<double>(e.regularization),
+                   static_cast<double>(e.expected_reduction), e.accepted ? "" : "  rejected");
   }
 
  private:
   static std::size_t size(Index i) { return static_cast<std::size_t>(i); }
 
+  static constexpr const char* bounds_message =
+      "a lower input bound exceeds its upper bound or is NaN";
+  bool bounds_valid() const { return (lower_.array() <= upper_.array()).all(); }
+
+  // The first option out of its documented range, as a message naming it; null when all are
+  // valid. The comparisons are written so that NaN fails them.
+  static const char* invalid_option(const IlqrOptions<Scalar>& o) {
+    const Scalar inf = std::numeric_limits<Scalar>::infinity();
+    if (o.max_iterations < 0) return "options.max_iterations must be >= 0";
+    if (!(o.cost_tolerance >= Scalar(0))) return "options.cost_tolerance must be >= 0";
+    if (!(o.control_tolerance >= Scalar(0))) return "options.control_tolerance must be >= 0";
+    if (!(o.mu_initial >= Scalar(0) && o.mu_initial < inf))
+      return "options.mu_initial must be finite and >= 0";
+    if (!(o.mu_min > Scalar(0))) return "options.mu_min must be > 0";
+    if (!(o.mu_max >= o.mu_min && o.mu_max < inf))
+      return "options.mu_max must be finite and >= options.mu_min";
+    if (!(o.mu_factor > Scalar(1) && o.mu_factor < inf))
+      return "options.mu_factor must be finite and > 1";
+    if (o.line_search_steps < 1) return "options.line_search_steps must be >= 1";
+    if (!(o.line_search_factor > Scalar(0) && o.line_search_factor < Scalar(1)))
+      return "options.line_search_factor must lie in (0, 1)";
+    if (!(std::abs(o.acceptance_ratio) < inf)) return "options.acceptance_ratio must be finite";
+    return nullptr;
+  }
+
   Result<IlqrSummary<Scalar>> fail(Status status, const char* message) {
-    summary_.reason = StopReason::Failure;
+    summary_.converged_by = ConvergenceTest::None;
     summary_.regularization = schedule_.mu;
     return Result<IlqrSummary<Scalar>>(status, message, summary_);
   }
 
   // The end of a solve that returns a trajectory with its gains: with bounds, the tracking
-  // gains of the policy come from the time-varying LQR along the returned nominal.
-  Result<IlqrSummary<Scalar>> finish(Status status, const char* message, StopReason reason) {
+  // gains of the policy come from the time-varying LQR along the returned nominal. `test` is
+  // the convergence test that fired, None when max_iterations ran out.
+  Result<IlqrSummary<Scalar>> finish(ConvergenceTest test) {
     if (bounded_) {
       if (const Outcome lqr = tracking_lqr(); !lqr.ok()) return fail(lqr.status(), lqr.message());
     }
     tracking_from_lqr_ = bounded_;
-    summary_.reason = reason;
     summary_.regularization = schedule_.mu;
-    return Result<IlqrSummary<Scalar>>(status, message, summary_);
+    summary_.converged_by = test;
+    if (test == ConvergenceTest::None)
+      return Result<IlqrSummary<Scalar>>(Status::MaxIterations,
+                                         "max_iterations reached before convergence", summary_);
+    return Result<IlqrSummary<Scalar>>(summary_);
   }
 
   // After an accepted step: one more expansion and backward pass so that K and k belong to
   // the returned nominal.
   template <class Dynamics, class Cost>
-  Result<IlqrSummary<Scalar>> finalize(const Dynamics& f, const Cost& cost, Status status,
-                                       const char* message, StopReason reason) {
+  Result<IlqrSummary<Scalar>> finalize(const Dynamics& f, const Cost& cost, ConvergenceTest test) {
     expand(f, cost);
     if (const Outcome back = backward(f); !back.ok()) return fail(back.status(), back.message());
-    return finish(status, message, reason);
+    return finish(test);
   }
 
   // Eq. 3.46 about the nominal: A_t, B_t from the map's own `jacobians` when it has one, by
@@ -434,8 +514,8 @@ class Ilqr {
   static void add_second_order(Ilqr& self, const void* dynamics, Index t, Hamiltonian& H,
                                const StateVector& p) {
     const Dynamics& f = *static_cast<const Dynamics*>(dynamics);
-    self.ddp_hessian_ = dynamics_curvature(f, self.x_bar_[size(t)], self.u_bar_[size(t)], p,
-                                           self.options_.differentiation);
+    self.ddp_hessian_ = detail::dynamics_curvature_of<Scalar, Nx, Nu>(
+        f, self.x_bar_[size(t)], self.u_bar_[size(t)], p, self.options_.differentiation);
     H.Hxx += self.ddp_hessian_.template topLeftCorner<Nx, Nx>();
     H.Hxu += self.ddp_hessian_.template topRightCorner<Nx, Nu>();
     H.Huu += self.ddp_hessian_.template bottomRightCorner<Nu, Nu>();
@@ -454,8 +534,7 @@ class Ilqr {
       // the derivatives of f or of the cost at the nominal.
       if (out.status() == Status::InvalidInput)
         return {Status::NumericalFailure, "the expansion about the nominal is not finite"};
-      schedule_.increase(options_);
-      if (schedule_.mu > options_.mu_max)
+      if (!schedule_.increase(options_))
         return {Status::NotConvex,
                 "the backward pass stayed indefinite up to the largest "
                 "regularization"};
@@ -511,8 +590,7 @@ class Ilqr {
           StageAt{this}, terminal_cost_.Q, terminal_cost_.q, terminal_cost_.value,
           SecondOrderTerm{this, nullptr, nullptr}, GainStep{this, true, schedule.mu});
       if (out.ok()) return out;
-      schedule.increase(options_);
-      if (schedule.mu > options_.mu_max)
+      if (!schedule.increase(options_))
         return {Status::NotConvex, "the tracking LQR along the limited trajectory is indefinite"};
     }
   }
@@ -552,15 +630,17 @@ class Ilqr {
     return std::isfinite(J);
   }
 
-  // The regularization schedule of Tassa, Erez and Todorov (2012): on failure
-  // Δ ← max(Δ₀, Δ·Δ₀), μ ← max(μ_min, μΔ); on success Δ ← min(1/Δ₀, Δ/Δ₀), μ ← μΔ, or 0 below
-  // μ_min.
+  // The regularization schedule of Tassa, Erez and Todorov (2012), the only place it is
+  // written: on failure Δ ← max(Δ₀, Δ·Δ₀), μ ← max(μ_min, μΔ), and `increase` returns false
+  // once μ exceeds μ_max (the caller gives up); on success Δ ← min(1/Δ₀, Δ/Δ₀), μ ← μΔ, or 0
+  // below μ_min.
   struct MuSchedule {
     Scalar mu = 0;
     Scalar delta = 1;
-    void increase(const IlqrOptions<Scalar>& o) {
+    bool increase(const IlqrOptions<Scalar>& o) {
       delta = std::max(o.mu_factor, delta * o.mu_factor);
       mu = std::max(o.mu_min, mu * delta);
+      return mu <= o.mu_max;
     }
     void decrease(const IlqrOptions<Scalar>& o) {
       delta = std::min(Scalar(1) / o.mu_factor, delta / o.mu_factor);
@@ -581,7 +661,7 @@ class Ilqr {
   std::vector<Stage, Eigen::aligned_allocator<Stage>> stages_;
   StageCostExpansion<Scalar, Nx, Nu> stage_cost_;
   TerminalCostExpansion<Scalar, Nx> terminal_cost_;
-  Matrix<Scalar, Nx + Nu, Nx + Nu> ddp_hessian_;
+  Matrix<Scalar, size_sum(Nx, Nu), size_sum(Nx, Nu)> ddp_hessian_;
   Matrix<Scalar, Nu, Nu> Huu_reg_;
   Matrix<Scalar, Nu, Nx> Hux_reg_;
   Matrix<Scalar, Nu, Nu> huu_factor_;
