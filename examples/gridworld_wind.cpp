@@ -162,5 +162,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "could not write the CSV files into %s\n", out_dir.c_str());
     return 1;
   }
+  std::printf("wrote %s/gridworld_wind_grid.csv and %s/gridworld_wind_paths.csv\n", out_dir.c_str(),
+              out_dir.c_str());
   return 0;
 }

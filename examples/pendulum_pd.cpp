@@ -84,10 +84,10 @@ int main(int argc, char** argv) {
   p.kp = kp;
   p.kd = kd;
   p.tf = ctrl::derivative_time_constant(kp, kd, 20.0).value();
-  ctrl::Pid<double> pid = ctrl::Pid<double>::create(p).value();
-  auto sampled = [&](double, const ctrl::Vector<double, 2>& x) {
-    return ctrl::Vector<double, 1>(pid.update(0.0, x(0), dt).value());
-  };
+  // As a policy (t, x) for simulate: setpoint 0, measurement θ = x(0), sampled every dt.
+  auto sampled = ctrl::make_pid_policy(
+      ctrl::Pid<double>::create(p).value(), 0.0,
+      [](const ctrl::Vector<double, 2>& x) { return x(0); }, dt);
   const auto sim_pid = ctrl::simulate(pendulum, sampled, x0, t_final, dt);
   if (!sim.ok() || !sim_pid.ok()) {
     std::printf("simulation failed: %s / %s\n", sim.message(), sim_pid.message());

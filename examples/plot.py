@@ -7,7 +7,13 @@ package python3-matplotlib)
 
 Every module examples/plots/<example>.py defines plot(csv_dir, png_dir) for the CSV files of
 that example; CSV files no module claims get a generic plot of every column against the first.
-The default PNG_DIR is CSV_DIR."""
+The default PNG_DIR is CSV_DIR. Every figure gets the house style of `house_style` before it is
+saved (dotted symbols such as θ̇ drawn by mathtext, reference curves above legends).
+
+To regenerate the pictures of docs/images, build the examples, run them with an output
+directory, and plot from there, e.g.
+    cd build/examples && ./pendulum_pd /tmp/csv && /usr/bin/python3 ../../examples/plot.py /tmp/csv
+then copy the PNGs that changed into docs/images."""
 import csv
 import importlib.util
 import pathlib
@@ -21,9 +27,46 @@ except ImportError:
              "matplotlib for this interpreter")
 
 matplotlib.use("Agg")
+import matplotlib.figure  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
+
+# Symbols with a combining dot that the default font cannot place: the dot of "θ̇" sits at the
+# height of an x and vanishes inside the θ, so the label reads "θ [rad/s]". Mathtext draws them.
+DOTTED = {"θ̇": r"$\dot{\theta}$", "ω̇": r"$\dot{\omega}$", "φ̇": r"$\dot{\varphi}$"}
+
+
+def house_style(fig):
+    """Applied to every figure before it is saved: dotted Greek symbols in labels, titles and
+    legends go through mathtext, and a curve whose label starts with "reference" is drawn above
+    the legend box, so a legend never hides the reference."""
+    texts = [t for ax in fig.axes for t in (ax.xaxis.label, ax.yaxis.label, ax.title)]
+    texts += [fig._suptitle] if fig._suptitle is not None else []
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is not None:
+            texts += legend.get_texts()
+            for line in ax.get_lines():
+                if line.get_label().startswith("reference"):
+                    line.set_zorder(legend.get_zorder() + 1)
+    for t in texts:
+        text = t.get_text()
+        for symbol, math in DOTTED.items():
+            text = text.replace(symbol, math)
+        if text != t.get_text():
+            t.set_text(text)
+
+
+_savefig = matplotlib.figure.Figure.savefig
+
+
+def _styled_savefig(fig, *args, **kwargs):
+    house_style(fig)
+    return _savefig(fig, *args, **kwargs)
+
+
+matplotlib.figure.Figure.savefig = _styled_savefig
 
 
 def read_csv(path):
@@ -55,9 +98,9 @@ def generic_plot(path, png_dir):
 
 
 def main():
-    if len(sys.argv) < 2:
+    if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
         print(__doc__)
-        return 2
+        return 0 if len(sys.argv) >= 2 else 2
     csv_dir = pathlib.Path(sys.argv[1])
     png_dir = pathlib.Path(sys.argv[2]) if len(sys.argv) > 2 else csv_dir
     png_dir.mkdir(parents=True, exist_ok=True)

@@ -39,11 +39,28 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto reference = ctrl::flat_reference<2>(traj.value());
+  // The polynomials with their signs; coefficients below 1e-12 of the largest one are rounding
+  // (cos(-pi/2) = 6.1e-17, say) and are left out.
   const auto& c = traj->coefficients();
-  std::printf("cubic flat outputs: x_d(t) = %.6g + %.6g t + %.6g t^2 + %.6g t^3\n", c(0, 0),
-              c(1, 0), c(2, 0), c(3, 0));
-  std::printf("                    y_d(t) = %.6g + %.6g t + %.6g t^2 + %.6g t^3\n", c(0, 1),
-              c(1, 1), c(2, 1), c(3, 1));
+  const double scale = c.cwiseAbs().maxCoeff();
+  auto polynomial = [&](ctrl::Index col) {
+    std::string text;
+    for (ctrl::Index i = 0; i < c.rows(); ++i) {
+      const double v = c(i, col);
+      if (std::abs(v) <= 1e-12 * scale) continue;
+      char term[48];
+      std::snprintf(term, sizeof term,
+                    i == 0   ? "%.6g"
+                    : i == 1 ? "%.6g t"
+                             : "%.6g t^%d",
+                    std::abs(v), static_cast<int>(i));
+      text += text.empty() ? (v < 0 ? "-" : "") : (v < 0 ? " - " : " + ");
+      text += term;
+    }
+    return text.empty() ? std::string("0") : text;
+  };
+  std::printf("cubic flat outputs: x_d(t) = %s\n", polynomial(0).c_str());
+  std::printf("                    y_d(t) = %s\n", polynomial(1).c_str());
 
   // The seeded noise, one (n_v, n_omega) pair per sample, shared by both runs.
   std::mt19937 rng(42);
@@ -67,10 +84,13 @@ int main(int argc, char** argv) {
   tracker.set_gains(ctrl::unicycle_tracking_gains(2, 2, 2, 2));
   const double inf = std::numeric_limits<double>::infinity();
   tracker.set_input_limits(V2(-inf, -1), V2(inf, 1));
-  int guarded = 0, saturated = 0;
+  int guarded = 0, saturated = 0, failed = 0;
   auto closed_loop = [&](double t, const V4& x) {
     const auto cmd = tracker.command(t, x);
-    if (!cmd.ok()) return V2(V2::Constant(std::nan("")));
+    if (!cmd.ok()) {
+      ++failed;  // the command's input is then the tracker's finite fall-back
+      return cmd->u;
+    }
     guarded += cmd->guarded;
     saturated += cmd->saturated;
     return cmd->u;
@@ -113,6 +133,7 @@ int main(int argc, char** argv) {
               e_cl, worst_cl);
   std::printf("  closed loop: |omega| limit active on %d of %d samples, v guard on %d\n", saturated,
               samples, guarded);
+  if (failed > 0) std::printf("  closed loop: the tracker failed on %d samples\n", failed);
   std::printf("wrote %s/unicycle_tracking.csv\n", dir.c_str());
   return 0;
 }

@@ -161,3 +161,27 @@ TEST_CASE("backward induction rejects bad input", "[dp][backward_induction]") {
   bad.set_successor(0, 0, 0, 1, -0.6);
   CHECK(ctrl::backward_induction(bad, 2).status() == Status::InvalidInput);
 }
+
+TEST_CASE("a cost-to-go that overflows is NumericalFailure, not a NaN Ok (fuzz finding)",
+          "[dp][backward_induction]") {
+  // States 0 and 1 loop on themselves at costs +DBL_MAX and -DBL_MAX; state 2 goes to either
+  // with probability 1/2, so its backup meets inf - inf at the second stage from the end.
+  constexpr double big = std::numeric_limits<double>::max();
+  FiniteMdp<double> mdp(3, 1, 2);
+  REQUIRE(mdp.set_deterministic(0, 0, 0).ok());
+  REQUIRE(mdp.set_deterministic(1, 0, 1).ok());
+  REQUIRE(mdp.set_successor(2, 0, 0, 0, 0.5).ok());
+  REQUIRE(mdp.set_successor(2, 0, 1, 1, 0.5).ok());
+  REQUIRE(mdp.set_cost(0, 0, big).ok());
+  REQUIRE(mdp.set_cost(1, 0, -big).ok());
+  REQUIRE(mdp.set_discount(1.0).ok());
+  const auto r = ctrl::backward_induction(mdp, 3);
+  CHECK(r.status() == Status::NumericalFailure);
+  CHECK(r.value().cost_to_go.allFinite() == false);  // the failing stage is returned as it was
+  // One stage is still representable: V_0 = (big, -big, 0).
+  const auto one = ctrl::backward_induction(mdp, 1);
+  REQUIRE(one.ok());
+  CHECK(one.value().cost_to_go(0, 0) == big);
+  CHECK(one.value().cost_to_go(1, 0) == -big);
+  CHECK(one.value().cost_to_go(2, 0) == 0.0);
+}

@@ -59,14 +59,24 @@ TEST_CASE("q_value is the stage cost plus the discounted expected value", "[dp][
   CHECK(best == Approx(10.0));
 }
 
-TEST_CASE("setters out of range are refused", "[dp][mdp]") {
+TEST_CASE("setters out of range are refused with a message naming the index", "[dp][mdp]") {
   FiniteMdp<double> mdp(2, 2, 1);
-  CHECK_FALSE(mdp.set_cost(2, 0, 1.0));
-  CHECK_FALSE(mdp.set_cost(0, -1, 1.0));
-  CHECK_FALSE(mdp.set_successor(0, 0, 1, 0, 1.0));
-  CHECK_FALSE(mdp.set_deterministic(-1, 0, 0));
-  CHECK_FALSE(mdp.set_terminal(5));
-  CHECK_FALSE(mdp.set_terminal_cost(2, 0.0));
+  auto refused = [](const ctrl::Outcome& r, const char* name) {
+    CHECK(r.status() == Status::InvalidInput);
+    CHECK(std::string(r.message()).rfind(name, 0) == 0);
+  };
+  refused(mdp.set_cost(2, 0, 1.0), "x ");
+  refused(mdp.set_cost(0, -1, 1.0), "u ");
+  refused(mdp.set_successor(0, 0, 1, 0, 1.0), "k ");
+  refused(mdp.set_deterministic(-1, 0, 0), "x ");
+  refused(mdp.set_terminal(5), "x ");
+  refused(mdp.set_terminal_cost(2, 0.0), "x ");
+  refused(mdp.set_discount(0.0), "gamma ");
+  CHECK(mdp.set_cost(1, 1, 2.0).ok());
+  CHECK(mdp.cost(1, 1) == 2.0);
+  // Nothing was changed by the refused calls.
+  CHECK(mdp.cost(0, 0) == 0.0);
+  CHECK(mdp.discount() == 1.0);
   CHECK(mdp.validate().ok());
 }
 
@@ -121,15 +131,15 @@ TEST_CASE("validate reports every kind of bad problem", "[dp][mdp]") {
     mdp.set_terminal_cost(0, nan);
     expect_invalid(mdp);
   }
-  SECTION("discount outside (0, 1]") {
+  SECTION("discount outside (0, 1] is refused by the setter, the problem stays valid") {
     FiniteMdp<double> mdp = two_state_problem();
-    mdp.set_discount(0.0);
-    expect_invalid(mdp);
-    mdp.set_discount(1.5);
-    expect_invalid(mdp);
-    mdp.set_discount(nan);
-    expect_invalid(mdp);
-    mdp.set_discount(1.0);
+    const double before = mdp.discount();
+    CHECK(mdp.set_discount(0.0).status() == Status::InvalidInput);
+    CHECK(mdp.set_discount(1.5).status() == Status::InvalidInput);
+    CHECK(mdp.set_discount(nan).status() == Status::InvalidInput);
+    CHECK(mdp.discount() == before);
+    CHECK(mdp.validate().ok());
+    CHECK(mdp.set_discount(1.0).ok());
     CHECK(mdp.validate().ok());
   }
 }

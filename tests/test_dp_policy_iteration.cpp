@@ -90,6 +90,9 @@ TEST_CASE("policy iteration reports its failures", "[dp][policy_iteration]") {
     const auto r = ctrl::policy_iteration(*mdp, {}, stay_put(grid));
     CHECK(r.status() == Status::NumericalFailure);
     CHECK(std::string(r.message()).find("singular") != std::string::npos);
+    // No policy was evaluated: the value handed back is the terminal costs h, finite.
+    CHECK(r->value.allFinite());
+    CHECK((r->value - mdp->terminal_costs()).cwiseAbs().maxCoeff() == 0.0);
     // The default start (greedy for h, so action 0 everywhere) is improper too here.
     CHECK(ctrl::policy_iteration(*mdp).status() == Status::NumericalFailure);
   }

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -225,4 +226,10 @@ TEST_CASE("value iteration works in single precision", "[dp][value_iteration]") 
   const auto dmdp = walled_grid(Moves::Four).to_mdp(false);
   const auto dsolved = ctrl::value_iteration(*dmdp);
   CHECK((solved->value.cast<double>() - dsolved->value).cwiseAbs().maxCoeff() < 1e-5);
+  // The default tolerance is reachable in float (100 ε) and unchanged in double (1e-10).
+  CHECK(ctrl::DpOptions<float>{}.tolerance == 100 * std::numeric_limits<float>::epsilon());
+  CHECK(ctrl::DpOptions<double>{}.tolerance == 1e-10);
+  const auto by_default = ctrl::value_iteration(*mdp);
+  REQUIRE(by_default.ok());
+  CHECK((by_default->value.cast<double>() - dsolved->value).cwiseAbs().maxCoeff() < 1e-4);
 }

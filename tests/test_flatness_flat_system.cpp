@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <type_traits>
 
 #include "ctrl/model/simulate.hpp"
 #include "ctrl/models/pendulum.hpp"
@@ -35,6 +36,7 @@ struct PendulumFlatness {
 
 // x''' = u with state (x, ẋ, ẍ).
 struct TripleIntegrator {
+  static constexpr int nx = 3, nu = 1;
   template <class T>
   ctrl::Vector<T, 3> operator()(const ctrl::Vector<T, 3>& x, const ctrl::Vector<T, 1>& u) const {
     return ctrl::Vector<T, 3>(x(1), x(2), u(0));
@@ -105,4 +107,26 @@ TEST_CASE("an order-3 flat system: e''' + 3e'' + 3e' + e = 0") {
     worst = std::max(worst, std::abs(e - e0 * (1 + t + t * t / 2) * std::exp(-t)));
   }
   CHECK(worst < 2e-3 * e0);
+}
+
+TEST_CASE("FlatTracker takes Eigen expressions and puts the scalar first", "[flatness]") {
+  const TripleIntegratorFlatness flat;
+  auto reference = [](double t) { return ctrl::Matrix<double, 1, 4>(t * t, 2 * t, 2, 0); };
+  auto tracker = ctrl::make_flat_tracker(flat, reference);
+  STATIC_REQUIRE(
+      std::is_same_v<decltype(tracker),
+                     ctrl::FlatTracker<double, TripleIntegratorFlatness, decltype(reference)>>);
+  // Gains and limits as expressions: 0.5·(2, 6, 6) = (1, 3, 3).
+  REQUIRE(tracker.set_gains(0.5 * ctrl::Matrix<double, 1, 3>(2, 6, 6)).ok());
+  CHECK(tracker.gains() == ctrl::Matrix<double, 1, 3>(1, 3, 3));
+  REQUIRE(
+      tracker.set_input_limits(-ctrl::Vector<double, 1>::Ones(), ctrl::Vector<double, 1>::Ones())
+          .ok());
+  // At t = 1 the reference is (1, 2, 2, 0); from x = (0.9, 2, 2), given as an expression, the
+  // virtual input is 0 + k0 · 0.1 = 0.1, inside the limits.
+  const ctrl::Vector<double, 3> on(1.0, 2.0, 2.0);
+  const auto c = tracker.command(1.0, on - ctrl::Vector<double, 3>(0.1, 0, 0));
+  REQUIRE(c.ok());
+  CHECK(c->u(0) == Approx(0.1).epsilon(1e-14));
+  CHECK(tracker(1.0, on - ctrl::Vector<double, 3>(0.1, 0, 0))(0) == c->u(0));
 }

@@ -185,7 +185,11 @@ TEST_CASE("tracker limits, guard flag and failure paths") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   CHECK(tracker.command(nan, kStart).status() == Status::InvalidInput);
   CHECK(tracker.command(0.0, V4(0, nan, 0, 0)).status() == Status::InvalidInput);
-  CHECK_FALSE(tracker(0.0, V4(0, nan, 0, 0)).allFinite());
+  // The policy call never returns a non-finite input: on failure it applies the fall-back,
+  // zero clamped to the limits (here |ω| <= 1 and a free, so zero).
+  CHECK(tracker(0.0, V4(0, nan, 0, 0)).allFinite());
+  CHECK(tracker(0.0, V4(0, nan, 0, 0)) == tracker.fallback_input());
+  CHECK(tracker.fallback_input() == V2::Zero());
   CHECK(tracker.set_gains(ctrl::Matrix<double, 2, 2>::Constant(nan)).status() ==
         Status::InvalidInput);
   CHECK(tracker.gains()(0, 0) == 2.0);
@@ -197,15 +201,21 @@ TEST_CASE("tracker limits, guard flag and failure paths") {
     return ctrl::Matrix<double, 2, 3>::Constant(std::numeric_limits<double>::infinity());
   });
   CHECK(bad_ref.command(0.0, kStart).status() == Status::InvalidInput);
-  // Without the guard (min_speed = 0) the input map divides by zero; the tracker reports it
-  // and simulate stops on the NaN policy output.
+  // Without the guard (min_speed = 0) the input map divides by zero; `command` reports it, and
+  // the policy applies the finite fall-back (zero), so the unicycle, at rest, stays where it is.
   UnicycleFlatness unguarded;
   unguarded.min_speed = 0;
   auto raw = ctrl::make_flat_tracker(unguarded, ctrl::flat_reference<2>(traj.value()));
   REQUIRE(raw.set_gains(ctrl::unicycle_tracking_gains(2, 2, 2, 2)).ok());
   CHECK(raw.command(0.0, V4(1, 1, 0, 0)).status() == Status::NumericalFailure);
   const auto sim = ctrl::simulate(ctrl::models::Unicycle{}, raw, V4(1, 1, 0, 0), 1.0, 0.1);
-  CHECK(sim.status() == Status::NumericalFailure);
+  REQUIRE(sim.ok());
+  for (const V2& u : sim->u)
+    CHECK(u == V2::Zero());
+  CHECK(sim->x.back() == V4(1, 1, 0, 0));
+  // With limits that exclude zero the fall-back is the nearest admissible input.
+  REQUIRE(raw.set_input_limits(V2(0.5, -1), V2(1, 1)).ok());
+  CHECK(raw(0.0, V4(1, 1, 0, 0)) == V2(0.5, 0));
 }
 
 TEST_CASE("tracker command allocates nothing") {

@@ -1,6 +1,7 @@
 // The Schur-stability certificate of the Riccati solvers: Gelfand's bound on the spectral radius
 // by repeated squaring, at every scale of M.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <limits>
 
 #include "ctrl/linalg/stability.hpp"
@@ -29,4 +30,33 @@ TEST_CASE("the stability certificate decides by the spectral radius, whatever th
   big << 1e200, 0, 0, -0.5e200;
   CHECK_FALSE(ctrl::certified_schur_stable<double, 2>(big));
   CHECK_FALSE(stable(std::numeric_limits<double>::quiet_NaN(), 0, 0));
+}
+
+TEST_CASE("with a margin the certificate proves rho(M) <= 1 - margin and no more", "[linalg]") {
+  // The squaring budget: 2^(-1/2^j) <= 1 - margin, so ln 2 / 2^j >= -ln(1 - margin).
+  CHECK(ctrl::schur_certificate_squarings(0.0) == ctrl::schur_certificate_max_squarings);
+  CHECK(ctrl::schur_certificate_squarings(0.5) == 0);   // 2^-1 = 1 - 0.5
+  CHECK(ctrl::schur_certificate_squarings(0.25) == 1);  // 2^-1/2 = 0.707 <= 0.75 < 2^-1/4
+  for (const double margin : {1e-3, 1e-6, 1.5e-8, 1e-12}) {
+    const int j = ctrl::schur_certificate_squarings(margin);
+    CHECK(std::pow(2.0, -1.0 / std::ldexp(1.0, j)) <= 1 - margin);
+    CHECK(std::pow(2.0, -1.0 / std::ldexp(1.0, j + 1)) > 1 - margin);
+  }
+  CHECK(ctrl::schur_certificate_squarings(1.0) == -1);  // nothing is in a disc of radius 0
+  const auto certified = [](double rho, double margin) {
+    M2 M;
+    M << rho, 0.25, 0, 0.5 * rho;  // spectral radius rho, with a nonnormal part
+    return ctrl::certified_schur_stable<double, 2>(M, margin);
+  };
+  // Well inside the margin: certified; on the wrong side: not, though rho < 1.
+  CHECK(certified(0.99, 1e-3));
+  CHECK_FALSE(certified(1 - 1e-4, 1e-3));
+  CHECK(certified(1 - 1e-6, 1.5e-8));
+  // A mode that rounding put a hair inside the unit circle (the unstabilizable DARE of the fuzz
+  // finding): the unguarded certificate accepts it, the DARE's default margin of 64 eps does not,
+  // while a genuine margin of 1e-13 (CAREX 2.8 has 1.9e-13) still passes it.
+  CHECK(certified(1 - 1e-14, 0.0));
+  const double margin = 64 * std::numeric_limits<double>::epsilon();
+  CHECK_FALSE(certified(1 - 1e-15, margin));
+  CHECK(certified(1 - 1e-13, margin));
 }

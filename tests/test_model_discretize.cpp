@@ -3,6 +3,7 @@
 #include <ctrl/model/discretize.hpp>
 #include <ctrl/models/double_integrator.hpp>
 #include <limits>
+#include <type_traits>
 
 #include "support/test_data.hpp"
 
@@ -65,9 +66,27 @@ TEST_CASE("discretization rejects bad input with a status") {
   const auto bad = discretize_zoh(Ad, Bd, 0.1);
   CHECK(bad.status() == Status::InvalidInput);
   CHECK(std::string(bad.message()).find("rows") != std::string::npos);
+  CHECK(std::string(bad.message()).rfind("B ", 0) == 0);  // the message names the matrix
+  const auto not_square = discretize_euler(Eigen::MatrixXd::Ones(2, 3), Bd, 0.1);
+  CHECK(not_square.status() == Status::InvalidInput);
+  CHECK(std::string(not_square.message()).rfind("A ", 0) == 0);
+  Matrix<double, 2, 1> B_nan = B;
+  B_nan(1) = std::numeric_limits<double>::quiet_NaN();
+  CHECK(std::string(discretize_euler(Matrix<double, 2, 2>::Identity(), B_nan, 0.1).message())
+            .rfind("B ", 0) == 0);
   const Eigen::MatrixXd huge = 1e3 * Eigen::MatrixXd::Identity(2, 2);
   CHECK(discretize_zoh(huge, Eigen::MatrixXd::Ones(2, 1), 10.0).status() ==
         Status::NumericalFailure);
+}
+
+TEST_CASE("a DiscreteModel's step has the scalar type of dt") {
+  // A float step gives a float DiscreteModel whose map runs in float: x⁺ = x + dt ẋ.
+  const auto euler = discretize(models::DoubleIntegrator{}, 0.5f, Integrator::Euler);
+  STATIC_REQUIRE(std::is_same_v<decltype(euler.dt), float>);
+  const Vector<float, 2> next = euler(Vector<float, 2>(1.0f, 2.0f), Vector<float, 1>(3.0f));
+  CHECK(next(0) == 2.0f);
+  CHECK(next(1) == 3.5f);
+  STATIC_REQUIRE(std::is_same_v<decltype(discretize(models::DoubleIntegrator{}, 0.1).dt), double>);
 }
 
 TEST_CASE("DiscreteModel steps the continuous model with the chosen integrator") {

@@ -29,6 +29,7 @@ TEST_CASE("a constant input gives the double integrator's exact parabola") {
 namespace {
 // ẋ = u, a single integrator.
 struct Integrator1 {
+  static constexpr int nx = 1, nu = 1;
   template <class T>
   Vector<T, 1> operator()(const Vector<T, 1>&, const Vector<T, 1>& u) const {
     return u;
@@ -104,6 +105,21 @@ TEST_CASE("bad input and non-finite values give a status, not garbage") {
   CHECK(r2.status() == Status::NumericalFailure);
   for (const auto& x : r2.value().x)
     CHECK(x.allFinite());
+}
+
+TEST_CASE("a run beyond the sample cap fails fast instead of reserving without bound") {
+  // Fuzz finding: t_final = 1e300 made the up-front reservation throw std::length_error, and a
+  // denormal dt_control made t_final / dt_control infinite.
+  const models::Pendulum pendulum;
+  auto zero = [](double, const Vector<double, 2>&) { return Vector<double, 1>(0.0); };
+  const Vector<double, 2> x0(0.1, 0.0);
+  CHECK(simulate(pendulum, zero, x0, 1e300, 0.0625).status() == Status::InvalidInput);
+  CHECK(simulate(pendulum, zero, x0, 1.0, 5e-324).status() == Status::InvalidInput);
+  const double dt = 1e-3;
+  CHECK(simulate(pendulum, zero, x0, dt * double(max_simulation_samples) * 1.01, dt).status() ==
+        Status::InvalidInput);
+  // A short run with a tiny step (10^4 samples) is well inside the cap and runs.
+  CHECK(simulate(pendulum, zero, x0, 1e-3, 1e-7, 1).ok());
 }
 
 TEST_CASE("simulation steps do not allocate: only the up-front reservation does") {

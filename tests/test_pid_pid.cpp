@@ -278,6 +278,62 @@ TEST_CASE("invalid dt or inputs give InvalidInput and leave output and state unc
   CHECK(pid.update(1.0, 0.3, 0.01).value() == twin.update(1.0, 0.3, 0.01).value());
 }
 
+TEST_CASE("overflowing terms are NumericalFailure, never a NaN or infinite Ok (fuzz finding)") {
+  constexpr double big = std::numeric_limits<double>::max();
+  // Zero gains with Tustin: the trapezoid of two huge errors must not make 0 * inf = NaN.
+  PidParams<double> zero;
+  zero.discretization = PidDiscretization::Tustin;
+  Pid<double> quiet = make(zero);
+  const auto first = quiet.update(-0.54375, big, 0.001);
+  REQUIRE(first.ok());
+  CHECK(first.value() == 0.0);
+  const auto next = quiet.update(0, 0, 0.001);
+  REQUIRE(next.ok());
+  CHECK(next.value() == 0.0);
+
+  // A finite gain on an error that overflows: the output would be -inf.
+  PidParams<double> p;
+  p.kp = 2;
+  Pid<double> pid = make(p);
+  REQUIRE(pid.update(1.0, 0.5, 0.01).ok());
+  const double before = pid.output();
+  const auto overflow = pid.update(big, -big, 0.01);
+  CHECK(overflow.status() == Status::NumericalFailure);
+  CHECK(overflow.value() == before);
+  CHECK(pid.output() == before);
+  // The state is intact: the next ordinary sample is finite and what the law gives.
+  const auto after = pid.update(1.0, 0.25, 0.01);
+  REQUIRE(after.ok());
+  CHECK(after.value() == Approx(1.5));
+
+  ctrl::PidVector<double, 2> vec;
+  REQUIRE(vec.set_params(p).ok());
+  const auto both = vec.update(Eigen::Vector2d(1.0, big), Eigen::Vector2d(0.0, -big), 0.01);
+  CHECK(both.status() == Status::NumericalFailure);
+  CHECK(both.value()(0) == 2.0);  // the healthy channel updated
+  CHECK(both.value()(1) == 0.0);  // the overflowing one kept its output
+}
+
+TEST_CASE("output limits win over the rate limit when they do not meet (fuzz finding)") {
+  // kp = 1, rate 1/s: the first sample is not rate limited (u = 10); lowering u_max to 0 puts
+  // the rate window [9.9, 10.1] outside [u_min, u_max], and the output goes to the limit.
+  PidParams<double> p;
+  p.kp = 1;
+  p.rate_limit = 1;
+  Pid<double> pid = make(p);
+  REQUIRE(pid.update(10, 0, 0.1).value() == 10.0);
+  p.u_max = 0;
+  REQUIRE(pid.set_params(p).ok());
+  const auto u = pid.update(10, 0, 0.1);
+  REQUIRE(u.ok());
+  CHECK(u.value() == 0.0);
+  // Raising u_min above the window likewise jumps up to it.
+  p.u_max = std::numeric_limits<double>::infinity();
+  p.u_min = 5;
+  REQUIRE(pid.set_params(p).ok());
+  CHECK(pid.update(-10, 0, 0.1).value() == 5.0);
+}
+
 TEST_CASE("invalid parameters are rejected and change nothing") {
   PidParams<double> good;
   good.kp = 1;
@@ -340,6 +396,17 @@ TEST_CASE("update allocates nothing") {
     }
   });
   CHECK(n == 0);
+  CHECK(std::isfinite(sum));
+  // The policy form (t, x) allocates nothing either.
+  auto policy = ctrl::make_pid_policy(
+      pid, [](double t) { return std::sin(t); },
+      [](const ctrl::Vector<double, 2>& x) { return x(0); }, 0.01);
+  const ctrl::Vector<double, 2> x(0.5, 0.0);
+  const long m = ctrl_test::count_allocations([&] {
+    for (int k = 0; k < 100; ++k)
+      sum += policy(0.01 * k, x)(0);
+  });
+  CHECK(m == 0);
   CHECK(std::isfinite(sum));
 }
 

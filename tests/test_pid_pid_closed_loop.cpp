@@ -1,15 +1,20 @@
 // Example 3.1.1: PD control of the double integrator. The closed loop ẋ = f(x, pd(x)) is a
 // functor templated on the scalar; its Jacobian by AutoDiff (through model and controller) has
-// the eigenvalues λ = −kd/2 ± ½√(kd² − 4kp).
+// the eigenvalues λ = −kd/2 ± ½√(kd² − 4kp). Pid and PidVector run in closed loop with simulate
+// through PidPolicy, the policy form (t, x) of every controller.
 
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <complex>
 
 #include "ctrl/linalg/eigenvalues.hpp"
 #include "ctrl/model/linearize.hpp"
+#include "ctrl/model/simulate.hpp"
 #include "ctrl/models/double_integrator.hpp"
 #include "ctrl/pid/pid.hpp"
+
+using ctrl::Status;
 
 namespace {
 
@@ -69,4 +74,78 @@ TEST_CASE("Example 3.1.1: eigenvalues of the PD closed loop by AutoDiff") {
       CHECK(got.second.real() < 0);
     }
   }
+}
+
+namespace {
+// Two decoupled integrators ẋ_i = u_i, for the vector form.
+struct TwoIntegrators {
+  static constexpr int nx = 2, nu = 2;
+  template <class T>
+  ctrl::Vector<T, 2> operator()(const ctrl::Vector<T, 2>&, const ctrl::Vector<T, 2>& u) const {
+    return u;
+  }
+};
+}  // namespace
+
+TEST_CASE("a Pid is a policy (t, x) for simulate: PD on the double integrator", "[pid]") {
+  // ẍ = kp (r − x) − kd ẋ with kp = kd = 4: a double pole at −2, so from rest at 0 with r = 1,
+  // x(t) = 1 − (1 + 2t) e^{−2t}. The sampled derivative (on measurement, no filter) lags the
+  // continuous one by about half a sample, an O(h) difference.
+  ctrl::PidParams<double> p;
+  p.kp = 4;
+  p.kd = 4;
+  const auto pid = ctrl::Pid<double>::create(p);
+  REQUIRE(pid.ok());
+  const double h = 1e-3;
+  auto policy = ctrl::make_pid_policy(
+      pid.value(), 1.0, [](const ctrl::Vector<double, 2>& x) { return x(0); }, h);
+  const auto sim = ctrl::simulate(ctrl::models::DoubleIntegrator{}, policy,
+                                  ctrl::Vector<double, 2>::Zero(), 3.0, h, 1);
+  REQUIRE(sim.ok());
+  for (std::size_t k = 0; k < sim->t.size(); k += 500) {
+    const double t = sim->t[k];
+    CHECK(std::abs(sim->x[k](0) - (1 - (1 + 2 * t) * std::exp(-2 * t))) < 5e-3);
+  }
+  // The controller's state carried across samples: its last output is the last applied input.
+  CHECK(policy.controller().output() == sim->u.back()(0));
+}
+
+TEST_CASE("a PidVector is a policy with a time-varying setpoint r(t)", "[pid]") {
+  // P control with kp = 2 of ẋ_i = u_i to r = (1, −1) from t = 0: x_i(t) = r_i (1 − e^{−2t})
+  // up to the sampling (explicit Euler in the controller: a factor (1 − 2h) per sample).
+  ctrl::PidVector<double, 2> vec;
+  ctrl::PidParams<double> p;
+  p.kp = 2;
+  REQUIRE(vec.set_params(p).ok());
+  const double h = 1e-2;
+  auto setpoint = [](double) { return ctrl::Vector<double, 2>(1.0, -1.0); };
+  auto policy = ctrl::make_pid_policy(
+      vec, setpoint, [](const auto& x) { return x; }, h);
+  const auto sim =
+      ctrl::simulate(TwoIntegrators{}, policy, ctrl::Vector<double, 2>::Zero(), 2.0, h, 1);
+  REQUIRE(sim.ok());
+  const double expected = 1 - std::pow(1 - 2 * h, 200);  // exact for the sampled loop
+  CHECK(sim->x.back()(0) == Approx(expected).epsilon(1e-12));
+  CHECK(sim->x.back()(1) == Approx(-expected).epsilon(1e-12));
+}
+
+TEST_CASE("the PID policy's failure is reported by step; the call returns the last output",
+          "[pid]") {
+  ctrl::PidParams<double> p;
+  p.kp = 1;
+  auto policy = ctrl::make_pid_policy(
+      ctrl::Pid<double>::create(p).value(), 1.0,
+      [](const ctrl::Vector<double, 1>& x) { return x(0); }, 0.1);
+  const auto first = policy.step(0.0, ctrl::Vector<double, 1>(0.25));
+  REQUIRE(first.ok());
+  CHECK(first.value()(0) == 0.75);
+  const auto bad = policy.step(0.1, ctrl::Vector<double, 1>(std::nan("")));
+  CHECK(bad.status() == Status::InvalidInput);
+  CHECK(bad.value()(0) == 0.75);
+  CHECK(policy(0.2, ctrl::Vector<double, 1>(std::nan("")))(0) == 0.75);
+  // A sample time that is not positive is reported by every step.
+  auto broken = ctrl::make_pid_policy(
+      ctrl::Pid<double>{}, 0.0, [](const ctrl::Vector<double, 1>& x) { return x(0); }, 0.0);
+  CHECK(broken.step(0.0, ctrl::Vector<double, 1>(1.0)).status() == Status::InvalidInput);
+  CHECK(broken(0.0, ctrl::Vector<double, 1>(1.0)).allFinite());
 }

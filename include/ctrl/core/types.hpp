@@ -44,9 +44,13 @@ constexpr int size_times(int k, int a) {
   return a == Dynamic ? Dynamic : k * a;
 }
 
-/// Double-precision shorthands for run-time sizes.
+/// Double-precision column vector of run-time size.
 using VectorXd = Eigen::VectorXd;
+/// Double-precision matrix of run-time size.
 using MatrixXd = Eigen::MatrixXd;
+
+/// A column of indices of run-time length (states or actions of a discrete policy, pivots).
+using IndexVector = Eigen::Matrix<Index, Eigen::Dynamic, 1>;
 
 namespace detail {
 /// Blocks template argument deduction for a parameter, so that, for example, a double step

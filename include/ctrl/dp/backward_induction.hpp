@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <utility>
 
+#include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/dp/bellman.hpp"
@@ -28,7 +29,9 @@ struct FiniteHorizonSolution {
 /// Backward induction over `horizon` stages. Each stage is one Bellman backup (allocation
 /// free); the result is allocated once, up front.
 ///
-/// Statuses: `InvalidInput` when `mdp.validate()` fails or horizon < 1.
+/// Statuses: `InvalidInput` when `mdp.validate()` fails or horizon < 1; `NumericalFailure` when
+/// a cost-to-go overflows (finite costs near the largest double can add up to ±∞ or meet as
+/// ∞ − ∞); the failing stage then holds its non-finite backup and the stages before it zeros.
 template <typename Scalar>
 Result<FiniteHorizonSolution<Scalar>> backward_induction(const FiniteMdp<Scalar>& mdp,
                                                          Index horizon) {
@@ -36,7 +39,7 @@ Result<FiniteHorizonSolution<Scalar>> backward_induction(const FiniteMdp<Scalar>
   if (!valid) return {valid.status(), valid.message()};
   if (horizon < 1) return {Status::InvalidInput, "the horizon must be at least one stage"};
   FiniteHorizonSolution<Scalar> solution;
-  solution.cost_to_go.resize(mdp.num_states(), horizon + 1);
+  solution.cost_to_go.setZero(mdp.num_states(), horizon + 1);
   solution.cost_to_go.col(horizon) = mdp.terminal_costs();
   solution.policy = TimeVaryingPolicy(horizon, mdp.num_states());
   IndexVector stage_actions(mdp.num_states());
@@ -44,6 +47,8 @@ Result<FiniteHorizonSolution<Scalar>> backward_induction(const FiniteMdp<Scalar>
     auto out = solution.cost_to_go.col(t);
     bellman_backup(mdp, solution.cost_to_go.col(t + 1), out, stage_actions);
     solution.policy.actions().col(t) = stage_actions;
+    if (!all_finite(out))
+      return {Status::NumericalFailure, "the cost-to-go overflowed", std::move(solution)};
   }
   return Result<FiniteHorizonSolution<Scalar>>(std::move(solution));
 }

@@ -17,13 +17,15 @@ namespace ctrl {
 
 /// A grid cell: column x (0 at the left) and row y (0 at the bottom).
 struct Cell {
-  Index x = 0;
-  Index y = 0;
+  Index x = 0;  ///< column, 0 at the left
+  Index y = 0;  ///< row, 0 at the bottom
 };
 
+/// Same column and row.
 inline bool operator==(Cell a, Cell b) {
   return a.x == b.x && a.y == b.y;
 }
+/// Different column or row.
 inline bool operator!=(Cell a, Cell b) {
   return !(a == b);
 }
@@ -52,8 +54,11 @@ class Gridworld {
     renumber();
   }
 
+  /// Number of columns.
   Index width() const noexcept { return width_; }
+  /// Number of rows.
   Index height() const noexcept { return height_; }
+  /// Number of actions: 4 or 8 (see `Moves`).
   Index num_actions() const noexcept { return static_cast<Index>(moves_); }
   /// Free cells, the states of the MDP.
   Index num_states() const noexcept { return free_; }
@@ -65,9 +70,11 @@ class Gridworld {
     return {dx[a], dy[a]};
   }
 
+  /// Inside the grid.
   bool contains(Cell c) const { return c.x >= 0 && c.x < width_ && c.y >= 0 && c.y < height_; }
   /// Inside the grid and not an obstacle.
   bool is_free(Cell c) const { return contains(c) && !blocked_[at(c)]; }
+  /// Inside the grid and an obstacle.
   bool is_obstacle(Cell c) const { return contains(c) && blocked_[at(c)]; }
 
   /// Makes c an obstacle (or frees it). `InvalidInput` outside the grid or on the goal.
@@ -88,7 +95,9 @@ class Gridworld {
     return {};
   }
 
+  /// Whether a goal was set.
   bool has_goal() const noexcept { return has_goal_; }
+  /// The goal cell (meaningful when `has_goal()`).
   Cell goal() const noexcept { return goal_; }
 
   /// Wind in cell c: a shift of (dx, dy) cells that happens with probability p.
@@ -147,7 +156,7 @@ class Gridworld {
   /// The MDP of this grid, with the wind (`with_wind`) or without, and discount γ. Pairs whose
   /// outcome is random get two successor slots (blown with p, calm with 1 − p).
   ///
-  /// Statuses: `InvalidInput` for an empty grid or no goal.
+  /// Statuses: `InvalidInput` for an empty grid, no goal, or a discount outside (0, 1].
   template <typename Scalar = double>
   Result<FiniteMdp<Scalar>> to_mdp(bool with_wind = true, Scalar discount = Scalar(1)) const {
     if (free_ == 0) return {Status::InvalidInput, "the grid has no free cell"};
@@ -158,7 +167,7 @@ class Gridworld {
       if (p > 0.0 && p < 1.0) random = true;
     }
     FiniteMdp<Scalar> mdp(free_, num_actions(), random ? 2 : 1);
-    mdp.set_discount(discount);
+    if (const Outcome r = mdp.set_discount(discount); !r) return {r.status(), r.message()};
     for (Index s = 0; s < free_; ++s) {
       const Cell c = cell_of(s);
       const double p = with_wind ? wind_probability(c) : 0.0;

@@ -11,12 +11,10 @@
 #include <cmath>
 
 #include "ctrl/core/status.hpp"
+#include "ctrl/core/tolerance.hpp"
 #include "ctrl/core/types.hpp"
 
 namespace ctrl {
-
-/// A column of indices (states or actions), the storage of the discrete policies.
-using IndexVector = Eigen::Matrix<Index, Eigen::Dynamic, 1>;
 
 /// Finite Markov decision problem with S states, A actions and K successor slots per
 /// state–action pair, for the Bellman equation of section 3.3.1:
@@ -25,15 +23,15 @@ using IndexVector = Eigen::Matrix<Index, Eigen::Dynamic, 1>;
 ///
 /// A freshly constructed problem has, for every pair, a single successor (the state itself)
 /// with probability one, zero stage and terminal costs, discount 1 and no terminal state.
-/// Setters do not check their arguments beyond what is needed to stay in bounds (an out-of-range
-/// state, action or slot is ignored and reported by the returned `false`); `validate()` checks
-/// the whole problem, and every solver calls it first.
+/// Setters check that their indices are in range and return `InvalidInput` naming the wrong one
+/// (nothing is changed then); values (probabilities, costs, successor states) are checked by
+/// `validate()`, which checks the whole problem and which every solver calls first.
 template <typename Scalar = double>
 class FiniteMdp {
  public:
-  using ScalarVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
-  using ScalarMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  using IndexMatrix = Eigen::Matrix<Index, Eigen::Dynamic, Eigen::Dynamic>;
+  using ScalarVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;  ///< one scalar per state
+  using ScalarMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;  ///< scalar table
+  using IndexMatrix = Eigen::Matrix<Index, Eigen::Dynamic, Eigen::Dynamic>;    ///< index table
 
   /// An empty problem (no states); `validate()` reports it as `InvalidInput`.
   FiniteMdp() = default;
@@ -58,57 +56,75 @@ class FiniteMdp {
     terminal_.setZero(states_);
   }
 
+  /// Number of states (S).
   Index num_states() const noexcept { return states_; }
+  /// Number of actions (A).
   Index num_actions() const noexcept { return actions_; }
   /// Successor slots per state–action pair (K).
   Index num_successors() const noexcept { return slots_; }
 
-  /// Sets successor slot k of pair (x, u) to state `next` with probability p.
-  bool set_successor(Index x, Index u, Index k, Index next, Scalar p) {
-    if (!in_range(x, u) || k < 0 || k >= slots_) return false;
+  /// Sets successor slot k of pair (x, u) to state `next` with probability p. InvalidInput
+  /// (nothing changed) when x, u or k is out of range; `next` and p are checked by `validate()`.
+  Outcome set_successor(Index x, Index u, Index k, Index next, Scalar p) {
+    if (const Outcome r = check_pair(x, u); !r) return r;
+    if (k < 0 || k >= slots_)
+      return {Status::InvalidInput, "k must be a successor slot in [0, num_successors())"};
     next_(k, pair(x, u)) = next;
     prob_(k, pair(x, u)) = p;
-    return true;
+    return {};
   }
 
   /// Makes pair (x, u) deterministic: slot 0 goes to `next` with probability one, every
-  /// other slot gets probability zero.
-  bool set_deterministic(Index x, Index u, Index next) {
-    if (!in_range(x, u)) return false;
+  /// other slot gets probability zero. InvalidInput (nothing changed) when x or u is out of
+  /// range; `next` is checked by `validate()`.
+  Outcome set_deterministic(Index x, Index u, Index next) {
+    if (const Outcome r = check_pair(x, u); !r) return r;
     next_.col(pair(x, u)).setConstant(next);
     prob_.col(pair(x, u)).setZero();
     prob_(0, pair(x, u)) = Scalar(1);
-    return true;
+    return {};
   }
 
-  /// Sets the stage cost g(x, u).
-  bool set_cost(Index x, Index u, Scalar g) {
-    if (!in_range(x, u)) return false;
+  /// Sets the stage cost g(x, u). InvalidInput (nothing changed) when x or u is out of range;
+  /// g is checked by `validate()`.
+  Outcome set_cost(Index x, Index u, Scalar g) {
+    if (const Outcome r = check_pair(x, u); !r) return r;
     cost_(u, x) = g;
-    return true;
+    return {};
   }
 
   /// Sets the terminal cost h(x): the value of a terminal state, and the cost-to-go at the
-  /// end of a finite horizon.
-  bool set_terminal_cost(Index x, Scalar h) {
-    if (x < 0 || x >= states_) return false;
+  /// end of a finite horizon. InvalidInput (nothing changed) when x is out of range; h is
+  /// checked by `validate()`.
+  Outcome set_terminal_cost(Index x, Scalar h) {
+    if (const Outcome r = check_state(x); !r) return r;
     terminal_cost_(x) = h;
-    return true;
+    return {};
   }
 
-  /// Marks x as terminal (absorbing with value h(x)) or not.
-  bool set_terminal(Index x, bool terminal = true) {
-    if (x < 0 || x >= states_) return false;
+  /// Marks x as terminal (absorbing with value h(x)) or not. InvalidInput (nothing changed)
+  /// when x is out of range.
+  Outcome set_terminal(Index x, bool terminal = true) {
+    if (const Outcome r = check_state(x); !r) return r;
     terminal_(x) = terminal ? 1 : 0;
-    return true;
+    return {};
   }
 
-  /// Sets the discount factor γ, which must lie in (0, 1] (checked by `validate()`).
-  void set_discount(Scalar gamma) noexcept { discount_ = gamma; }
+  /// Sets the discount factor γ. InvalidInput (nothing changed) unless γ lies in (0, 1].
+  Outcome set_discount(Scalar gamma) noexcept {
+    if (!(gamma > Scalar(0) && gamma <= Scalar(1)))
+      return {Status::InvalidInput, "gamma (the discount factor) must lie in (0, 1]"};
+    discount_ = gamma;
+    return {};
+  }
 
+  /// The discount factor γ.
   Scalar discount() const noexcept { return discount_; }
+  /// The stage cost g(x, u). Precondition: x and u in range.
   Scalar cost(Index x, Index u) const { return cost_(u, x); }
+  /// The terminal cost h(x). Precondition: x in range.
   Scalar terminal_cost(Index x) const { return terminal_cost_(x); }
+  /// Whether x is terminal. Precondition: x in range.
   bool is_terminal(Index x) const { return terminal_(x) != 0; }
   /// Successor state in slot k of pair (x, u).
   Index successor(Index x, Index u, Index k) const { return next_(k, pair(x, u)); }
@@ -131,7 +147,8 @@ class FiniteMdp {
 
   /// Checks the whole problem. `InvalidInput` with a message for: no states; a discount outside
   /// (0, 1]; a non-finite or negative transition probability; a successor index outside
-  /// [0, S); the probabilities of a pair not summing to one (within 1e-9, or 1e-4 for float);
+  /// [0, S); the probabilities of a pair not summing to one (within
+  /// `default_check_tolerance<Scalar>()`: 1e-10 for double, 1e-4 for float);
   /// a non-finite stage or terminal cost.
   Outcome validate() const {
     if (states_ < 1) return {Status::InvalidInput, "the problem has no states"};
@@ -142,7 +159,7 @@ class FiniteMdp {
       return {Status::InvalidInput, "negative transition probability"};
     if ((next_.array() < 0).any() || (next_.array() >= states_).any())
       return {Status::InvalidInput, "successor state index out of range"};
-    const Scalar tol = sum_tolerance();
+    const Scalar tol = default_check_tolerance<Scalar>();
     for (Index j = 0; j < prob_.cols(); ++j) {
       if (std::abs(prob_.col(j).sum() - Scalar(1)) > tol)
         return {Status::InvalidInput,
@@ -154,10 +171,17 @@ class FiniteMdp {
   }
 
  private:
-  static Scalar sum_tolerance() {
-    return Eigen::NumTraits<Scalar>::epsilon() >= Scalar(1e-10) ? Scalar(1e-4) : Scalar(1e-9);
+  Outcome check_state(Index x) const {
+    if (x < 0 || x >= states_)
+      return {Status::InvalidInput, "x must be a state in [0, num_states())"};
+    return {};
   }
-  bool in_range(Index x, Index u) const { return x >= 0 && x < states_ && u >= 0 && u < actions_; }
+  Outcome check_pair(Index x, Index u) const {
+    if (const Outcome r = check_state(x); !r) return r;
+    if (u < 0 || u >= actions_)
+      return {Status::InvalidInput, "u must be an action in [0, num_actions())"};
+    return {};
+  }
   Index pair(Index x, Index u) const { return x * actions_ + u; }
 
   Index states_ = 0;

@@ -17,6 +17,7 @@ namespace ctrl {
 /// (the greedy policy of value and policy iteration).
 class StationaryPolicy {
  public:
+  /// An empty policy (no states).
   StationaryPolicy() = default;
   /// A policy taking action 0 in each of `num_states` states.
   explicit StationaryPolicy(Index num_states) : actions_(IndexVector::Zero(num_states)) {}
@@ -26,9 +27,11 @@ class StationaryPolicy {
   /// The action in state x at any stage t. Precondition: 0 ≤ x < num_states().
   Index operator()(Index /*t*/, Index x) const { return actions_(x); }
 
+  /// Number of states the policy covers.
   Index num_states() const noexcept { return actions_.size(); }
   /// The table of actions, one per state.
   const IndexVector& actions() const noexcept { return actions_; }
+  /// The table of actions, one per state, for writing.
   IndexVector& actions() noexcept { return actions_; }
 
  private:
@@ -39,6 +42,7 @@ class StationaryPolicy {
 /// backward induction). Stage t ≥ H uses the last stage's table, t < 0 the first.
 class TimeVaryingPolicy {
  public:
+  /// An empty policy (no stages, no states).
   TimeVaryingPolicy() = default;
   /// A policy over `horizon` stages and `num_states` states, taking action 0 everywhere.
   TimeVaryingPolicy(Index horizon, Index num_states)
@@ -50,12 +54,15 @@ class TimeVaryingPolicy {
     return actions_(x, stage);
   }
 
+  /// Number of stages H.
   Index horizon() const noexcept { return actions_.cols(); }
+  /// Number of states.
   Index num_states() const noexcept { return actions_.rows(); }
   /// S × H table: column t holds the actions of stage t.
   const Eigen::Matrix<Index, Eigen::Dynamic, Eigen::Dynamic>& actions() const noexcept {
     return actions_;
   }
+  /// S × H table of actions, for writing.
   Eigen::Matrix<Index, Eigen::Dynamic, Eigen::Dynamic>& actions() noexcept { return actions_; }
 
  private:
@@ -66,7 +73,9 @@ class TimeVaryingPolicy {
 /// actions of a nominal path. Stage t ≥ size() repeats the last action, t < 0 the first.
 class OpenLoopSequence {
  public:
+  /// An empty sequence.
   OpenLoopSequence() = default;
+  /// The sequence u_0, u_1, … of `actions`.
   explicit OpenLoopSequence(IndexVector actions) : actions_(std::move(actions)) {}
 
   /// The planned action at stage t, whatever the state. Precondition: size() ≥ 1.
@@ -75,7 +84,9 @@ class OpenLoopSequence {
     return actions_(stage);
   }
 
+  /// Number of planned actions.
   Index size() const noexcept { return actions_.size(); }
+  /// The planned actions.
   const IndexVector& actions() const noexcept { return actions_; }
 
  private:

@@ -32,7 +32,8 @@ namespace ctrl {
 /// Statuses: `InvalidInput` when `mdp.validate()` fails, the options are out of range, or
 /// `initial` has the wrong length or an action outside [0, A); `NumericalFailure` when a policy
 /// evaluation is singular or not finite (with γ = 1: a policy that never reaches a terminal
-/// state; the value holds the last good evaluation, or NaN if there was none); `MaxIterations` when
+/// state; the value holds the last good evaluation, or the terminal costs h when no policy was
+/// evaluated, so it is always finite); `MaxIterations` when
 /// `options.max_iterations` evaluations did not settle the policy.
 template <typename Scalar>
 Result<DpSolution<Scalar>> policy_iteration(const FiniteMdp<Scalar>& mdp,
@@ -68,7 +69,6 @@ Result<DpSolution<Scalar>> policy_iteration(const FiniteMdp<Scalar>& mdp,
   Eigen::PartialPivLU<ScalarMatrix> lu(n);
   const Scalar gamma = mdp.discount();
   const Scalar eps = std::numeric_limits<Scalar>::epsilon();
-  bool evaluated = false;
   for (Index it = 1; it <= options.max_iterations; ++it) {
     // Evaluation: (I − γ P_π) V = g_π on non-terminal rows, V(x) = h(x) on terminal rows.
     system.setIdentity();
@@ -85,14 +85,12 @@ Result<DpSolution<Scalar>> policy_iteration(const FiniteMdp<Scalar>& mdp,
     v.noalias() = lu.solve(rhs);
     const bool singular = !v.allFinite() || !(lu.rcond() > Scalar(n) * eps);
     if (singular) {
-      if (!evaluated) solution.value.setConstant(std::numeric_limits<Scalar>::quiet_NaN());
       return {Status::NumericalFailure,
               "policy evaluation is singular: the policy does not reach a terminal state",
               std::move(solution)};
     }
     solution.value = v;
     solution.iterations = it;
-    evaluated = true;
 
     // Improvement: switch only on a clear gain.
     bool changed = false;

@@ -17,8 +17,8 @@ namespace ctrl {
 
 /// A simulated path: states x_0..x_T and actions u_0..u_{T−1}.
 struct Rollout {
-  std::vector<Index> states;
-  std::vector<Index> actions;
+  std::vector<Index> states;   ///< x_0..x_T
+  std::vector<Index> actions;  ///< u_0..u_{T−1}
   /// True when the path ended in a terminal state.
   bool reached_terminal = false;
   /// Number of steps T taken.
@@ -39,7 +39,7 @@ Result<Rollout> rollout(const FiniteMdp<Scalar>& mdp, const Policy& policy, Inde
   const Outcome valid = mdp.validate();
   if (!valid) return {valid.status(), valid.message()};
   if (x0 < 0 || x0 >= mdp.num_states())
-    return {Status::InvalidInput, "the initial state is out of range"};
+    return {Status::InvalidInput, "x0 must be a state in [0, num_states())"};
   if (max_steps < 0) return {Status::InvalidInput, "max_steps must not be negative"};
   Rollout path;
   const auto reserved = static_cast<std::size_t>(std::min<Index>(max_steps, 4096));

@@ -3,6 +3,8 @@
 /// Options and result of the infinite-horizon solvers (value iteration, policy iteration).
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <limits>
 
 #include "ctrl/core/types.hpp"
 #include "ctrl/dp/policy.hpp"
@@ -15,8 +17,9 @@ struct DpOptions {
   /// Value iteration stops when max_x |V_{k+1}(x) − V_k(x)| ≤ tolerance (must be > 0). Since
   /// T is a γ-contraction in the max norm, the Bellman residual of the returned values is then
   /// at most γ · tolerance. Policy iteration uses it as the margin by which an action must beat
-  /// the current one to replace it.
-  Scalar tolerance = Scalar(1e-10);
+  /// the current one to replace it. The default is 1e-10, raised to 100 ε for a scalar whose
+  /// ε makes 1e-10 unreachable (1.2e-5 for float).
+  Scalar tolerance = std::max(Scalar(1e-10), Scalar(100) * std::numeric_limits<Scalar>::epsilon());
   /// At most this many backups (value iteration) or evaluations (policy iteration); ≥ 1.
   Index max_iterations = 100000;
 };

@@ -32,26 +32,31 @@ namespace ctrl {
 /// The input a flat system's `input` map returns, with `guarded` set when the map was
 /// regularized near a singularity (for the unicycle, |v| below its minimum speed) instead of
 /// being evaluated exactly.
-template <typename T, int Nu>
+template <typename Scalar, int Nu>
 struct FlatInput {
-  Vector<T, Nu> u;
-  bool guarded = false;
+  Vector<Scalar, Nu> u;  ///< the input
+  bool guarded = false;  ///< the map was regularized near a singular point
 };
 
 /// The state and input of a flat system along a flat-output reference (the open-loop
 /// feedforward of the two-step design): x = β(z, …, z^{(order−1)}), u = γ at (x, z^{(order)}).
-template <typename T, int Nx, int Nu>
+template <typename Scalar, int Nx, int Nu>
 struct FlatFeedforward {
-  Vector<T, Nx> x;
-  Vector<T, Nu> u;
+  Vector<Scalar, Nx> x;  ///< the state β along the reference
+  Vector<Scalar, Nu> u;  ///< the input γ along the reference
   bool guarded = false;  ///< the input map was regularized (see `FlatInput`)
 };
 
 /// The state and input along a reference given as the Nz × (order+1) matrix of z, ż, …,
-/// z^{(order)} at one instant. No failure status: singular points are reported by `guarded`.
-template <class System, typename T>
-FlatFeedforward<T, System::nx, System::nu> flat_feedforward(
-    const System& system, const Matrix<T, System::nz, System::order + 1>& reference) {
+/// z^{(order)} at one instant (an Eigen expression is accepted). Cannot fail: singular points
+/// are reported by `guarded`, and non-finite references give non-finite values.
+template <class System, class Derived>
+FlatFeedforward<typename Derived::Scalar, System::nx, System::nu> flat_feedforward(
+    const System& system, const Eigen::MatrixBase<Derived>& reference) {
+  using T = typename Derived::Scalar;
+  static_assert(
+      Derived::RowsAtCompileTime == System::nz && Derived::ColsAtCompileTime == System::order + 1,
+      "flat_feedforward: the reference must be nz x (order + 1)");
   FlatFeedforward<T, System::nx, System::nu> ff;
   const Matrix<T, System::nz, System::order> z = reference.template leftCols<System::order>();
   ff.x = system.state(z);
@@ -65,17 +70,24 @@ FlatFeedforward<T, System::nx, System::nu> flat_feedforward(
 /// The polynomial flat-output trajectory of degree 2·order − 1 from state x0 at t = 0 to state
 /// xf at t = tf: the flat outputs and their first order − 1 derivatives of both states are the
 /// 2·order boundary conditions (exercise 5: a cubic through (x, y, ẋ, ẏ) at both ends).
-/// InvalidInput when tf ≤ 0 or a state is not finite, and as `fit_polynomial`.
-template <class System, typename T>
-Result<PolynomialTrajectory<T, 2 * System::order, System::nz>> flat_trajectory_between(
-    const System& system, const Vector<T, System::nx>& x0, const Vector<T, System::nx>& xf, T tf) {
+/// x0 and xf may be Eigen expressions. InvalidInput when tf is not positive and finite or x0
+/// or xf is not finite (the message names which), and as `fit_polynomial`.
+template <class System, class DerivedX0, class DerivedXf>
+Result<PolynomialTrajectory<typename DerivedX0::Scalar, 2 * System::order, System::nz>>
+flat_trajectory_between(const System& system, const Eigen::MatrixBase<DerivedX0>& x0,
+                        const Eigen::MatrixBase<DerivedXf>& xf, typename DerivedX0::Scalar tf) {
+  using T = typename DerivedX0::Scalar;
   using R = Result<PolynomialTrajectory<T, 2 * System::order, System::nz>>;
+  static_assert(
+      DerivedX0::SizeAtCompileTime == System::nx && DerivedXf::SizeAtCompileTime == System::nx,
+      "flat_trajectory_between: x0 and xf must have the system's nx entries");
   if (!std::isfinite(tf) || !(tf > 0)) return R(Status::InvalidInput, "tf must be positive");
-  if (!x0.allFinite() || !xf.allFinite()) return R(Status::InvalidInput, "state not finite");
-  const Matrix<T, System::nz, System::order> z0 = system.flat_outputs(x0);
-  const Matrix<T, System::nz, System::order> zf = system.flat_outputs(xf);
+  if (!x0.allFinite()) return R(Status::InvalidInput, "x0 is not finite");
+  if (!xf.allFinite()) return R(Status::InvalidInput, "xf is not finite");
+  const Matrix<T, System::nz, System::order> z0 = system.flat_outputs(Vector<T, System::nx>(x0));
+  const Matrix<T, System::nz, System::order> zf = system.flat_outputs(Vector<T, System::nx>(xf));
   std::array<FlatBoundaryCondition<T, System::nz>, 2 * System::order> bc;
-  for (int k = 0; k < System::order; ++k) {
+  for (Index k = 0; k < System::order; ++k) {
     bc[static_cast<std::size_t>(2 * k)] = {T(0), k, z0.col(k)};
     bc[static_cast<std::size_t>(2 * k + 1)] = {tf, k, zf.col(k)};
   }
@@ -84,9 +96,9 @@ Result<PolynomialTrajectory<T, 2 * System::order, System::nz>> flat_trajectory_b
 
 /// A reference callable t ↦ [z, ż, …, z^{(Order)}] (an Nz × (Order+1) matrix) made from a
 /// polynomial trajectory, the shape `FlatTracker` expects for a system of that order.
-template <int Order, typename T, int Nc, int Nz>
-auto flat_reference(const PolynomialTrajectory<T, Nc, Nz>& poly) {
-  return [poly](T t) { return poly.template derivatives<Order + 1>(t); };
+template <int Order, typename Scalar, int Nc, int Nz>
+auto flat_reference(const PolynomialTrajectory<Scalar, Nc, Nz>& poly) {
+  return [poly](Scalar t) { return poly.template derivatives<Order + 1>(t); };
 }
 
 /// Flatness-based tracking (section 3.1.2; eq. 3.7 for the unicycle): with the reference
@@ -102,93 +114,125 @@ auto flat_reference(const PolynomialTrajectory<T, Nc, Nz>& poly) {
 ///
 /// `Reference` is any callable `reference(t)` returning an Nz × (order+1) matrix (see
 /// `flat_reference`). Nothing allocates with fixed sizes.
-template <class System, class Reference, typename Scalar = double>
+///
+/// Failure path: `command` returns the status (InvalidInput for a non-finite time, state or
+/// reference; NumericalFailure when the input map returns a non-finite input). The policy call
+/// `operator()` never returns a non-finite value: on failure it returns the fall-back input,
+/// zero clamped to the input limits, so a caller who needs to know calls `command`.
+template <typename Scalar, class System, class Reference>
 class FlatTracker {
  public:
-  static constexpr int nx = System::nx;
-  static constexpr int nu = System::nu;
-  static constexpr int nz = System::nz;
-  static constexpr int order = System::order;
-  using State = Vector<Scalar, nx>;
-  using Input = Vector<Scalar, nu>;
-  using Gains = Matrix<Scalar, nz, order>;
+  static constexpr int nx = System::nx;        ///< state count of the system
+  static constexpr int nu = System::nu;        ///< input count
+  static constexpr int nz = System::nz;        ///< flat-output count
+  static constexpr int order = System::order;  ///< order r + 1 of the flat outputs' chain
+  using StateVector = Vector<Scalar, nx>;      ///< a state x
+  using InputVector = Vector<Scalar, nu>;      ///< an input u
+  /// The gains, nz × order: column j multiplies the error in the j-th derivative.
+  using GainMatrix = Matrix<Scalar, nz, order>;
 
   /// What one evaluation of the controller computed.
   struct Command {
-    Input u = Input::Zero();                            ///< the input to apply (after the limits)
+    InputVector u = InputVector::Zero();                ///< the input to apply (after the limits)
     Vector<Scalar, nz> w = Vector<Scalar, nz>::Zero();  ///< the virtual input
     bool guarded = false;    ///< the system's input map was regularized (a singular point)
     bool saturated = false;  ///< an input limit was active
   };
 
+  /// The tracker of `reference` on `system`, with zero gains (pure feedforward) and no limits.
   FlatTracker(const System& system, const Reference& reference)
       : system_(system), reference_(reference) {}
 
   /// Sets the gains: column j multiplies the error in the j-th derivative (for order 2,
   /// column 0 is kp and column 1 is kd, per flat output). InvalidInput (nothing changed) when a
   /// gain is not finite.
-  Outcome set_gains(const Gains& k) {
-    if (!k.allFinite()) return Outcome(Status::InvalidInput, "gains must be finite");
+  template <class Derived>
+  Outcome set_gains(const Eigen::MatrixBase<Derived>& k) {
+    static_assert(Derived::RowsAtCompileTime == nz && Derived::ColsAtCompileTime == order,
+                  "FlatTracker::set_gains: k must be nz x order");
+    if (!k.allFinite()) return Outcome(Status::InvalidInput, "k (the gains) must be finite");
     gains_ = k;
     return Outcome();
   }
 
   /// Sets elementwise input limits. InvalidInput (nothing changed) when an entry is NaN or
   /// u_min exceeds u_max somewhere.
-  Outcome set_input_limits(const Input& u_min, const Input& u_max) {
-    if (u_min.hasNaN() || u_max.hasNaN() || (u_min.array() > u_max.array()).any())
+  template <class DerivedMin, class DerivedMax>
+  Outcome set_input_limits(const Eigen::MatrixBase<DerivedMin>& u_min,
+                           const Eigen::MatrixBase<DerivedMax>& u_max) {
+    static_assert(DerivedMin::SizeAtCompileTime == nu && DerivedMax::SizeAtCompileTime == nu,
+                  "FlatTracker::set_input_limits: u_min and u_max must have nu entries");
+    if (u_min.hasNaN()) return Outcome(Status::InvalidInput, "u_min has a NaN entry");
+    if (u_max.hasNaN()) return Outcome(Status::InvalidInput, "u_max has a NaN entry");
+    if ((u_min.array() > u_max.array()).any())
       return Outcome(Status::InvalidInput, "input limits must satisfy u_min <= u_max");
     u_min_ = u_min;
     u_max_ = u_max;
     return Outcome();
   }
 
-  const Gains& gains() const noexcept { return gains_; }
+  /// The gains.
+  const GainMatrix& gains() const noexcept { return gains_; }
+  /// The flat system.
   const System& system() const noexcept { return system_; }
+  /// The reference callable.
   const Reference& reference() const noexcept { return reference_; }
 
   /// The controller at time t and state x. InvalidInput when t or x is not finite or the
   /// reference at t is not finite; NumericalFailure when the input map returns a non-finite
-  /// input.
-  Result<Command> command(Scalar t, const State& x) const {
-    if (!std::isfinite(t) || !x.allFinite())
-      return Result<Command>(Status::InvalidInput, "time or state is not finite");
+  /// input. On failure the value's input is the fall-back of `operator()`.
+  template <class DerivedX>
+  Result<Command> command(Scalar t, const Eigen::MatrixBase<DerivedX>& x_in) const {
+    static_assert(DerivedX::SizeAtCompileTime == nx, "FlatTracker: x must have nx entries");
+    const auto fail = [this](Status status, const char* message) {
+      Command fallback;
+      fallback.u = fallback_input();
+      return Result<Command>(status, message, fallback);
+    };
+    if (!std::isfinite(t)) return fail(Status::InvalidInput, "t is not finite");
+    if (!x_in.allFinite()) return fail(Status::InvalidInput, "x is not finite");
+    const StateVector x = x_in;
     const Matrix<Scalar, nz, order + 1> ref = reference_(t);
-    if (!ref.allFinite()) return Result<Command>(Status::InvalidInput, "reference not finite");
+    if (!ref.allFinite()) return fail(Status::InvalidInput, "the reference at t is not finite");
     const Matrix<Scalar, nz, order> z = system_.flat_outputs(x);
     Command cmd;
     cmd.w = ref.col(order);
-    for (int j = 0; j < order; ++j)
+    for (Index j = 0; j < order; ++j)
       cmd.w += gains_.col(j).cwiseProduct(ref.col(j) - z.col(j));
     const FlatInput<Scalar, nu> in = system_.input(x, cmd.w);
     if (!in.u.allFinite())
-      return Result<Command>(Status::NumericalFailure, "input map returned a non-finite input");
+      return fail(Status::NumericalFailure, "the input map returned a non-finite input");
     cmd.u = in.u.cwiseMax(u_min_).cwiseMin(u_max_);
     cmd.guarded = in.guarded;
     cmd.saturated = (cmd.u.array() != in.u.array()).any();
     return Result<Command>(cmd);
   }
 
-  /// The policy u = π(t, x) for `simulate`: the input of `command`, or a NaN input when
-  /// `command` fails (so a simulation stops with NumericalFailure rather than run on).
-  Input operator()(Scalar t, const State& x) const {
-    const Result<Command> c = command(t, x);
-    return c.ok() ? c.value().u : Input::Constant(std::numeric_limits<Scalar>::quiet_NaN());
+  /// The policy u = π(t, x) for `simulate`: the input of `command`, or on failure the finite
+  /// fall-back input (zero clamped to the input limits); `command` reports the status.
+  template <class DerivedX>
+  InputVector operator()(Scalar t, const Eigen::MatrixBase<DerivedX>& x) const {
+    return command(t, x).value().u;
+  }
+
+  /// The input the policy applies when `command` fails: zero clamped to the input limits.
+  InputVector fallback_input() const {
+    return InputVector::Zero().cwiseMax(u_min_).cwiseMin(u_max_);
   }
 
  private:
   System system_;
   Reference reference_;
-  Gains gains_ = Gains::Zero();
-  Input u_min_ = Input::Constant(-std::numeric_limits<Scalar>::infinity());
-  Input u_max_ = Input::Constant(std::numeric_limits<Scalar>::infinity());
+  GainMatrix gains_ = GainMatrix::Zero();
+  InputVector u_min_ = InputVector::Constant(-std::numeric_limits<Scalar>::infinity());
+  InputVector u_max_ = InputVector::Constant(std::numeric_limits<Scalar>::infinity());
 };
 
-/// A `FlatTracker` with its template arguments deduced.
+/// A `FlatTracker` with its template arguments deduced (Scalar defaults to double).
 template <typename Scalar = double, class System, class Reference>
-FlatTracker<System, Reference, Scalar> make_flat_tracker(const System& system,
+FlatTracker<Scalar, System, Reference> make_flat_tracker(const System& system,
                                                          const Reference& reference) {
-  return FlatTracker<System, Reference, Scalar>(system, reference);
+  return FlatTracker<Scalar, System, Reference>(system, reference);
 }
 
 }  // namespace ctrl

@@ -19,9 +19,9 @@ namespace ctrl {
 /// outputs at time t equals `value`.
 template <typename Scalar, int Nz>
 struct FlatBoundaryCondition {
-  Scalar t = 0;
-  int order = 0;
-  Vector<Scalar, Nz> value;
+  Scalar t = 0;              ///< time of the condition [s]
+  Index order = 0;           ///< derivative order, 0 for z itself
+  Vector<Scalar, Nz> value;  ///< the value of that derivative of the Nz flat outputs
 };
 
 /// A polynomial trajectory z(t) = Σ_{i<Nc} c_i t^i of Nz flat outputs (degree Nc − 1; Nc may be
@@ -30,17 +30,19 @@ struct FlatBoundaryCondition {
 template <typename Scalar, int Nc, int Nz>
 class PolynomialTrajectory {
  public:
-  using Coefficients = Matrix<Scalar, Nc, Nz>;
+  using Coefficients = Matrix<Scalar, Nc, Nz>;  ///< row i multiplies t^i
 
+  /// An empty trajectory (no coefficients).
   PolynomialTrajectory() = default;
   /// The trajectory with the given coefficients (row i multiplies t^i).
   explicit PolynomialTrajectory(const Coefficients& c) : c_(c) {}
 
+  /// The coefficients, row i multiplying t^i.
   const Coefficients& coefficients() const noexcept { return c_; }
 
   /// The derivative of order k ≥ 0 of z at t, Σ_{i≥k} c_i i!/(i−k)! t^{i−k} by Horner's rule;
   /// zero when k exceeds the degree.
-  Vector<Scalar, Nz> derivative(Scalar t, int k) const {
+  Vector<Scalar, Nz> derivative(Scalar t, Index k) const {
     Vector<Scalar, Nz> acc = Vector<Scalar, Nz>::Zero(c_.cols());
     for (Index i = c_.rows() - 1; i >= k && i >= 0; --i) {
       Scalar falling = 1;
@@ -59,7 +61,7 @@ class PolynomialTrajectory {
   template <int Nd>
   Matrix<Scalar, Nz, Nd> derivatives(Scalar t) const {
     Matrix<Scalar, Nz, Nd> d(c_.cols(), Nd);
-    for (int k = 0; k < Nd; ++k)
+    for (Index k = 0; k < Nd; ++k)
       d.col(k) = derivative(t, k);
     return d;
   }

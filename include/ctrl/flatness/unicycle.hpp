@@ -23,10 +23,10 @@ namespace ctrl {
 /// is large but finite (an input limit on ω, as exercise 5's |ω| ≤ 1, bounds it). At ż = 0 the
 /// heading of β is undefined and `state` returns θ = atan2(0, 0) = 0 (and v = 0).
 struct UnicycleFlatness {
-  static constexpr int nx = 4;
-  static constexpr int nu = 2;
-  static constexpr int nz = 2;
-  static constexpr int order = 2;
+  static constexpr int nx = 4;     ///< state (x, y, v, θ)
+  static constexpr int nu = 2;     ///< input (a, ω)
+  static constexpr int nz = 2;     ///< flat outputs (x, y)
+  static constexpr int order = 2;  ///< the flat outputs' chain: z̈ = w
 
   /// Below this |v| the input map is guarded (see the type's comment). Must be positive.
   double min_speed = 1e-2;
@@ -86,7 +86,7 @@ struct UnicycleFlatness {
   }
 };
 
-/// Gains of eq. 3.7 in the layout of `FlatTracker::Gains`: [[kpx, kdx], [kpy, kdy]].
+/// Gains of eq. 3.7 in the layout of `FlatTracker::GainMatrix`: [[kpx, kdx], [kpy, kdy]].
 inline Matrix<double, 2, 2> unicycle_tracking_gains(double kpx, double kdx, double kpy,
                                                     double kdy) {
   Matrix<double, 2, 2> k;

@@ -143,10 +143,24 @@ void francis_step(MatrixMap<Scalar>& h, Index l, Index nn, Scalar x, Scalar y, S
   }
 }
 
+/// QR sweeps allowed per eigenvalue (or pair) before `hessenberg_eigenvalues` gives up: the
+/// EISPACK hqr limit, far above the two or three sweeps a root usually takes.
+inline constexpr int qr_max_sweeps_per_root = 60;
+/// Every this many sweeps without deflation, an exceptional shift breaks a possible cycle.
+inline constexpr int qr_exceptional_shift_period = 10;
+/// The exceptional shift of EISPACK hqr: x = y = ¾ s, w = −(7/16) s², s the size of the last
+/// two subdiagonal entries.
+template <typename Scalar>
+constexpr Scalar qr_exceptional_shift_scale = Scalar(0.75);
+/// See `qr_exceptional_shift_scale`.
+template <typename Scalar>
+constexpr Scalar qr_exceptional_shift_product = Scalar(-0.4375);
+
 /// Eigenvalues (re, im) of the upper Hessenberg matrix h by the Francis double-shift QR
-/// iteration, with an exceptional shift after every 10 iterations without deflation; complex
-/// conjugate pairs are stored next to each other, the one with positive imaginary part first.
-/// h is destroyed. False when an eigenvalue needs more than 60 iterations.
+/// iteration, with an exceptional shift after every `qr_exceptional_shift_period` iterations
+/// without deflation; complex conjugate pairs are stored next to each other, the one with
+/// positive imaginary part first.
+/// h is destroyed. False when an eigenvalue needs more than `qr_max_sweeps_per_root` iterations.
 template <typename Scalar>
 bool hessenberg_eigenvalues(MatrixMap<Scalar> h, VectorMap<Scalar> re, VectorMap<Scalar> im) {
   using std::abs;
@@ -199,14 +213,14 @@ bool hessenberg_eigenvalues(MatrixMap<Scalar> h, VectorMap<Scalar> re, VectorMap
         nn -= 2;
         break;
       }
-      if (++iterations > 60) return false;
-      if (iterations % 10 == 1 && iterations > 1) {  // exceptional shift
+      if (++iterations > qr_max_sweeps_per_root) return false;
+      if (iterations % qr_exceptional_shift_period == 1 && iterations > 1) {  // exceptional shift
         shift += x;
         for (Index i = 0; i <= nn; ++i)
           h(i, i) -= x;
         const Scalar s = abs(h(nn, nn - 1)) + abs(h(nn - 1, nn - 2));
-        x = y = Scalar(0.75) * s;
-        w = Scalar(-0.4375) * s * s;
+        x = y = qr_exceptional_shift_scale<Scalar> * s;
+        w = qr_exceptional_shift_product<Scalar> * s * s;
       }
       francis_step(h, l, nn, x, y, w);
     } while (true);
@@ -244,10 +258,10 @@ auto eigenvalues(const Eigen::MatrixBase<Derived>& m) {
                         : Derived::RowsAtCompileTime;
   using Values = Vector<std::complex<Scalar>, N>;
   const Index n = m.rows();
-  if (m.cols() != n) return Result<Values>(Status::InvalidInput, "the matrix is not square");
+  if (m.cols() != n) return Result<Values>(Status::InvalidInput, "M must be square");
   Values values = Values::Zero(n);
   if (!all_finite(m))
-    return Result<Values>(Status::InvalidInput, "the matrix has a non-finite entry", values);
+    return Result<Values>(Status::InvalidInput, "M has a non-finite entry", values);
   const SquareMatrix<Scalar, N> copy = m;
   WorkspaceBuffer<Scalar, workspace_capacity(N, 1, 2)> buffer(n * n + 2 * n);
   if (!detail::eigenvalues_view<Scalar>(const_view(copy), values.data(), buffer.workspace()))

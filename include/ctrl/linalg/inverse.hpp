@@ -42,12 +42,16 @@ bool invert_in_place(SquareMatrix<Scalar, Nx>& M) {
   return all_finite(M);
 }
 
-/// inverse = M⁻¹: Gauss–Jordan (`invert_in_place`) for fixed sizes up to 16, otherwise an LU
-/// factorization solved against the identity. False when M is singular or the inverse is not
-/// finite.
+/// Largest fixed order `invert` inverts by Gauss–Jordan in place; larger and run-time orders go
+/// through an LU factorization, whose blocked triangular solves win beyond it.
+inline constexpr int gauss_jordan_max_order = 16;
+
+/// inverse = M⁻¹: Gauss–Jordan (`invert_in_place`) for fixed sizes up to
+/// `gauss_jordan_max_order`, otherwise an LU factorization solved against the identity. False
+/// when M is singular or the inverse is not finite.
 template <typename Scalar, int Nx>
 bool invert(const SquareMatrix<Scalar, Nx>& M, SquareMatrix<Scalar, Nx>& inverse) {
-  if constexpr (Nx != Dynamic && Nx <= 16) {
+  if constexpr (Nx != Dynamic && Nx <= gauss_jordan_max_order) {
     inverse = M;
     return invert_in_place(inverse);
   } else {

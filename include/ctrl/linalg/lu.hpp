@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// LU factorization with partial pivoting, PA = LU, and the solves with A and Aᵀ, for any Eigen
-/// matrix or map; nothing allocates. Small fixed sizes (up to 8) solve by plain loops, which the
-/// compiler unrolls; larger and run-time sizes use Eigen's blocked triangular solves, which
-/// vectorize across the right-hand sides.
+/// matrix or map; nothing allocates. Small fixed sizes (up to `lu_loop_solve_max_order`) solve by
+/// plain loops, which the compiler unrolls; larger and run-time sizes use Eigen's blocked
+/// triangular solves, which vectorize across the right-hand sides.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -13,6 +13,10 @@
 #include "ctrl/core/types.hpp"
 
 namespace ctrl {
+
+/// Largest fixed order whose LU solves run as plain loops; larger and run-time orders use
+/// Eigen's blocked triangular solves.
+inline constexpr int lu_loop_solve_max_order = 8;
 
 /// Overwrites `a` with the factors of PA = LU (L unit lower triangular below the diagonal, U on
 /// and above it) and `pivots` with the row exchanges: at step k, row k was swapped with row
@@ -47,7 +51,7 @@ void lu_solve_in_place(const M& lu, const Pivots& pivots, Rhs&& B) {
   const Index n = lu.rows();
   for (Index k = 0; k < n; ++k)
     if (pivots(k) != k) B.row(k).swap(B.row(pivots(k)));
-  if constexpr (M::RowsAtCompileTime == Dynamic || M::RowsAtCompileTime > 8) {
+  if constexpr (M::RowsAtCompileTime == Dynamic || M::RowsAtCompileTime > lu_loop_solve_max_order) {
     lu.template triangularView<Eigen::UnitLower>().solveInPlace(B);
     lu.template triangularView<Eigen::Upper>().solveInPlace(B);
   } else {
@@ -74,7 +78,7 @@ template <class M, class Pivots, class Rhs>
 void lu_transpose_solve_in_place(const M& lu, const Pivots& pivots, Rhs&& B) {
   using Scalar = typename std::decay_t<Rhs>::Scalar;
   const Index n = lu.rows();
-  if constexpr (M::RowsAtCompileTime == Dynamic || M::RowsAtCompileTime > 8) {
+  if constexpr (M::RowsAtCompileTime == Dynamic || M::RowsAtCompileTime > lu_loop_solve_max_order) {
     lu.template triangularView<Eigen::Upper>().transpose().solveInPlace(B);
     lu.template triangularView<Eigen::UnitLower>().transpose().solveInPlace(B);
   } else {

@@ -170,11 +170,11 @@ auto matrix_exponential(const Eigen::MatrixBase<Derived>& M) {
   constexpr int Work = N == Dynamic ? Dynamic : 5 * N;
   using Square = SquareMatrix<Scalar, N>;
   const Index n = M.rows();
-  if (M.cols() != n) return Result<Square>(Status::InvalidInput, "the matrix is not square");
+  if (M.cols() != n) return Result<Square>(Status::InvalidInput, "M must be square");
   Square a = M;
   Square result = Square::Zero(n, n);
   if (!a.allFinite())
-    return Result<Square>(Status::InvalidInput, "the matrix has a non-finite entry", result);
+    return Result<Square>(Status::InvalidInput, "M has a non-finite entry", result);
   Matrix<Scalar, N, Work> work(n, 5 * n);
   Vector<Index, N> pivots(n);
   if (!detail::matrix_exponential_in_place<Scalar>(dynamic_view(a), dynamic_view(work),

@@ -17,14 +17,18 @@ typename Derived::RealScalar norm1(const Eigen::MatrixBase<Derived>& m) {
   return m.size() == 0 ? Real(0) : m.cwiseAbs().colwise().sum().maxCoeff();
 }
 
-/// dst = a·b, or dst += a·b with Accumulate, without aliasing. Fixed sizes up to 16 use Eigen's
+/// Largest fixed row count for which `multiply` uses Eigen's coefficient-based (lazy) product.
+inline constexpr int lazy_product_max_rows = 16;
+
+/// dst = a·b, or dst += a·b with Accumulate, without aliasing. Fixed sizes up to
+/// `lazy_product_max_rows` use Eigen's
 /// coefficient-based (lazy) product: at these sizes the blocked GEMM Eigen otherwise picks spends
 /// most of its time packing, and the lazy product makes the doubling step about twice as fast.
 /// Dynamic sizes keep the blocked product.
 template <bool Accumulate = false, class Dst, class Lhs, class Rhs>
 void multiply(Dst& dst, const Lhs& a, const Rhs& b) {
   constexpr int rows = Dst::RowsAtCompileTime;
-  if constexpr (rows != Dynamic && rows <= 16) {
+  if constexpr (rows != Dynamic && rows <= lazy_product_max_rows) {
     if constexpr (Accumulate)
       dst.noalias() += a.lazyProduct(b);
     else

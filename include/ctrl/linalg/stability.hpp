@@ -12,24 +12,46 @@
 
 namespace ctrl {
 
-/// True when every eigenvalue of M lies in the open unit disc, by ρ(M) ≤ ‖M^(2^j)‖₁^(1/2^j): M is
-/// squared until ‖M^(2^j)‖₁ < 1/2. To keep the squares from overflowing or underflowing, M is
-/// scaled by a power of two (exactly) whenever its norm leaves [2^−e, 2^e], e a quarter of the
-/// exponent range; the scale is carried in the threshold the norm is compared with. Rescaling is
-/// rare, so each step costs one product and one norm. False when the bound does not fall below
-/// ½ within 64 squarings (ρ(M) within about 2⁻⁶⁴·ln 2 of 1, or above it), or on a non-finite
-/// entry.
+/// Most squarings `certified_schur_stable` tries: after j squarings the bound certifies
+/// ρ(M) < 2^(−1/2^j), so 64 of them reach ρ within about 2⁻⁶⁴·ln 2 of 1, below the resolution
+/// of any floating-point spectral radius; a matrix closer to the boundary is not certified.
+inline constexpr int schur_certificate_max_squarings = 64;
+
+/// Squarings after which the bound ‖M^(2^j)‖₁ < ½ still proves ρ(M) ≤ 1 − margin:
+/// the largest j with 2^(−1/2^j) ≤ 1 − margin, capped at `schur_certificate_max_squarings`.
+template <typename Scalar>
+int schur_certificate_squarings(Scalar margin) {
+  if (!(margin > Scalar(0))) return schur_certificate_max_squarings;
+  if (!(margin < Scalar(1))) return -1;
+  const Scalar j = std::floor(std::log2(std::log(Scalar(2)) / -std::log1p(-margin)));
+  return j < Scalar(schur_certificate_max_squarings) ? static_cast<int>(j)
+                                                     : schur_certificate_max_squarings;
+}
+
+/// True when every eigenvalue of M lies in the disc of radius 1 − margin, by
+/// ρ(M) ≤ ‖M^(2^j)‖₁^(1/2^j): M is squared until ‖M^(2^j)‖₁ < 1/2, for at most
+/// `schur_certificate_squarings(margin)` squarings. To keep the squares from overflowing or
+/// underflowing, M is scaled by a power of two (exactly) whenever its norm leaves [2^−e, 2^e], e
+/// a quarter of the exponent range; the scale is carried in the threshold the norm is compared
+/// with. Rescaling is rare, so each step costs one product and one norm. False when the bound
+/// does not fall below ½ in time (ρ(M) above 1 − margin, or, with margin 0, within about
+/// 2⁻⁶⁴·ln 2 of 1 or above it), or on a non-finite entry.
+///
+/// A margin matters where rounding decides: a mode at exactly 1 that no gain moves (an
+/// uncontrollable unit eigenvalue) computes as 1 − O(ε) and would pass the unguarded test.
 template <typename Scalar, int Nx>
-bool certified_schur_stable(SquareMatrix<Scalar, Nx> M) {
+bool certified_schur_stable(SquareMatrix<Scalar, Nx> M, Scalar margin = Scalar(0)) {
+  const int squarings = schur_certificate_squarings(margin);
   SquareMatrix<Scalar, Nx> square(M.rows(), M.cols());
   const Scalar high = std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 4);
   const Scalar low = Scalar(1) / high;
   Scalar log2_scale = Scalar(0);  // M^(2^j) = 2^log2_scale · M
   Scalar threshold = Scalar(0.5);  // 2^(−1 − log2_scale): ‖M^(2^j)‖₁ < ½ ⇔ ‖M‖₁ < threshold
-  for (int j = 0; j < 64; ++j) {
+  for (int j = 0; j <= squarings; ++j) {
     const Scalar norm = norm1(M);
     if (!(norm < std::numeric_limits<Scalar>::infinity())) return false;
     if (norm == Scalar(0) || norm < threshold) return true;
+    if (j == squarings) return false;
     if (norm > high || norm < low) {
       int exponent = 0;
       std::frexp(norm, &exponent);

@@ -71,9 +71,13 @@ void tridiagonalize(MatrixMap<Scalar> a, VectorMap<Scalar> d, VectorMap<Scalar> 
   }
 }
 
+/// QL sweeps allowed per eigenvalue before `tridiagonal_eigenvalues` gives up: the EISPACK tql
+/// limit; the iteration converges cubically, so finite data never reach it.
+inline constexpr int ql_max_sweeps_per_root = 60;
+
 /// Eigenvalues of the symmetric tridiagonal matrix (d, e) by the implicit QL iteration, into d
-/// (unordered); e is destroyed. False when an eigenvalue needs more than 60 iterations (which
-/// finite data do not).
+/// (unordered); e is destroyed. False when an eigenvalue needs more than
+/// `ql_max_sweeps_per_root` iterations (which finite data do not).
 template <typename Scalar>
 bool tridiagonal_eigenvalues(VectorMap<Scalar> d, VectorMap<Scalar> e) {
   using std::abs;
@@ -87,7 +91,7 @@ bool tridiagonal_eigenvalues(VectorMap<Scalar> d, VectorMap<Scalar> e) {
       for (m = l; m + 1 < n; ++m)
         if (abs(e(m)) <= eps * (abs(d(m)) + abs(d(m + 1)))) break;
       if (m == l) break;
-      if (++iterations > 60) return false;
+      if (++iterations > ql_max_sweeps_per_root) return false;
       Scalar g = (d(l + 1) - d(l)) / (Scalar(2) * e(l));
       Scalar r = hypot(g, Scalar(1));
       g = d(m) - d(l) + e(l) / (g + (g >= Scalar(0) ? r : -r));
@@ -158,15 +162,14 @@ auto symmetric_eigenvalues(const Eigen::MatrixBase<Derived>& m) {
   constexpr int N = Derived::RowsAtCompileTime;
   using Values = Vector<Real, N>;
   const Index n = m.rows();
-  if (m.cols() != n) return Result<Values>(Status::InvalidInput, "the matrix is not square");
+  if (m.cols() != n) return Result<Values>(Status::InvalidInput, "M must be square");
   SquareMatrix<Real, N> work(n, n);
   for (Index j = 0; j < n; ++j)
     for (Index i = 0; i < n; ++i)
       work(i, j) = (m(i, j) + m(j, i)) / Real(2);
   Values values(n), workspace(n);
   if (!work.allFinite())
-    return Result<Values>(Status::InvalidInput, "the matrix has a non-finite entry",
-                          Values::Zero(n));
+    return Result<Values>(Status::InvalidInput, "M has a non-finite entry", Values::Zero(n));
   if (!detail::symmetric_eigenvalues_in_place<Real>(dynamic_view(work), dynamic_vector_view(values),
                                                     dynamic_vector_view(workspace)))
     return Result<Values>(Status::NumericalFailure, "the QL iteration did not converge", values);

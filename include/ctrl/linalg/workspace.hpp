@@ -17,6 +17,7 @@ namespace ctrl {
 template <typename Scalar>
 class Workspace {
  public:
+  /// The workspace over `capacity` scalars at `data`, which the caller owns and keeps alive.
   Workspace(Scalar* data, Index capacity) : data_(data), capacity_(capacity) {}
 
   /// A rows × cols matrix view of the next free entries (uninitialized).
@@ -41,16 +42,21 @@ class Workspace {
 /// over it.
 template <typename Scalar, int Capacity>
 struct WorkspaceBuffer {
+  /// Storage of `capacity` scalars (Capacity itself when it is fixed).
   explicit WorkspaceBuffer(Index capacity = Capacity) : data(capacity) {}
+  /// The workspace over the whole storage.
   Workspace<Scalar> workspace() { return {data.data(), data.size()}; }
-  Vector<Scalar, Capacity> data;
+  Vector<Scalar, Capacity> data;  ///< the storage
 };
 
+/// Largest fixed workspace, in scalars: 16384 doubles are 128 KiB, Eigen's limit on a fixed-size
+/// object.
+inline constexpr int max_fixed_workspace = 16384;
+
 /// Capacity c · n² + d · n for a fixed n; `Dynamic` for a dynamic n, and for a fixed one whose
-/// buffer would pass 16384 scalars (Eigen's limit on fixed-size objects is 128 KiB), whose slow
-/// paths then allocate.
+/// buffer would pass `max_fixed_workspace` scalars, whose slow paths then allocate.
 constexpr int workspace_capacity(int n, int c, int d) {
-  return n == Dynamic || c * n * n + d * n > 16384 ? Dynamic : c * n * n + d * n;
+  return n == Dynamic || c * n * n + d * n > max_fixed_workspace ? Dynamic : c * n * n + d * n;
 }
 
 }  // namespace ctrl

@@ -4,25 +4,26 @@
 /// zero-order hold, and a nonlinear model ẋ = f(x, u) into a map x⁺ = f_d(x, u) by Euler or RK4.
 
 #include <cmath>
+#include <type_traits>
 
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/matrix_exponential.hpp"
 #include "ctrl/model/integrate.hpp"
 #include "ctrl/model/linear_model.hpp"
+#include "ctrl/model/model.hpp"
 
 namespace ctrl {
 
 namespace detail {
-constexpr int sum_or_dynamic(int a, int b) {
-  return a == Dynamic || b == Dynamic ? Dynamic : a + b;
-}
-
+/// The message naming the wrong argument of a linear pair (A, B) with step dt, or null.
 template <typename Scalar, int Nx, int Nu>
 const char* check_linear_pair(const Matrix<Scalar, Nx, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
                               Scalar dt) {
-  if (A.rows() != A.cols() || B.rows() != A.rows()) return "A must be square and B have A's rows";
-  if (!A.allFinite() || !B.allFinite()) return "A or B has a non-finite entry";
+  if (A.rows() != A.cols()) return "A must be square (nx rows and nx columns)";
+  if (B.rows() != A.rows()) return "B must have nx rows, as many as A";
+  if (!A.allFinite()) return "A has a non-finite entry";
+  if (!B.allFinite()) return "B has a non-finite entry";
   if (!(dt > Scalar(0)) || !std::isfinite(dt)) return "dt must be positive and finite";
   return nullptr;
 }
@@ -43,7 +44,7 @@ auto discretize_linear(const Eigen::MatrixBase<DerivedA>& A_in,
   const Index m = B.cols();
   Discrete d;
   if constexpr (Exact) {
-    constexpr int Nz = sum_or_dynamic(Nx, Nu);
+    constexpr int Nz = size_sum(Nx, Nu);
     Matrix<Scalar, Nz, Nz> M = Matrix<Scalar, Nz, Nz>::Zero(n + m, n + m);
     M.topLeftCorner(n, n) = A * dt;
     M.topRightCorner(n, m) = B * dt;
@@ -60,8 +61,9 @@ auto discretize_linear(const Eigen::MatrixBase<DerivedA>& A_in,
 }
 }  // namespace detail
 
-/// Forward Euler: A_d = I + dt A, B_d = dt B. First-order accurate in dt.
-/// Fails with `InvalidInput` for non-finite data, wrong dynamic sizes or dt ≤ 0.
+/// Forward Euler: A_d = I + dt A, B_d = dt B (eq. 3.62). First-order accurate in dt.
+/// Fails with `InvalidInput`, naming the argument, when A is not square, B has not A's rows,
+/// A or B has a non-finite entry, or dt is not positive and finite.
 template <class DerivedA, class DerivedB>
 auto discretize_euler(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedB>& B,
                       typename DerivedA::Scalar dt) {
@@ -72,8 +74,9 @@ auto discretize_euler(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixB
 /// exp([[A, B], [0, 0]] dt) = [[A_d, B_d], [0, I]], so A_d = e^{A dt} and
 /// B_d = ∫₀^dt e^{A s} ds B, by the scaling-and-squaring Padé exponential of
 /// `matrix_exponential`.
-/// Fails with `InvalidInput` for non-finite data, wrong dynamic sizes or dt ≤ 0, and with
-/// `NumericalFailure` when the exponential overflows.
+/// Fails with `InvalidInput`, naming the argument, when A is not square, B has not A's rows,
+/// A or B has a non-finite entry, or dt is not positive and finite; with `NumericalFailure`
+/// when the exponential overflows.
 template <class DerivedA, class DerivedB>
 auto discretize_zoh(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedB>& B,
                     typename DerivedA::Scalar dt) {
@@ -87,16 +90,24 @@ enum class Integrator {
 };
 
 /// The discrete-time map x⁺ = f_d(x, u) of a continuous model over a step dt with u held.
-/// It is itself a model functor templated on the scalar, so `linearize` differentiates it.
-template <class Model>
+/// It is itself a model (`ctrl/model/model.hpp`) templated on the scalar, so `linearize`
+/// differentiates it. Scalar is the type of the step; the map runs in the scalar of its
+/// arguments. Precondition: dt > 0 and finite.
+template <class Model, typename Scalar = double>
 struct DiscreteModel {
-  static constexpr int nx = Model::nx;
-  static constexpr int nu = Model::nu;
+  static_assert(check_model<Model>());
+  static_assert(std::is_floating_point_v<Scalar>,
+                "the step dt of a DiscreteModel must be a "
+                "floating-point scalar (seconds)");
 
-  Model model;
-  double dt = 0.1;
-  Integrator method = Integrator::RK4;
+  static constexpr int nx = Model::nx;  ///< state count of the model
+  static constexpr int nu = Model::nu;  ///< input count of the model
 
+  Model model;                          ///< the continuous model ẋ = f(x, u)
+  Scalar dt = Scalar(0.1);              ///< step [s]
+  Integrator method = Integrator::RK4;  ///< integrator of one step
+
+  /// x⁺ = x + dt f(x, u) (Euler) or one RK4 step of f from x over dt.
   template <class T>
   Vector<T, nx> operator()(const Vector<T, nx>& x, const Vector<T, nu>& u) const {
     return method == Integrator::Euler ? euler_step(model, x, u, T(dt))
@@ -104,11 +115,15 @@ struct DiscreteModel {
   }
 };
 
-/// The discrete map of `model` with step dt (dt > 0) by the given integrator.
-template <class Model>
-DiscreteModel<Model> discretize(const Model& model, double dt,
-                                Integrator method = Integrator::RK4) {
-  return DiscreteModel<Model>{model, dt, method};
+/// The discrete map of `model` with step dt by the given integrator; its step has the type of
+/// dt (double or float). Model must satisfy the model concept (`check_model`, a compile-time
+/// check). Precondition: dt > 0 and finite (a step that is not gives non-finite or
+/// meaningless successors; `discretize_euler` and `discretize_zoh` check it for linear pairs).
+template <class Model, typename Scalar>
+DiscreteModel<Model, Scalar> discretize(const Model& model, Scalar dt,
+                                        Integrator method = Integrator::RK4) {
+  static_assert(check_model<Model>());
+  return DiscreteModel<Model, Scalar>{model, dt, method};
 }
 
 }  // namespace ctrl

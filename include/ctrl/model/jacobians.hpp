@@ -5,29 +5,29 @@
 /// Closed-form derivatives are cheaper to run and to compile than AutoDiff.
 
 #include <type_traits>
-#include <utility>
 
 #include "ctrl/core/types.hpp"
+#include "ctrl/model/integrate.hpp"
 #include "ctrl/model/linearize.hpp"
+#include "ctrl/model/model.hpp"
 
 namespace ctrl {
 
-namespace detail {
-/// True when f has a member `f.jacobians(x, u, A, B)` filling A = ∂f/∂x and B = ∂f/∂u.
-template <class F, class X, class U, class A, class B, class = void>
-struct has_jacobians : std::false_type {};
-template <class F, class X, class U, class A, class B>
-struct has_jacobians<F, X, U, A, B,
-                     std::void_t<decltype(std::declval<const F&>().jacobians(
-                         std::declval<const X&>(), std::declval<const U&>(), std::declval<A&>(),
-                         std::declval<B&>()))>> : std::true_type {};
-}  // namespace detail
-
-/// A = ∂f/∂x and B = ∂f/∂u at (x, u) (eq. 3.42): f's closed-form `jacobians` when it has one,
-/// otherwise `linearize(f, x, u, method)`. Allocates nothing with fixed sizes.
-template <class F, typename Scalar, int Nx, int Nu>
-void jacobians(const F& f, const Vector<Scalar, Nx>& x, const Vector<Scalar, Nu>& u,
-               Differentiation method, Matrix<Scalar, Nx, Nx>& A, Matrix<Scalar, Nx, Nu>& B) {
+/// A = ∂f/∂x and B = ∂f/∂u at (x, u) (eq. 3.42): f's closed-form `jacobians` when it has one
+/// (see `ctrl/model/model.hpp`), otherwise `linearize(f, x, u, method)`. f is a model or a plain
+/// map f(x, u), and x and u may be Eigen expressions; a functor that declares `nx` or `nu` must
+/// satisfy the model concept (`check_model`). With fixed sizes nothing allocates. Cannot fail:
+/// non-finite inputs give non-finite Jacobians.
+template <class F, class DerivedX, class DerivedU, typename Scalar, int Nx, int Nu>
+void jacobians(const F& f, const Eigen::MatrixBase<DerivedX>& x_in,
+               const Eigen::MatrixBase<DerivedU>& u_in, Differentiation method,
+               Matrix<Scalar, Nx, Nx>& A, Matrix<Scalar, Nx, Nu>& B) {
+  static_assert(detail::check_if_model<F>());
+  static_assert(std::is_same_v<typename DerivedX::Scalar, Scalar> &&
+                    std::is_same_v<typename DerivedU::Scalar, Scalar>,
+                "jacobians: x, u, A and B must have the same scalar type");
+  const auto& x = detail::as_plain<Vector<Scalar, Nx>>(x_in);
+  const auto& u = detail::as_plain<Vector<Scalar, Nu>>(u_in);
   if constexpr (detail::has_jacobians<F, Vector<Scalar, Nx>, Vector<Scalar, Nu>,
                                       Matrix<Scalar, Nx, Nx>, Matrix<Scalar, Nx, Nu>>::value) {
     (void)method;

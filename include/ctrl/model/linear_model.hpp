@@ -10,8 +10,8 @@ namespace ctrl {
 /// State matrix A (Nx × Nx) and input matrix B (Nx × Nu).
 template <typename Scalar, int Nx, int Nu>
 struct LinearModel {
-  Matrix<Scalar, Nx, Nx> A;
-  Matrix<Scalar, Nx, Nu> B;
+  Matrix<Scalar, Nx, Nx> A;  ///< state matrix, ∂f/∂x at the linearization point
+  Matrix<Scalar, Nx, Nu> B;  ///< input matrix, ∂f/∂u at the linearization point
 };
 
 }  // namespace ctrl

@@ -14,7 +14,9 @@
 #include <limits>
 
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/model/linear_model.hpp"
+#include "ctrl/model/model.hpp"
 
 // AutoDiff needs Eigen/Core first (it does not include it); types.hpp above brings it.
 #include <unsupported/Eigen/AutoDiff>
@@ -28,10 +30,6 @@ enum class Differentiation {
 };
 
 namespace detail {
-
-constexpr int stacked_size(int a, int b) {
-  return a == Dynamic || b == Dynamic ? Dynamic : a + b;
-}
 
 /// Step for central differences in coordinate value z: base · max(1, |z|), rounded so that
 /// z + h is exactly representable.
@@ -74,12 +72,16 @@ T second_difference_base() {
 
 /// The Jacobians A = ∂f/∂x and B = ∂f/∂u of f(x, u) at (x, u) (eq. 3.42). f may be a
 /// continuous model (giving the continuous linearization) or a discrete map such as
-/// `DiscreteModel` (giving the discrete one). Works with fixed and dynamic sizes; with fixed
-/// sizes and AutoDiff nothing is allocated. Non-finite inputs give non-finite Jacobians.
+/// `DiscreteModel` (giving the discrete one), or any functor templated on the scalar; a functor
+/// that declares `nx` or `nu` must satisfy the model concept of `ctrl/model/model.hpp`
+/// (checked at compile time by `check_model`). Works with fixed and dynamic sizes; with fixed
+/// sizes and AutoDiff nothing is allocated. Cannot fail: non-finite inputs give non-finite
+/// Jacobians.
 template <class F, class DerivedX, class DerivedU>
 auto linearize(const F& f, const Eigen::MatrixBase<DerivedX>& x_in,
                const Eigen::MatrixBase<DerivedU>& u_in,
                Differentiation method = Differentiation::AutoDiff) {
+  static_assert(detail::check_if_model<F>());
   using T = typename DerivedX::Scalar;
   constexpr int Nx = DerivedX::RowsAtCompileTime;
   constexpr int Nu = DerivedU::RowsAtCompileTime;
@@ -91,7 +93,7 @@ auto linearize(const F& f, const Eigen::MatrixBase<DerivedX>& x_in,
   J.A.resize(n, n);
   J.B.resize(n, m);
   if (method == Differentiation::AutoDiff) {
-    constexpr int Nz = detail::stacked_size(Nx, Nu);
+    constexpr int Nz = size_sum(Nx, Nu);
     using Ad = Eigen::AutoDiffScalar<Vector<T, Nz>>;
     Vector<Ad, Nx> xa(n);
     Vector<Ad, Nu> ua(m);
@@ -213,17 +215,18 @@ Matrix<T, N, N> hessian_by_differences(const G& g, const Vector<T, N>& z) {
 }  // namespace detail
 
 /// Hessian of a scalar function g(z) templated on the scalar: by nested forward-mode
-/// AutoDiff, or by the four-point central second difference. The result is symmetrized.
+/// AutoDiff, or by the four-point central second difference. The result is made exactly
+/// symmetric by `symmetrize` (`ctrl/linalg/symmetric.hpp`).
 template <class G, class Derived>
 auto hessian(const G& g, const Eigen::MatrixBase<Derived>& z_in,
              Differentiation method = Differentiation::AutoDiff) {
   using T = typename Derived::Scalar;
   constexpr int N = Derived::RowsAtCompileTime;
   const Vector<T, N> z = z_in;
-  const Matrix<T, N, N> H = method == Differentiation::AutoDiff
-                                ? detail::hessian_by_autodiff(g, z)
-                                : detail::hessian_by_differences(g, z);
-  return Matrix<T, N, N>((H + H.transpose()) / T(2));
+  Matrix<T, N, N> H = method == Differentiation::AutoDiff ? detail::hessian_by_autodiff(g, z)
+                                                          : detail::hessian_by_differences(g, z);
+  symmetrize(H);
+  return H;
 }
 
 /// Second derivatives of the dynamics contracted with a weight vector w:
@@ -241,7 +244,7 @@ auto weighted_hessian(const F& f, const Eigen::MatrixBase<DerivedX>& x_in,
   const Vector<T, Nx> x = x_in;
   const Vector<T, Nu> u = u_in;
   const Vector<T, Nx> w = w_in;
-  constexpr int Nz = detail::stacked_size(Nx, Nu);
+  constexpr int Nz = size_sum(Nx, Nu);
   const Index n = x.size();
   const Index m = u.size();
   Vector<T, Nz> z(n + m);

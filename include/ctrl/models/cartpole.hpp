@@ -15,8 +15,8 @@ namespace ctrl::models {
 ///     ẍ = (mp sin θ (l θ̇² + g cos θ) + u) / (mc + mp sin² θ)
 ///     θ̈ = −((mc + mp) g sin θ + mp l θ̇² sin θ cos θ + u cos θ) / (l (mc + mp sin² θ))
 struct CartPole {
-  static constexpr int nx = 4;
-  static constexpr int nu = 1;
+  static constexpr int nx = 4;  ///< state count
+  static constexpr int nu = 1;  ///< input count
 
   /// Physical parameters in the order (mp, mc, l, g); the exercise's values are the defaults.
   struct Params {
@@ -26,11 +26,15 @@ struct CartPole {
     double g = 9.81;   ///< gravity [m/s²]
   };
 
-  Params params;
+  Params params;  ///< the physical parameters
 
+  /// The model with the default parameters.
   CartPole() = default;
+  /// The model with parameters p.
   explicit CartPole(const Params& p) : params(p) {}
 
+  /// The state derivative ẋ = f(x, u) of the equations above (exercise 2), for any scalar T
+  /// (double, float, AutoDiff). Cannot fail; non-finite inputs give non-finite derivatives.
   template <class T>
   Vector<T, nx> operator()(const Vector<T, nx>& s, const Vector<T, nu>& u) const {
     using std::cos;

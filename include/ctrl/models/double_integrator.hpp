@@ -8,17 +8,21 @@ namespace ctrl::models {
 
 /// ẍ = u: state (x, ẋ), input u.
 struct DoubleIntegrator {
-  static constexpr int nx = 2;
-  static constexpr int nu = 1;
+  static constexpr int nx = 2;  ///< state count
+  static constexpr int nu = 1;  ///< input count
 
   /// The model has no physical parameters; the struct keeps the shape shared by all models.
   struct Params {};
 
-  Params params;
+  Params params;  ///< the physical parameters
 
+  /// The model with the default parameters.
   DoubleIntegrator() = default;
+  /// The model with parameters p.
   explicit DoubleIntegrator(const Params& p) : params(p) {}
 
+  /// The state derivative ẋ = f(x, u) of the equations above (Example 3.1.1), for any scalar T
+  /// (double, float, AutoDiff). Cannot fail; non-finite inputs give non-finite derivatives.
   template <class T>
   Vector<T, nx> operator()(const Vector<T, nx>& x, const Vector<T, nu>& u) const {
     Vector<T, nx> dx;

@@ -12,8 +12,8 @@ namespace ctrl::models {
 /// m l² θ̈ = m g l sin θ + u, with θ measured from upright (Example 3.3.1).
 /// State (θ, θ̇), input u.
 struct Pendulum {
-  static constexpr int nx = 2;
-  static constexpr int nu = 1;
+  static constexpr int nx = 2;  ///< state count
+  static constexpr int nu = 1;  ///< input count
 
   /// Physical parameters; the book's values are the defaults.
   struct Params {
@@ -22,9 +22,11 @@ struct Pendulum {
     double g = 9.81;  ///< gravity [m/s²]
   };
 
-  Params params;
+  Params params;  ///< the physical parameters
 
+  /// The model with the default parameters.
   Pendulum() = default;
+  /// The model with parameters p.
   explicit Pendulum(const Params& p) : params(p) {}
 
   /// ẋ = (θ̇, (g/l) sin θ + u/(m l²)).

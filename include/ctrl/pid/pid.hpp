@@ -4,7 +4,8 @@
 /// function for analysis, and a sampled controller with the features a practical loop needs:
 /// setpoint weights, a filtered derivative, output and rate limits with anti-windup, a
 /// feedforward term, manual mode with bumpless transfer, bumpless gain changes, and a choice of
-/// backward-Euler or Tustin discretization. `PidVector` runs N independent channels.
+/// backward-Euler or Tustin discretization. `PidVector` runs `Channels` independent channels,
+/// and `PidPolicy` makes either a policy u = policy(t, x) for `simulate`.
 ///
 /// Sampled form (Åström and Murray, "Feedback Systems", ch. 10), at a sample with step h:
 ///
@@ -22,7 +23,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
+#include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
 
@@ -31,10 +34,10 @@ namespace ctrl {
 /// The continuous PID law of eq. 3.3, u = kp e + ki ∫e + kd ė, given the error, its integral
 /// and its derivative. Templated on the scalar so that a closed loop built with it can be
 /// differentiated by AutoDiff (Example 3.1.1). No preconditions; no failure.
-template <typename T, typename Gain>
-T pid_law(const Gain& kp, const Gain& ki, const Gain& kd, const T& e, const T& e_integral,
-          const T& e_derivative) {
-  return T(kp) * e + T(ki) * e_integral + T(kd) * e_derivative;
+template <typename Scalar, typename Gain>
+Scalar pid_law(const Gain& kp, const Gain& ki, const Gain& kd, const Scalar& e,
+               const Scalar& e_integral, const Scalar& e_derivative) {
+  return Scalar(kp) * e + Scalar(ki) * e_integral + Scalar(kd) * e_derivative;
 }
 
 /// How the integrator is kept from winding up while the output is limited.
@@ -73,9 +76,10 @@ struct PidParams {
   Scalar u_max = std::numeric_limits<Scalar>::infinity();   ///< upper output limit
   /// Largest |du/dt| of the output; infinity means no rate limit.
   Scalar rate_limit = std::numeric_limits<Scalar>::infinity();
-  AntiWindup anti_windup = AntiWindup::Clamping;
+  AntiWindup anti_windup = AntiWindup::Clamping;  ///< how the integrator is kept from winding up
   /// Tracking time constant of back-calculation (a common choice is √(Ti Td), or Ti for PI).
   Scalar tt = 1;
+  /// How the integral and the filtered derivative are discretized.
   PidDiscretization discretization = PidDiscretization::BackwardEuler;
 };
 
@@ -147,6 +151,7 @@ class Pid {
     return Outcome();
   }
 
+  /// The current parameters.
   const PidParams<Scalar>& params() const noexcept { return params_; }
 
   /// One sample: the output for reference r, measurement y, time step dt since the previous
@@ -154,8 +159,9 @@ class Pid {
   /// feedforward ff added to the output before the limits. In manual mode the output is the
   /// manual value (clamped to [u_min, u_max]) and the integral tracks it, so switching back to
   /// automatic is bumpless. The rate limit applies from the second sample after construction
-  /// or `reset` on. InvalidInput when dt ≤ 0 or r, y, ff, dt is not finite; then the state is
-  /// unchanged and the value is the previous output.
+  /// or `reset` on; where it and [u_min, u_max] do not meet, the output limits win. InvalidInput
+  /// when dt ≤ 0 or r, y, ff, dt is not finite, NumericalFailure when a term overflows (huge r,
+  /// y, ff or gains); then the state is unchanged and the value is the previous output.
   Result<Scalar> update(Scalar r, Scalar y, Scalar dt, Scalar ff = Scalar(0)) {
     using std::isfinite;
     if (!isfinite(dt) || !(dt > 0))
@@ -170,19 +176,27 @@ class Pid {
     const Scalar yd_prev = started_ ? yd_prev_ : yd;
     const bool tustin = p.discretization == PidDiscretization::Tustin;
 
-    const Scalar prop = p.kp * (p.b * r - y);
-    const Scalar deriv = tustin
-                             ? ((Scalar(2) * p.tf - h) * d_ + Scalar(2) * p.kd * (yd - yd_prev)) /
-                                   (Scalar(2) * p.tf + h)
-                             : (p.tf * d_ + p.kd * (yd - yd_prev)) / (p.tf + h);
-    const Scalar step = tustin ? p.ki * h * (e + e_prev) / Scalar(2) : p.ki * h * e;
+    // A zero gain contributes zero even when its signal overflows (0·∞ would be NaN), and the
+    // Tustin average is taken half by half so that two large errors do not overflow.
+    const auto gain_times = [](Scalar gain, Scalar signal) {
+      return gain == Scalar(0) ? Scalar(0) : gain * signal;
+    };
+    const Scalar prop = gain_times(p.kp, p.b * r - y);
+    const Scalar deriv =
+        tustin ? ((Scalar(2) * p.tf - h) * d_ + Scalar(2) * gain_times(p.kd, yd - yd_prev)) /
+                     (Scalar(2) * p.tf + h)
+               : (p.tf * d_ + gain_times(p.kd, yd - yd_prev)) / (p.tf + h);
+    const Scalar step =
+        tustin ? gain_times(p.ki * h, e / Scalar(2) + e_prev / Scalar(2)) : gain_times(p.ki * h, e);
     const Scalar fixed = prop + deriv + ff;  // every term but the integral
 
+    // The rate limit narrows [u_min, u_max] to [u_prev − ρh, u_prev + ρh]; when the two do not
+    // meet (u_max lowered below the last output, say) the output limits win.
     Scalar lo = p.u_min, hi = p.u_max;
     if (started_ && std::isfinite(p.rate_limit)) {
       const Scalar du = p.rate_limit * h;
-      lo = std::min(std::max(lo, u_prev_ - du), u_prev_ + du);
-      hi = std::max(std::min(hi, u_prev_ + du), u_prev_ - du);
+      lo = std::clamp(u_prev_ - du, p.u_min, p.u_max);
+      hi = std::clamp(u_prev_ + du, p.u_min, p.u_max);
     }
 
     Scalar integral = integral_ + step;
@@ -211,6 +225,9 @@ class Pid {
       }
       u = std::clamp(fixed + integral, lo, hi);
     }
+    if (!all_finite(u, integral, deriv))
+      return Result<Scalar>(Status::NumericalFailure,
+                            "the PID terms overflowed (r, y, ff or the gains too large)", u_prev_);
 
     integral_ = integral;
     d_ = deriv;
@@ -236,6 +253,7 @@ class Pid {
   /// Returns to automatic mode; the next update continues from the last output.
   void set_automatic() noexcept { manual_ = false; }
 
+  /// Whether the controller is in manual mode.
   bool is_manual() const noexcept { return manual_; }
 
   /// Clears the integral, the derivative filter, the sample history and the output to zero, and
@@ -259,22 +277,24 @@ class Pid {
   bool started_ = false, manual_ = false;
 };
 
-/// N independent PID channels with per-channel parameters (limits included): channel i sees
-/// r(i), y(i) and ff(i) and produces u(i). Fixed size; nothing allocates.
-template <typename Scalar, int N>
+/// `Channels` independent PID channels with per-channel parameters (limits included): channel i
+/// sees r(i), y(i) and ff(i) and produces u(i). Fixed size; nothing allocates.
+template <typename Scalar, int Channels>
 class PidVector {
-  static_assert(N > 0, "PidVector needs a fixed, positive number of channels");
+  static_assert(Channels > 0, "PidVector needs a fixed, positive number of channels");
 
  public:
-  using Vec = Vector<Scalar, N>;
+  /// One scalar per channel (references, measurements, feedforwards, outputs).
+  using ChannelVector = Vector<Scalar, Channels>;
 
-  /// N zero channels.
+  /// `Channels` zero channels.
   PidVector() = default;
 
   /// Sets the parameters of channel i bumplessly (see `Pid::set_params`); InvalidInput for an
-  /// index outside [0, N) or invalid parameters.
+  /// index outside [0, Channels) or invalid parameters.
   Outcome set_params(Index i, const PidParams<Scalar>& p) {
-    if (i < 0 || i >= N) return Outcome(Status::InvalidInput, "channel index out of range");
+    if (i < 0 || i >= Channels)
+      return Outcome(Status::InvalidInput, "i must be a channel index in [0, Channels)");
     return channels_[static_cast<std::size_t>(i)].set_params(p);
   }
 
@@ -287,29 +307,54 @@ class PidVector {
     return Outcome();
   }
 
-  /// One sample of every channel. InvalidInput when dt ≤ 0 or any entry of r, y, ff or dt is
-  /// not finite; then no channel changes and the value is the previous output.
-  Result<Vec> update(const Vec& r, const Vec& y, Scalar dt, const Vec& ff = Vec::Zero()) {
+  /// One sample of every channel; r, y and ff are vectors of `Channels` entries (Eigen
+  /// expressions are accepted). InvalidInput when dt ≤ 0 or any entry of r, y, ff or dt is not
+  /// finite; then no channel changes and the value is the previous output. NumericalFailure
+  /// when a channel's terms overflow: that channel keeps its state and previous output, the
+  /// others update.
+  template <class DerivedR, class DerivedY>
+  Result<ChannelVector> update(const Eigen::MatrixBase<DerivedR>& r,
+                               const Eigen::MatrixBase<DerivedY>& y, Scalar dt) {
+    return update(r, y, dt, ChannelVector::Zero());
+  }
+
+  /// One sample of every channel with feedforward ff; see the three-argument form.
+  template <class DerivedR, class DerivedY, class DerivedF>
+  Result<ChannelVector> update(const Eigen::MatrixBase<DerivedR>& r,
+                               const Eigen::MatrixBase<DerivedY>& y, Scalar dt,
+                               const Eigen::MatrixBase<DerivedF>& ff) {
+    static_assert(DerivedR::SizeAtCompileTime == Channels &&
+                      DerivedY::SizeAtCompileTime == Channels &&
+                      DerivedF::SizeAtCompileTime == Channels,
+                  "PidVector::update: r, y and ff must have Channels entries");
     if (!std::isfinite(dt) || !(dt > 0))
-      return Result<Vec>(Status::InvalidInput, "dt must be positive and finite", output());
+      return Result<ChannelVector>(Status::InvalidInput, "dt must be positive and finite",
+                                   output());
     if (!r.allFinite() || !y.allFinite() || !ff.allFinite())
-      return Result<Vec>(Status::InvalidInput, "r, y and ff must be finite", output());
-    Vec u;
-    for (int i = 0; i < N; ++i)
-      u(i) = channels_[static_cast<std::size_t>(i)].update(r(i), y(i), dt, ff(i)).value();
-    return Result<Vec>(u);
+      return Result<ChannelVector>(Status::InvalidInput, "r, y and ff must be finite", output());
+    ChannelVector u;
+    Outcome failed;
+    for (Index i = 0; i < Channels; ++i) {
+      const Result<Scalar> ui =
+          channels_[static_cast<std::size_t>(i)].update(r(i), y(i), dt, ff(i));
+      if (!ui.ok()) failed = Outcome(ui.status(), ui.message());
+      u(i) = ui.value();
+    }
+    if (!failed.ok()) return Result<ChannelVector>(failed.status(), failed.message(), u);
+    return Result<ChannelVector>(u);
   }
 
   /// The last output of every channel.
-  Vec output() const {
-    Vec u;
-    for (int i = 0; i < N; ++i)
+  ChannelVector output() const {
+    ChannelVector u;
+    for (Index i = 0; i < Channels; ++i)
       u(i) = channels_[static_cast<std::size_t>(i)].output();
     return u;
   }
 
-  /// Channel i, for its mode, state and parameters (precondition: 0 ≤ i < N).
+  /// Channel i, for its mode, state and parameters (precondition: 0 ≤ i < Channels).
   Pid<Scalar>& channel(Index i) { return channels_[static_cast<std::size_t>(i)]; }
+  /// Channel i, read-only (precondition: 0 ≤ i < Channels).
   const Pid<Scalar>& channel(Index i) const { return channels_[static_cast<std::size_t>(i)]; }
 
   /// Resets every channel.
@@ -319,7 +364,103 @@ class PidVector {
   }
 
  private:
-  std::array<Pid<Scalar>, N> channels_{};
+  std::array<Pid<Scalar>, Channels> channels_{};
 };
+
+namespace detail {
+/// Scalar type and channel count of a PID controller.
+template <class Controller>
+struct PidTraits;
+/// A single `Pid`: one channel.
+template <typename S>
+struct PidTraits<Pid<S>> {
+  using Scalar = S;
+  static constexpr int channels = 1;
+};
+/// A `PidVector`: its `Channels`.
+template <typename S, int C>
+struct PidTraits<PidVector<S, C>> {
+  using Scalar = S;
+  static constexpr int channels = C;
+};
+}  // namespace detail
+
+/// A PID controller as a policy u = policy(t, x) for `simulate` (the conventions' policy
+/// shape): at each call it updates the controller with the setpoint r(t), the measurement
+/// y(x) and the fixed sample time given at construction, which must be the period at which the
+/// policy is called (`simulate`'s dt_control).
+///
+/// `Controller` is `Pid<Scalar>` (r and y scalars, u a 1-vector) or
+/// `PidVector<Scalar, Channels>` (r, y and u vectors of `Channels` entries). `Setpoint` is either
+/// a constant (a scalar or a vector) or a callable r(t); `Measurement` is a callable y(x), for
+/// instance `[](const auto& x) { return x(0); }`. The call operator is non-const (the
+/// controller has memory); `simulate` takes the policy by reference, so the integrator carries
+/// from one sample to the next. Nothing allocates with fixed sizes.
+///
+/// Failure path: `step` returns the status of the update (InvalidInput for a non-finite
+/// setpoint or measurement, or a sample time that is not positive and finite) together with
+/// the previous output; the call operator returns that finite previous output, so a caller who
+/// needs the status calls `step`.
+template <class Controller, class Setpoint, class Measurement>
+class PidPolicy {
+ public:
+  /// The scalar of the controller.
+  using Scalar = typename detail::PidTraits<Controller>::Scalar;
+  /// The output u, one entry per channel.
+  using InputVector = Vector<Scalar, detail::PidTraits<Controller>::channels>;
+
+  /// The policy running `controller` on setpoint r, measurement y(x) and sample time h [s].
+  PidPolicy(const Controller& controller, const Setpoint& setpoint, const Measurement& measurement,
+            Scalar sample_time)
+      : controller_(controller),
+        setpoint_(setpoint),
+        measurement_(measurement),
+        sample_time_(sample_time) {}
+
+  /// One sample at time t and state x: the controller's update with r(t), y(x) and the sample
+  /// time. Fails as the controller's `update` (InvalidInput, the value is the previous output).
+  template <class X>
+  Result<InputVector> step(Scalar t, const X& x) {
+    const auto r = setpoint_at(t);
+    const auto u = controller_.update(r, measurement_(x), sample_time_);
+    return Result<InputVector>(u.status(), u.message(), InputVector(u.value()));
+  }
+
+  /// The policy: the output of `step`, which on failure is the previous (finite) output.
+  template <class X>
+  InputVector operator()(Scalar t, const X& x) {
+    return step(t, x).value();
+  }
+
+  /// The controller, for its state and parameters.
+  Controller& controller() noexcept { return controller_; }
+  /// The controller, read-only.
+  const Controller& controller() const noexcept { return controller_; }
+  /// The sample time h [s] passed to every update.
+  Scalar sample_time() const noexcept { return sample_time_; }
+
+ private:
+  auto setpoint_at(Scalar t) const {
+    if constexpr (std::is_invocable_v<const Setpoint&, Scalar>)
+      return setpoint_(t);
+    else
+      return setpoint_;
+  }
+
+  Controller controller_;
+  Setpoint setpoint_;
+  Measurement measurement_;
+  Scalar sample_time_;
+};
+
+/// A `PidPolicy` with its template arguments deduced: `make_pid_policy(pid, 0.0, [](const auto&
+/// x) { return x(0); }, dt)` regulates x(0) to zero with a `Pid`.
+template <class Controller, class Setpoint, class Measurement>
+PidPolicy<Controller, Setpoint, Measurement> make_pid_policy(
+    const Controller& controller, const Setpoint& setpoint, const Measurement& measurement,
+    typename detail::PidTraits<Controller>::Scalar sample_time) {
+  return PidPolicy<Controller, Setpoint, Measurement>(controller, setpoint, measurement,
+                                                      sample_time);
+}
 
 }  // namespace ctrl
