@@ -288,6 +288,13 @@ TEST_CASE("fuzz findings: tiny rows, overflowing multipliers, denormal Hessians"
   const auto huge = solver.solve(VectorXd::Constant(1, big), VectorXd::Constant(1, -0.3125),
                                  VectorXd::Zero(1), free_lo, free_hi);
   CHECK(huge.status() == Status::NumericalFailure);
+  // The same with zl = -0.3125: feasible (z in [-0.3125, 0]), but the overflowing dual steps
+  // claimed infeasibility; the certificate fails its check, so the claim is not made.
+  const auto claimed =
+      solver.solve(VectorXd::Constant(1, big), VectorXd::Constant(1, -0.3125), VectorXd::Zero(1),
+                   VectorXd::Constant(1, -0.3125), VectorXd::Constant(1, big));
+  CHECK(claimed.status() != Status::Infeasible);
+  CHECK_FALSE(claimed.ok());
 
   // A denormal Hessian cannot be factored reliably: refused at setup (1e-300 is still fine).
   const MatrixXd none(0, 1);

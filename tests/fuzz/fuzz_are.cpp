@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <complex>
+#include <limits>
 
 #include "ctrl/lqr/are.hpp"
 #include "ctrl/lqr/lqr.hpp"
@@ -16,30 +17,40 @@ using Eigen::MatrixXd;
 
 constexpr const char* kTarget = "fuzz_are";
 
-/// True when some eigenvalue λ of A outside the stable region leaves [A − λI, B] clearly rank
-/// deficient: an uncontrollable unstable mode, so no stabilizing solution exists.
+/// True when some eigenvalue λ of A outside the stable region has a left eigenvector w with
+/// wᵀB = 0: an uncontrollable unstable mode, so no stabilizing solution exists. The left
+/// eigenspace is the numerical null space of (A − λI)ᵀ relative to ‖A − λI‖, and wᵀB is judged
+/// against ‖B‖ alone (B may be tiny next to A). Complex λ = a + ib use the real embedding
+/// [[A − aI, bI], [−bI, A − aI]].
 bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete) {
   const Eigen::Index n = A.rows(), m = B.cols();
   const Eigen::EigenSolver<MatrixXd> eig(A, false);
   if (eig.info() != Eigen::Success) return false;
-  const double scale = std::max(1.0, std::max(A.cwiseAbs().maxCoeff(), B.cwiseAbs().maxCoeff()));
+  const double b_norm = B.norm();
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::complex<double> lambda = eig.eigenvalues()(i);
     const bool unstable = discrete ? std::abs(lambda) >= 1.0 - 1e-12 : lambda.real() >= -1e-12;
     if (!unstable) continue;
-    // [A − λI, B] for λ = a + ib as the real matrix [[A − aI, bI, B, 0], [−bI, A − aI, 0, B]],
-    // whose singular values are those of the complex one, each twice.
     const double a = lambda.real(), b = lambda.imag();
     const MatrixXd I = MatrixXd::Identity(n, n);
-    MatrixXd pbh = MatrixXd::Zero(2 * n, 2 * (n + m));
-    pbh.block(0, 0, n, n) = A - a * I;
-    pbh.block(0, n, n, n) = b * I;
-    pbh.block(n, 0, n, n) = -b * I;
-    pbh.block(n, n, n, n) = A - a * I;
-    pbh.block(0, 2 * n, n, m) = B;
-    pbh.block(n, 2 * n + m, n, m) = B;
-    const Eigen::JacobiSVD<MatrixXd> svd(pbh);
-    if (svd.singularValues()(2 * n - 1) <= 1e-13 * scale) return true;
+    MatrixXd M = MatrixXd::Zero(2 * n, 2 * n);
+    M.block(0, 0, n, n) = A - a * I;
+    M.block(0, n, n, n) = b * I;
+    M.block(n, 0, n, n) = -b * I;
+    M.block(n, n, n, n) = A - a * I;
+    MatrixXd Bm = MatrixXd::Zero(2 * n, 2 * m);
+    Bm.block(0, 0, n, m) = B;
+    Bm.block(n, m, n, m) = B;
+    const Eigen::JacobiSVD<MatrixXd> svd(M.transpose(), Eigen::ComputeFullV);
+    const Eigen::VectorXd& sigma = svd.singularValues();
+    Eigen::Index k = 0;  // dimension of the numerical left null space
+    while (k < 2 * n && sigma(2 * n - 1 - k) <= 1e-10 * std::max(sigma(0), 1e-300))
+      ++k;
+    if (k == 0) continue;
+    if (k > 2 * m) return true;
+    const MatrixXd WB = svd.matrixV().rightCols(k).transpose() * Bm;
+    const Eigen::JacobiSVD<MatrixXd> reach(WB);
+    if (reach.singularValues()(k - 1) <= 1e-12 * b_norm) return true;
   }
   return false;
 }
@@ -52,14 +63,17 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
     ctrl_fuzz::wrong_success(kTarget, "P is not symmetric");
   MatrixXd K, closed, residual;
   double terms;
+  // A gain system entirely below the smallest normal number cannot be solved here (Eigen's
+  // LU multiplies by the reciprocal pivot, 0 * inf); P was checked above.
+  const MatrixXd gain_lhs = discrete ? MatrixXd(R + B.transpose() * P * B) : R;
+  if (gain_lhs.cwiseAbs().maxCoeff() < std::numeric_limits<double>::min()) return;
   if (discrete) {
-    const MatrixXd gain_lhs = R + B.transpose() * P * B;
-    K = gain_lhs.fullPivLu().solve(B.transpose() * P * A + S.transpose());
+    K = gain_lhs.partialPivLu().solve(B.transpose() * P * A + S.transpose());
     residual = A.transpose() * P * A - P - (A.transpose() * P * B + S) * K + Q;
     terms = (A.transpose() * P * A).cwiseAbs().maxCoeff() + p_scale + Q.cwiseAbs().maxCoeff() +
             ((A.transpose() * P * B + S) * K).cwiseAbs().maxCoeff();
   } else {
-    K = R.fullPivLu().solve(B.transpose() * P + S.transpose());
+    K = gain_lhs.partialPivLu().solve(B.transpose() * P + S.transpose());
     residual = A.transpose() * P + P * A - (P * B + S) * K + Q;
     terms = 2 * (P * A).cwiseAbs().maxCoeff() + Q.cwiseAbs().maxCoeff() +
             ((P * B + S) * K).cwiseAbs().maxCoeff();

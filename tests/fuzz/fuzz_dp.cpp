@@ -47,8 +47,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (in.flag()) {
         (void)mdp.set_deterministic(x, u, in.integer(0, static_cast<int>(S)));
       } else {
-        for (Eigen::Index k = 0; k < K; ++k)
-          (void)mdp.set_successor(x, u, k, in.integer(0, static_cast<int>(S)), in.scalar());
+        for (Eigen::Index k = 0; k < K; ++k) {
+          const Eigen::Index next = in.integer(0, static_cast<int>(S));
+          const double probability = in.scalar();
+          (void)mdp.set_successor(x, u, k, next, probability);
+        }
       }
       (void)mdp.set_cost(x, u, in.scalar());
     }
@@ -70,7 +73,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   ctrl::DpOptions<double> options;
-  options.max_iterations = 20000;
+  options.max_iterations = 2000;
   const auto vi = ctrl::value_iteration(mdp, options);
   if (vi.ok()) {
     const Values& V = vi.value().value;

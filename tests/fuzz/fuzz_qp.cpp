@@ -94,7 +94,8 @@ void check_certificate(const MatrixXd& C, const VectorXd& l, const VectorXd& u, 
   const VectorXd normal = C.transpose() * y + w;
   const double size = (C.rows() ? (C.cwiseAbs().transpose() * y.cwiseAbs()).maxCoeff() : 0.0) +
                       w.cwiseAbs().maxCoeff();
-  if (!(size > 0)) ctrl_fuzz::wrong_success(kTarget, "Infeasible with a zero certificate");
+  const double total = (y.size() ? y.cwiseAbs().maxCoeff() : 0.0) + w.cwiseAbs().maxCoeff();
+  if (!(total > 0)) ctrl_fuzz::wrong_success(kTarget, "Infeasible with a zero certificate");
   if (!(normal.cwiseAbs().maxCoeff() <= 1e-6 * size + std::numeric_limits<double>::min()) ||
       !(value < 1e-9 * magnitude))
     ctrl_fuzz::wrong_success(kTarget, "Infeasible with a certificate that proves nothing");
@@ -108,7 +109,9 @@ void check_box(const MatrixXd& H, const VectorXd& g, const VectorXd& lo, const V
   for (Eigen::Index j = 0; j < x.size(); ++j) {
     if (x(j) < lo(j) || x(j) > hi(j))
       ctrl_fuzz::wrong_success(kTarget, "box QP: Ok outside the box");
-    const bool at_lower = x(j) <= lo(j), at_upper = x(j) >= hi(j);
+    // Within rounding of a bound counts as at it (a bound of 2e-300 and x = 0 are one point).
+    const double near = 1e-12 * std::max(1.0, std::max(std::abs(x(j)), 0.0));
+    const bool at_lower = x(j) <= lo(j) + near, at_upper = x(j) >= hi(j) - near;
     const double d = gradient(j);
     const double projected = at_lower && at_upper ? 0.0
                              : at_lower           ? std::min(d, 0.0)

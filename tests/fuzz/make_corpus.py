@@ -106,6 +106,39 @@ def qp(H, g, C=(), l=(), u=(), zl=None, zu=None, box_lo=None, box_hi=None, again
     g2, l2, u2, zl2, zu2 = again
     return out + b''.join(scalar(v) for v in g2) + bounds(l2) + bounds(u2) + bounds(zl2) + bounds(zu2)
 
+def mpc(A, B, Q, R, Qf, u_box=(None, None), x_box=((None, None), (None, None)), poly=None,
+        terminal_radius=None, steps=((0, (0.5, 0)),) * 4, soft=False):
+    """LinearMpc<double, 2, 1, 5, 1, Soft> in the decoding order of fuzz_mpc.cpp; a bound of
+    None is infinite; steps are (start mode, x)."""
+    out = bytes([1 if soft else 0]) + matrix(A) + matrix(B)
+    out += bytes([0]) + matrix(Q) + bytes([0]) + matrix(R) + bytes([0]) + matrix(Qf)
+    out += bounds([u_box[0]]) + bounds([u_box[1]])
+    for lo, hi in x_box:
+        out += bounds([lo]) + bounds([hi])
+    if poly is None:
+        out += bytes([0])
+    else:
+        F, G, h = poly
+        out += bytes([1]) + matrix(F) + matrix(G) + scalar(h)
+    out += bounds([terminal_radius])
+    for start, x in steps:
+        out += bytes([start]) + scalar(x[0]) + scalar(x[1])
+    return out
+
+
+def ilqr(Q=((1, 0), (0, 0.125)), R=((0.125,),), Qf=((8, 0), (0, 1)), goal=(3.125, 0), hold=0,
+         x0=(0, 0), second_order=False, state_regularization=False, bounds_=None, guess=0):
+    """An Ilqr pendulum problem in the decoding order of fuzz_ilqr.cpp."""
+    out = bytes([0]) + matrix(Q) + bytes([0]) + matrix(Qf) + bytes([0]) + matrix(R)
+    out += scalar(goal[0]) + scalar(goal[1]) + scalar(hold) + scalar(x0[0]) + scalar(x0[1])
+    out += bytes([1 if second_order else 0, 1 if state_regularization else 0])
+    if bounds_ is None:
+        out += bytes([0])
+    else:
+        out += bytes([1]) + scalar(bounds_[0]) + scalar(bounds_[1])
+    return out + scalar(guess)
+
+
 CORPUS = {
     'are': {
         'dare_double_integrator': are(True, False, False, [[1, 0.125], [0, 1]], [[0], [0.125]],
@@ -163,6 +196,42 @@ CORPUS = {
         'tiny_norm_row': qp([[1]], [0.375], C=[[-6.25e-17]], l=[None], u=[0]),
         'infinite_multiplier': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0]),
         'denormal_hessian': qp([[5e-324]], [0], zl=[7.25], zu=[7.25]),
+        # Finding of the second run: overflowing dual steps claimed a feasible problem
+        # infeasible with a certificate that proves nothing.
+        'overflow_false_infeasibility': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0],
+                                           zl=[-0.3125], zu=[BIG]),
+    },
+    'mpc': {
+        'double_integrator_boxes': mpc([[1, 0.125], [0, 1]], [[0], [0.125]], [[1, 0], [0, 1]],
+                                       [[0.125]], [[4, 0], [0, 2]], u_box=(-1, 1),
+                                       x_box=((-3, 3), (-1, 1)),
+                                       steps=((0, (2, 0)), (1, (1.75, -0.25)), (2, (1.5, -0.5)),
+                                              (2, (1.25, -0.5)))),
+        'soft_states': mpc([[1, 0.125], [0, 1]], [[0], [0.125]], [[1, 0], [0, 1]], [[0.125]],
+                           [[1, 0], [0, 1]], u_box=(-0.5, 0.5), x_box=((-1, 1), (-0.25, 0.25)),
+                           steps=((0, (2, 0.5)),) * 4, soft=True),
+        'polyhedral_terminal': mpc([[1, 0.25], [0, 1]], [[0.03125], [0.25]], [[1, 0], [0, 1]],
+                                   [[1]], [[1, 0], [0, 1]], poly=([[1, 1]], [[0.5]], 1),
+                                   terminal_radius=0.5),
+        # Finding of the first fuzzing run: the QP's partial step reached drop(leave) with
+        # leave == -1 (an out-of-bounds read).
+        'partial_step_without_leaving': mpc(
+            [[0, 2.1875], [0, 2.1875]], [[-5.5], [2.2250738585072014e-308]], [[1, 0], [0, 1]],
+            [[-1]], [[1, 0], [0, 1]], poly=([[-6.25e-10, -6.25e-10]], [[0.3125]], -0.3125),
+            terminal_radius=0, steps=((0, (0, 0)),) * 4),
+        # Finding of the second run: the condensed rows of stages k >= 1 were written down a
+        # column of C, so plans violated F x_k + G u_k <= h.
+        'polyhedral_rows_later_stages': mpc(
+            [[1, 0.25], [0, 1]], [[0.03125], [0.25]], [[1, 0], [0, 1]], [[1]], [[1, 0], [0, 1]],
+            poly=([[1, -3.9375]], [[1]], 0.5), steps=((0, (0, 0.5)), (0, (-0.25, 0.25)),
+                                                      (0, (-4, -4)), (1, (-4, -4)))),
+    },
+    'ilqr': {
+        'swing_up': ilqr(),
+        'swing_up_ddp_bounded': ilqr(second_order=True, bounds_=(-2, 2)),
+        'hold_at_angle': ilqr(goal=(0.5, 0), hold=-2.75, x0=(0.5, 0)),
+        'state_regularization': ilqr(state_regularization=True, x0=(0.25, -1), guess=0.5),
+        'crossed_bounds': ilqr(bounds_=(1, -1)),
     },
     'pid': {
         'pi_step': pid_params(kp=2, ki=1) + b''.join(pid_update(1, 0.125 * k, 0.0625)

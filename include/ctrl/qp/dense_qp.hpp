@@ -108,8 +108,9 @@ class DenseQpSolver {
   /// holds), `MaxIterations`, `TimeLimit` (z is then the last dual-feasible iterate),
   /// `InvalidInput` (setup missing, a wrong size, NaN, a bound pair that fails
   /// `detail::valid_bound_pair`: l > u, a lower bound of +∞ or an upper bound of −∞),
-  /// `NumericalFailure` (z, y, w or the objective is not finite, or a step length is not a
-  /// number). The arguments are never modified.
+  /// `NumericalFailure` (z, y, w or the objective is not finite, a step length is not a
+  /// number, or infeasibility was detected but its certificate fails the independent check,
+  /// which data near the overflow threshold can cause). The arguments are never modified.
   template <class DG, class DL, class DU, class DZL, class DZU>
   Outcome solve(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DL>& l,
                 const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DZL>& zl,
@@ -332,6 +333,9 @@ class DenseQpSolver {
         const Scalar t2 = dependent ? inf : -slack / d2_norm2;
         if (leave < 0 && dependent) {
           certify_infeasible(p, p_side);
+          if (!certificate_holds())
+            return finish(Status::NumericalFailure,
+                          "infeasibility was detected but its certificate does not hold");
           return finish(Status::Infeasible, "the constraints admit no point (certificate set)");
         }
         if (dependent) {  // dual step only, then drop the blocking constraint
@@ -502,6 +506,36 @@ class DenseQpSolver {
       const bool equality = is_equality(active_id_(k));
       put(active_id_(k), active_side_(k), equality || r_(k) < Scalar(0) ? -r_(k) : Scalar(0));
     }
+  }
+
+  // Checks the Farkas certificate independently of how it was built: Σ max(u_i y_i, l_i y_i) +
+  // Σ max(zu_j w_j, zl_j w_j) < 0 (an infinite bound on the side a weight needs makes it +∞)
+  // and Cᵀy + w = 0 up to √ε of the size of its largest column of terms. Data near the overflow
+  // threshold can make the dual steps claim infeasibility of a feasible problem; then this fails.
+  bool certificate_holds() const {
+    const auto support = [](Scalar lo, Scalar hi, Scalar weight) {
+      if (weight == Scalar(0)) return Scalar(0);
+      return weight > Scalar(0) ? hi * weight : lo * weight;
+    };
+    Scalar value = Scalar(0);
+    for (Index i = 0; i < m_; ++i)
+      value += support(lower(i), upper(i), cert_y_(i));
+    for (Index j = 0; j < n_; ++j)
+      value += support(lower(m_ + j), upper(m_ + j), cert_w_(j));
+    if (!(value < Scalar(0))) return false;
+    // Cᵀy + w against the size of the certificate's largest column of terms.
+    Scalar largest = Scalar(0), worst = Scalar(0);
+    for (Index j = 0; j < n_; ++j) {
+      Scalar normal = cert_w_(j), size = std::abs(cert_w_(j));
+      for (Index i = 0; i < m_; ++i) {
+        normal += c_(i, j) * cert_y_(i);
+        size += std::abs(c_(i, j) * cert_y_(i));
+      }
+      largest = std::max(largest, size);
+      worst = std::max(worst, std::abs(normal));
+    }
+    const Scalar tol = std::sqrt(std::numeric_limits<Scalar>::epsilon());
+    return worst <= tol * largest + std::numeric_limits<Scalar>::min();
   }
 
   Outcome finish(Status status, const char* message) {
