@@ -147,6 +147,13 @@ TEST_CASE("Box QP failure paths") {
       Matrix<double, 1, 1>(0.375), Vector<double, 1>(std::numeric_limits<double>::max()),
       Vector<double, 1>(-inf), Vector<double, 1>(inf), Vector<double, 1>::Zero());
   CHECK(huge.status() == Status::NumericalFailure);
+  // Fuzz finding: a huge gradient against a near bound. The clamped step is much shorter than
+  // the Newton step, so the Armijo test must use the step actually taken (x = 1, not 0).
+  const auto near =
+      scalar.solve(Matrix<double, 1, 1>(0.375), Vector<double, 1>(-3.12995e105),
+                   Vector<double, 1>(-inf), Vector<double, 1>(1.0), Vector<double, 1>::Zero());
+  REQUIRE(near.ok());
+  CHECK(scalar.solution()(0) == 1.0);
 }
 
 TEST_CASE("Box QP allocates nothing with fixed sizes") {

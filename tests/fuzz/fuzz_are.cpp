@@ -50,7 +50,7 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete)
     if (k > 2 * m) return true;
     const MatrixXd WB = svd.matrixV().rightCols(k).transpose() * Bm;
     const Eigen::JacobiSVD<MatrixXd> reach(WB);
-    if (reach.singularValues()(k - 1) <= 1e-12 * b_norm) return true;
+    if (reach.singularValues()(k - 1) <= 1e-14 * b_norm) return true;
   }
   return false;
 }

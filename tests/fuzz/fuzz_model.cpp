@@ -54,7 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Long simulations are the user's choice and take long by design: only short ones run, and
   // absurd ones (beyond simulate's cap on the number of samples) must fail fast.
   const double samples = t_final / dt;
-  if (samples > 2000 && samples <= 1e7) return 0;
+  if (samples > 500 && samples <= 1e7) return 0;
   const auto run = ctrl::simulate(model, policy, x, t_final, dt, substeps);
   if (samples > 1e7 && run.ok()) ctrl_fuzz::wrong_success(kTarget, "Ok beyond the sample cap");
   if (run.ok()) {

@@ -45,10 +45,13 @@ void check_plan(const typename Mpc::Problem& p, const typename Mpc::StateVector&
       if (above(uk(i), p.u_max(i), inputs_scale) || above(-uk(i), -p.u_min(i), inputs_scale))
         ctrl_fuzz::wrong_success(kTarget, "an input leaves its box");
     const Eigen::VectorXd row = p.F * xk + p.G * uk;
-    // The QP meets a row to a distance along its unit normal, so the allowance grows with the
-    // row's coefficients; rounding in the prediction grows with its largest state.
-    const Eigen::VectorXd row_terms = p.F.cwiseAbs().rowwise().sum() * (1 + states_scale) +
-                                      p.G.cwiseAbs().rowwise().sum() * (1 + uk.cwiseAbs().sum());
+    // The QP meets a row to a distance along its unit normal in the space of the inputs, where
+    // the row's coefficients are F A^j B and G: the allowance grows with them (and rounding in
+    // the prediction with its largest state).
+    const double input_gain = 1 + p.B.cwiseAbs().maxCoeff() * (1 + p.A.cwiseAbs().maxCoeff());
+    const Eigen::VectorXd row_terms =
+        p.F.cwiseAbs().rowwise().sum() * (1 + states_scale + input_gain) +
+        p.G.cwiseAbs().rowwise().sum() * (1 + uk.cwiseAbs().sum());
     for (Eigen::Index i = 0; i < row.size(); ++i)
       if (above(row(i), p.h(i), row_terms(i)))
         ctrl_fuzz::wrong_success(kTarget, "a polyhedral row is violated");

@@ -27,7 +27,9 @@ VectorXd bounds(ctrl_fuzz::FuzzInput& in, Eigen::Index n, double infinity) {
 /// Distance by which a·z misses [lo, hi] along the unit normal of a (∞ for a zero row that
 /// misses), and the allowance that rounding explains.
 bool misses(double az, double norm, double lo, double hi) {
-  if (norm == 0) return lo > 0 || hi < 0;
+  if (norm == 0) {  // a zero row: 0 must lie in [lo, hi] up to the same tolerance
+    return lo > 1e-6 * std::max(1.0, std::abs(lo)) || hi < -1e-6 * std::max(1.0, std::abs(hi));
+  }
   const double over = std::max(az - hi, lo - az) / norm;
   const double bound =
       std::max(std::abs(std::isfinite(hi) ? hi : 0), std::abs(std::isfinite(lo) ? lo : 0));

@@ -198,6 +198,10 @@ CORPUS = {
         'denormal_hessian': qp([[5e-324]], [0], zl=[7.25], zu=[7.25]),
         # Finding of the second run: overflowing dual steps claimed a feasible problem
         # infeasible with a certificate that proves nothing.
+        # Finding of the campaign: the box QP's Armijo test used the unclamped step, gave up
+        # and reported x = 0 as optimal against a huge gradient toward the bound x <= 1.
+        'box_huge_gradient_near_bound': qp([[0.375]], [-3.12995e105], box_lo=[None],
+                                           box_hi=[1]),
         'overflow_false_infeasibility': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0],
                                            zl=[-0.3125], zu=[BIG]),
     },

@@ -5,9 +5,24 @@
 # build/fuzz/findings/<target>/.
 #
 #   tests/fuzz/run.sh [seconds per target, default 30]
+#   tests/fuzz/run.sh --replay    every seed once, under the sanitizers (what CI runs)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${1:-30}
+if [ "$seconds" = "--replay" ]; then
+  status=0
+  for binary in build/fuzz/tests/fuzz/fuzz_*; do
+    [ -x "$binary" ] || continue
+    name=$(basename "$binary")
+    if "$binary" -runs=0 "tests/fuzz/corpus/${name#fuzz_}" >"build/fuzz/$name.replay.txt" 2>&1; then
+      echo "$name: $(ls "tests/fuzz/corpus/${name#fuzz_}" | wc -l) seeds replayed, no finding"
+    else
+      echo "$name: FINDING on a seed, see build/fuzz/$name.replay.txt"
+      status=1
+    fi
+  done
+  exit $status
+fi
 build=build/fuzz/tests/fuzz
 status=0
 for binary in "$build"/fuzz_*; do

@@ -150,13 +150,17 @@ class BoxQp {
       trial_ = -trial_.cwiseProduct(free_);
       cholesky_solve_in_place(factor_, trial_);
       search_ = (trial_ - x_).cwiseProduct(free_);
+      if (!all_finite(search_)) return {Status::NumericalFailure, "the Newton step overflows"};
       const Scalar slope = search_.dot(grad_);
       if (!(slope < 0)) return converged();  // no descent left: at the minimizer to rounding
 
       Scalar step = 1;
       trial_ = (x_ + step * search_).cwiseMax(lower).cwiseMin(upper);
       Scalar trial_value = objective(H, g, trial_);
-      while ((trial_value - value) / (step * slope) < options.armijo) {
+      // Armijo along the projected path (Bertsekas): the decrease is compared with the one the
+      // gradient predicts for the step actually taken, trial − x, which clamping can make far
+      // shorter than step · search (a huge gradient against a near bound).
+      while (!((trial_value - value) <= options.armijo * grad_.dot(trial_ - x_))) {
         step *= options.step_decrease;
         if (step < options.min_step) return converged();
         trial_ = (x_ + step * search_).cwiseMax(lower).cwiseMin(upper);
