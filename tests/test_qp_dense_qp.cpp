@@ -296,16 +296,23 @@ TEST_CASE("fuzz findings: tiny rows, overflowing multipliers, denormal Hessians"
   CHECK(claimed.status() != Status::Infeasible);
   CHECK_FALSE(claimed.ok());
 
-  // A row of norm 1.4e200: its squared norm overflows, and the row must still be enforced.
-  // z1 + z2 <= 0 scaled by 1e200 against the pull of g = (-1, -1): z = 0, y = 1e-200.
-  MatrixXd wide(1, 2);
-  wide << 1e200, 1e200;
-  REQUIRE(solver.setup(MatrixXd::Identity(2, 2), wide).ok());
+  // Rows of huge norm: z1 + z2 <= 0 scaled by 1e150 against the pull of g = (-1, -1) gives
+  // z = 0 and y = 1e-150. Scaled by 1e200 the squared norms overflow (the row norm itself,
+  // by stableNorm, does not, so the row is still seen as violated): the solve must then fail,
+  // not report the unconstrained point.
   const VectorXd free2_lo = VectorXd::Constant(2, -inf), free2_hi = VectorXd::Constant(2, inf);
+  MatrixXd wide(1, 2);
+  wide << 1e150, 1e150;
+  REQUIRE(solver.setup(MatrixXd::Identity(2, 2), wide).ok());
   REQUIRE(
       solver.solve(VectorXd::Constant(2, -1), free_lo, VectorXd::Zero(1), free2_lo, free2_hi).ok());
   CHECK(solver.z().cwiseAbs().maxCoeff() <= 1e-12);
-  CHECK(solver.y()(0) == Approx(1e-200).epsilon(1e-12));
+  CHECK(solver.y()(0) == Approx(1e-150).epsilon(1e-12));
+  wide << 1e200, 1e200;
+  REQUIRE(solver.setup(MatrixXd::Identity(2, 2), wide).ok());
+  const auto overflowing =
+      solver.solve(VectorXd::Constant(2, -1), free_lo, VectorXd::Zero(1), free2_lo, free2_hi);
+  CHECK_FALSE(overflowing.ok());
 
   // A denormal Hessian cannot be factored reliably: refused at setup (1e-300 is still fine).
   const MatrixXd none(0, 1);

@@ -81,10 +81,8 @@ class DenseQpSolver {
   /// −1 active at its lower bound, +1 active at its upper bound, 0 inactive.
   using WorkingSet = Eigen::Matrix<int, Nt, 1>;
 
-  /// Factors H (once) and stores C with rows scaled to unit norm (a row of norm below the
-  /// smallest normal number counts as a zero row). Fails with `InvalidInput` for non-finite
-  /// data, a row whose norm overflows, a wrong size (the message names the argument) or an
-  /// asymmetric H, and `NotConvex` when H is not
+  /// Factors H (once) and stores C. Fails with `InvalidInput` for non-finite data, a wrong
+  /// size (the message names the argument) or an asymmetric H, and `NotConvex` when H is not
   /// positive definite relative to its scale (`is_positive_definite`) or is numerically
   /// singular: a Cholesky pivot below the smallest normal number (a denormal H), or an inverse
   /// factor that overflows.
@@ -209,20 +207,10 @@ class DenseQpSolver {
     for (Index j = 0; j < n; ++j)  // U = Lᵀ
       for (Index i = 0; i < n; ++i)
         upper_(i, j) = i <= j ? factor(j, i) : Scalar(0);
-    // The rows are stored with unit norm (bounds are scaled to match at each solve), so that
-    // rows of very different scale meet in a well-conditioned working set and no squared norm
-    // overflows; the norm itself is taken without overflow (a row of 1e200 has norm 1e200).
     c_ = C;
-    for (Index i = 0; i < m; ++i) {
+    for (Index i = 0; i < m; ++i) {  // stableNorm: a row of 1e200 has norm 1e200, not +∞
       const Scalar norm = mat(c_).row(i).stableNorm();
-      if (norm >= std::numeric_limits<Scalar>::min() && norm < infinity()) {
-        row_norm_(i) = norm;
-        mat(c_).row(i) /= norm;
-      } else {  // a row below the normal range is numerically zero (l ≤ 0 ≤ u or infeasible)
-        row_norm_(i) = Scalar(1);
-        if (!(norm < infinity())) return {Status::InvalidInput, "a row of C has an infinite norm"};
-        mat(c_).row(i).setZero();
-      }
+      row_norm_(i) = norm > Scalar(0) ? norm : Scalar(1);
     }
     reset_factorization();
     target_.setZero();
@@ -248,10 +236,6 @@ class DenseQpSolver {
                                                          "zl, zu: a bound on z is NaN or crossed");
         !box.ok())
       return box;
-    for (Index i = 0; i < m; ++i) {  // the bounds of the unit rows
-      l_unit_(i) = l(i) / row_norm_(i);
-      u_unit_(i) = u(i) / row_norm_(i);
-    }
     const auto clock_start = std::chrono::steady_clock::now();
 
     if (start == QpStart::Cold) {
@@ -295,13 +279,18 @@ class DenseQpSolver {
       vec(cz_).noalias() = mat(c_) * vec(z_);
       for (Index id = 0; id < m + n; ++id) {
         if (state_(id) != 0) continue;
-        const Scalar lo = lower(id), hi = upper(id);
+        const Scalar lo = id < m ? l(id) : zl(id - m), hi = id < m ? u(id) : zu(id - m);
         const Scalar value = id < m ? cz_(id) : z_(id - m);
-        const Scalar below = lo - value, above = value - hi;
-        if (below > tolerance(lo)) {
-          if (below > p_violation) p_violation = below, p = id, p_side = -1;
-        } else if (above > tolerance(hi)) {
-          if (above > p_violation) p_violation = above, p = id, p_side = 1;
+        const Scalar scale = id < m ? row_norm_(id) : Scalar(1);
+        // Divisions only for a bound that is missed at all (the rare case).
+        if (value < lo) {
+          const Scalar below = (lo - value) / scale;
+          if (below > tolerance(lo / scale) && below > p_violation)
+            p_violation = below, p = id, p_side = -1;
+        } else if (value > hi) {
+          const Scalar above = (value - hi) / scale;
+          if (above > tolerance(hi / scale) && above > p_violation)
+            p_violation = above, p = id, p_side = 1;
         }
       }
       if (p < 0) {
@@ -348,9 +337,7 @@ class DenseQpSolver {
         const Scalar t2 = dependent ? inf : -slack / d2_norm2;
         if (leave < 0 && dependent) {
           certify_infeasible(p, p_side);
-          const bool holds = certificate_holds();
-          vec(cert_y_).array() /= vec(row_norm_).array();  // to the rows as the user gave them
-          if (!holds)
+          if (!certificate_holds())
             return finish(Status::NumericalFailure,
                           "infeasibility was detected but its certificate does not hold");
           return finish(Status::Infeasible, "the constraints admit no point (certificate set)");
@@ -390,17 +377,15 @@ class DenseQpSolver {
     const Scalar a = std::abs(b);
     return options_.primal_tolerance * (a > Scalar(1) && std::isfinite(a) ? a : Scalar(1));
   }
-  static constexpr Scalar infinity() { return std::numeric_limits<Scalar>::infinity(); }
-  // Bounds of constraint id in the solver's units: a row's bounds scaled with it to unit norm.
-  Scalar lower(Index id) const { return id < m_ ? l_unit_(id) : (*zl_)(id - m_); }
-  Scalar upper(Index id) const { return id < m_ ? u_unit_(id) : (*zu_)(id - m_); }
+  Scalar lower(Index id) const { return id < m_ ? (*l_)(id) : (*zl_)(id - m_); }
+  Scalar upper(Index id) const { return id < m_ ? (*u_)(id) : (*zu_)(id - m_); }
   Scalar bound(Index id, int side) const { return side < 0 ? lower(id) : upper(id); }
   bool is_equality(Index id) const { return lower(id) == upper(id); }
 
   void resize(Index n, Index m) {
     n_ = n, m_ = m;
     j0_.resize(n, n), j_.resize(n, n), r_mat_.resize(n, n), upper_.resize(n, n);
-    c_.resize(m, n), row_norm_.resize(m), cz_.resize(m), l_unit_.resize(m), u_unit_.resize(m);
+    c_.resize(m, n), row_norm_.resize(m), cz_.resize(m);
     active_id_.resize(n), active_side_.resize(n), mult_.resize(n);
     d_.resize(n), r_.resize(n), step_.resize(n), v_.resize(n), z_.resize(n);
     y_.resize(m), w_.resize(n), cert_y_.resize(m), cert_w_.resize(n);
@@ -565,7 +550,7 @@ class DenseQpSolver {
       const Index id = active_id_(k);
       const Scalar value = active_side_(k) * mult_(k);
       if (id < m_)
-        y_(id) = value / row_norm_(id);  // the multiplier of the row as the user gave it
+        y_(id) = value;
       else
         w_(id - m_) = value;
     }
@@ -581,7 +566,7 @@ class DenseQpSolver {
   QpOptions<Scalar> options_{};
   HessianMatrix j0_, j_, r_mat_, upper_;
   Matrix<Scalar, Nc, Nz> c_;
-  ConstraintVector row_norm_, cz_, l_unit_, u_unit_;
+  ConstraintVector row_norm_, cz_;
   Eigen::Matrix<Index, Nz, 1> active_id_;
   Eigen::Matrix<int, Nz, 1> active_side_;
   PrimalVector mult_, d_, r_, step_, v_, z_, w_, cert_w_;
