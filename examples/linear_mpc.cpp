@@ -7,6 +7,8 @@
 // Writes linear_mpc_closed_loop.csv (every run's states and inputs), linear_mpc_predictions.csv
 // (every step's predicted states) and linear_mpc_horizon.csv (the sweep) into argv[1] (default
 // the working directory), and says so. Costs are ½-weighted: half of the book's Σ xᵀQx + uᵀRu.
+// The horizon is a run-time value (`LinearMpc<double, 2, 1, ctrl::Dynamic>`), so the sweep
+// compiles one controller, not one per N.
 
 #include <cstdio>
 #include <ctrl/lqr/are.hpp>
@@ -14,7 +16,6 @@
 #include <fstream>
 #include <limits>
 #include <string>
-#include <utility>
 
 namespace {
 
@@ -26,11 +27,12 @@ struct Run {
   double cost = 0;  // Σ ½ (xᵀQx + uᵀRu) over the closed loop (the ½-weighted convention)
 };
 
-template <int N>
-Run run(const char* name, const Eigen::Matrix2d& Qf, double terminal_radius, std::ofstream& loop,
-        std::ofstream& predictions) {
-  using Mpc = ctrl::LinearMpc<double, 2, 1, N>;
-  typename Mpc::Problem p;
+using Mpc = ctrl::LinearMpc<double, 2, 1, ctrl::Dynamic>;
+
+Run run(const char* name, int N, const Eigen::Matrix2d& Qf, double terminal_radius,
+        std::ofstream& loop, std::ofstream& predictions) {
+  Mpc::Problem p;
+  p.horizon = N;
   p.A << 1, 1, 0, 1;
   p.B << 0, 1;
   p.Q.setIdentity();
@@ -64,12 +66,11 @@ Run run(const char* name, const Eigen::Matrix2d& Qf, double terminal_radius, std
   return result;
 }
 
-template <int... Ns>
-void sweep(std::integer_sequence<int, Ns...>, const Eigen::Matrix2d& P, std::ofstream& loop,
-           std::ofstream& predictions, std::ofstream& table) {
-  const std::pair<int, Run> runs[] = {{Ns, run<Ns>("terminal_zero", P, 0.0, loop, predictions)}...};
+void sweep(const Eigen::Matrix2d& P, std::ofstream& loop, std::ofstream& predictions,
+           std::ofstream& table) {
   std::printf("part 4: terminal constraint x_N = 0, Qf = P\n   N  feasible  closed-loop cost\n");
-  for (const auto& [n, r] : runs) {
+  for (int n = 2; n <= 10; ++n) {
+    const Run r = run("terminal_zero", n, P, 0.0, loop, predictions);
     table << n << ',' << (r.feasible ? 1 : 0) << ',' << (r.feasible ? r.cost : 0.0) << '\n';
     if (r.feasible)
       std::printf("  %2d  yes       %.2f\n", n, r.cost);
@@ -106,8 +107,8 @@ int main(int argc, char** argv) {
   }
   const Eigen::Matrix2d P = dare.value();
 
-  const Run q = run<3>("qf_q", Eigen::Matrix2d::Identity(), inf, loop, predictions);
-  const Run d = run<3>("qf_dare", P, inf, loop, predictions);
+  const Run q = run("qf_q", 3, Eigen::Matrix2d::Identity(), inf, loop, predictions);
+  const Run d = run("qf_dare", 3, P, inf, loop, predictions);
   std::printf("exercise 4, N = 3, 20 steps from x0 = (-5.5, 3)\n");
   std::printf("part 2: Qf = Q        closed-loop cost %.2f%s\n", q.cost,
               q.feasible ? "" : " (a step was infeasible)");
@@ -116,7 +117,7 @@ int main(int argc, char** argv) {
   std::printf("        P = [[%.4f, %.4f], [%.4f, %.4f]]\n", P(0, 0), P(0, 1), P(1, 0), P(1, 1));
   std::printf("        the DARE terminal cost gives the %s closed-loop cost\n",
               d.cost < q.cost ? "lower" : "HIGHER (unexpected)");
-  sweep(std::integer_sequence<int, 2, 3, 4, 5, 6, 7, 8, 9, 10>{}, P, loop, predictions, table);
+  sweep(P, loop, predictions, table);
   std::printf(
       "wrote %s/linear_mpc_closed_loop.csv, %s/linear_mpc_predictions.csv and "
       "%s/linear_mpc_horizon.csv\n",

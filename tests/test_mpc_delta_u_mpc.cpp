@@ -286,3 +286,49 @@ TEST_CASE("DeltaUMpc takes Eigen expressions and names a wrong argument") {
   CHECK(mpc.set_reference(Eigen::MatrixXd::Constant(1, 15, 0.5)).ok());
   CHECK(mpc.reference()(0, 3) == 0.5);
 }
+
+TEST_CASE("a run-time sized DeltaUMpc plans as the fixed one, allocation-free after setup") {
+  using DynamicMpc =
+      ctrl::DeltaUMpc<double, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic>;
+  Mpc::Problem p = plant();
+  p.u_min << -1;
+  p.u_max << 1;
+  p.du_min << -0.2;
+  p.du_max << 0.2;
+  DynamicMpc::Problem d(2, 1, 1, 15);
+  d.A = p.A, d.B = p.B, d.C = p.C, d.Qy = p.Qy, d.R = p.R;
+  d.u_min = p.u_min, d.u_max = p.u_max, d.du_min = p.du_min, d.du_max = p.du_max;
+  Mpc fixed;
+  DynamicMpc dynamic;
+  CHECK(dynamic.set_reference(Eigen::VectorXd::Ones(1)).status() ==
+        Status::InvalidInput);  // run-time sizes are known after setup
+  REQUIRE(fixed.setup(p).ok());
+  REQUIRE(dynamic.setup(d).ok());
+  Vector2d x(0, 0);
+  Eigen::Matrix<double, 1, 1> u(0.0);
+  Eigen::VectorXd x_dynamic(2), u_dynamic(1), r_dynamic = Eigen::VectorXd::Constant(1, 0.7);
+  const DynamicMpc::Reference stages = DynamicMpc::Reference::Constant(1, 15, 0.7);
+  long allocations = 0;
+  bool ok = true;
+  for (int t = 0; t < 60; ++t) {
+    REQUIRE(fixed.solve(x, u, Eigen::Matrix<double, 1, 1>(0.7)).ok());
+    x_dynamic = x, u_dynamic = u;
+    allocations += ctrl_test::count_allocations([&] {
+      ok = t % 2 == 0 ? dynamic.solve(x_dynamic, u_dynamic, r_dynamic).ok()
+                      : dynamic.solve(x_dynamic, u_dynamic, stages).ok();
+    });
+    REQUIRE(ok);
+    CHECK((fixed.plan().inputs - dynamic.plan().inputs).lpNorm<Eigen::Infinity>() <= 1e-12);
+    CHECK(fixed.plan().iterations == dynamic.plan().iterations);
+    u = fixed.plan().u0();
+    x = p.A * x + p.B * u;
+  }
+  CHECK(allocations == 0);
+  CHECK(x(0) == Approx(0.7).margin(1e-6));  // offset-free at run-time sizes too
+  d.C.resize(1, 3);
+  d.C.setZero();
+  CHECK(std::string(dynamic.setup(d).message()) == "C must have nx columns");
+  auto wrong_horizon = p;
+  wrong_horizon.horizon = 3;
+  CHECK(std::string(fixed.setup(wrong_horizon).message()) == "the horizon must be N");
+}

@@ -1,6 +1,7 @@
 // LinearMpc: condensing against the finite-horizon Riccati recursion, the LQR gain with the
-// DARE terminal cost, hard constraints in closed loop, terminal sets, fallback, warm starts and
-// allocation-free steps.
+// DARE terminal cost, hard constraints in closed loop, terminal sets, fallback, warm starts,
+// allocation-free steps, run-time sizes against fixed ones, and references against deviation
+// coordinates and an independent condensation.
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <ctrl/lqr/lqr.hpp>
 #include <ctrl/mpc/linear_mpc.hpp>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "support/allocation_counter.hpp"
@@ -185,13 +187,12 @@ TEST_CASE("an infeasible step reports its status and falls back to the shifted p
 }
 
 TEST_CASE("polyhedral rows: G u_k ≤ h acts as an input bound") {
-  using PolyMpc = ctrl::LinearMpc<double, 2, 1, 6, 1>;
-  PolyMpc::Problem p;
+  DynamicMpc::Problem p(2, 1, 6, 1);
   const auto base = double_integrator<6>(false);
   p.A = base.A, p.B = base.B, p.Q = base.Q, p.R = base.R, p.Qf = base.Qf;
   p.G << 1;
   p.h << 0.3;
-  PolyMpc poly;
+  DynamicMpc poly;
   REQUIRE(poly.setup(p).ok());
   Mpc<6> boxed;
   auto q = base;
@@ -299,8 +300,7 @@ TEST_CASE("a QP step length that is not a number fails cleanly (fuzz finding)") 
   // definite): the cold solve reached a partial step with no blocking multiplier, and dropped
   // constraint -1 (an out-of-bounds read). Any status is fine; memory safety and a usable
   // fall-back are what is checked.
-  using Mpc = ctrl::LinearMpc<double, 2, 1, 5, 1, false>;
-  Mpc::Problem p;
+  DynamicMpc::Problem p(2, 1, 5, 1);
   p.A << 0, 2.1875, 0, 2.1875;
   p.B << -5.5, std::numeric_limits<double>::min();
   p.R << -1;
@@ -308,7 +308,7 @@ TEST_CASE("a QP step length that is not a number fails cleanly (fuzz finding)") 
   p.G << 0.3125;
   p.h << -0.3125;
   p.terminal_radius = 0;
-  Mpc mpc;
+  DynamicMpc mpc;
   mpc.set_start(MpcStart::Cold);
   REQUIRE(mpc.setup(p).ok());
   const ctrl::Outcome out = mpc.solve(Vector2d::Zero());
@@ -322,8 +322,7 @@ TEST_CASE("polyhedral rows hold at every stage, as an independent condensation s
   // C instead of along their row. Here the rows bind at later stages; the plan must match the
   // QP condensed in the test with plain Eigen products and solved by solve_qp.
   constexpr int N = 5;
-  using Mpc = ctrl::LinearMpc<double, 2, 1, N, 2, false>;
-  Mpc::Problem p;
+  DynamicMpc::Problem p(2, 1, N, 2);
   p.A << 1, 0.25, 0, 1;
   p.B << 0.03125, 0.25;
   p.R << 0.1;
@@ -332,36 +331,21 @@ TEST_CASE("polyhedral rows hold at every stage, as an independent condensation s
   p.h << 0.5, 0.3;
   p.u_min << -3;
   p.u_max << 3;
-  Mpc mpc;
+  DynamicMpc mpc;
   REQUIRE(mpc.setup(p).ok());
   const Vector2d x0(-1, 0.2);
   REQUIRE(mpc.solve(x0).ok());
 
-  Eigen::MatrixXd Phi(2 * N, 2), Gamma = Eigen::MatrixXd::Zero(2 * N, N);
-  Eigen::Matrix2d power = p.A;
-  for (int k = 0; k < N; ++k) {
-    Phi.middleRows(2 * k, 2) = power;
-    power = p.A * power;
-    for (int j = 0; j <= k; ++j) {
-      Eigen::Matrix2d Akj = Eigen::Matrix2d::Identity();
-      for (int s = 0; s < k - j; ++s)
-        Akj = p.A * Akj;
-      Gamma.block(2 * k, j, 2, 1) = Akj * p.B;
-    }
-  }
-  Eigen::MatrixXd Qbar = Eigen::MatrixXd::Zero(2 * N, 2 * N);
-  for (int k = 0; k < N; ++k)
-    Qbar.block(2 * k, 2 * k, 2, 2) = k + 1 < N ? p.Q : p.Qf;
-  const Eigen::MatrixXd H =
-      Gamma.transpose() * Qbar * Gamma + p.R(0) * Eigen::MatrixXd::Identity(N, N);
-  const Eigen::VectorXd g = Gamma.transpose() * Qbar * Phi * x0;
+  const Condensation c = condensation(p.A, p.B, p.Q, p.Qf, N);
+  const Eigen::MatrixXd GtQ = times(c.Gamma.transpose(), c.Qbar);
+  const Eigen::MatrixXd H = times(GtQ, c.Gamma) + p.R(0) * Eigen::MatrixXd::Identity(N, N);
+  const Eigen::VectorXd g = times(times(GtQ, c.Phi), x0);
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2 * N, N);
   Eigen::VectorXd upper(2 * N);
   for (int k = 0; k < N; ++k) {
-    const Eigen::Vector2d free = k == 0
-                                     ? Eigen::Vector2d(p.F * x0)
-                                     : Eigen::Vector2d(p.F * Phi.middleRows(2 * (k - 1), 2) * x0);
-    if (k > 0) C.middleRows(2 * k, 2) = p.F * Gamma.middleRows(2 * (k - 1), 2);
+    const Eigen::VectorXd free =
+        k == 0 ? times(p.F, x0) : times(times(p.F, c.Phi.middleRows(2 * (k - 1), 2)), x0);
+    if (k > 0) C.middleRows(2 * k, 2) = times(p.F, c.Gamma.middleRows(2 * (k - 1), 2));
     C.block(2 * k, k, 2, 1) += p.G;
     upper.segment(2 * k, 2) = p.h - free;
   }
@@ -381,13 +365,12 @@ TEST_CASE("polyhedral rows hold at every stage, as an independent condensation s
 
 TEST_CASE("a state whose cost overflows is NumericalFailure with the nearest-to-zero input") {
   // Fuzz finding: x = -7.7e269 gave an optimal, finite plan whose reported cost was +inf.
-  using Mpc = ctrl::LinearMpc<double, 2, 1, 5>;
-  Mpc::Problem p;
+  DynamicMpc::Problem p(2, 1, 5);
   p.A << 1, 0.125, 0, 1;
   p.B << 0, 0.125;
   p.u_min << -0.5;
   p.u_max << 0.5;
-  Mpc mpc;
+  DynamicMpc mpc;
   REQUIRE(mpc.setup(p).ok());
   REQUIRE(mpc.solve(Vector2d(1, 0)).ok());
   const ctrl::Outcome out = mpc.solve(Vector2d(-7.67162e269, 0));
@@ -396,4 +379,189 @@ TEST_CASE("a state whose cost overflows is NumericalFailure with the nearest-to-
   CHECK(mpc.plan().inputs.cwiseAbs().maxCoeff() == 0.0);
   // The next ordinary state solves again.
   CHECK(mpc.solve(Vector2d(1, 0)).ok());
+}
+
+TEST_CASE("a run-time sized controller plans as the fixed one, allocation-free after setup") {
+  const auto p = double_integrator<20>(true);
+  Mpc<20> fixed;
+  DynamicMpc dynamic;
+  REQUIRE(fixed.setup(p).ok());
+  REQUIRE(dynamic.setup(to_dynamic(p)).ok());
+  Vector2d x(4, 0);
+  Eigen::VectorXd x_dynamic(2);
+  long allocations = 0;
+  bool same = true;
+  for (int t = 0; t < 50; ++t) {
+    REQUIRE(fixed.solve(x).ok());
+    x_dynamic = x;
+    allocations += ctrl_test::count_allocations([&] { same = dynamic.solve(x_dynamic).ok(); });
+    REQUIRE(same);
+    CHECK((fixed.plan().inputs - dynamic.plan().inputs).lpNorm<Eigen::Infinity>() <= 1e-12);
+    CHECK((fixed.plan().states - dynamic.plan().states).lpNorm<Eigen::Infinity>() <= 1e-12);
+    CHECK(fixed.plan().iterations == dynamic.plan().iterations);
+    x = p.A * x + p.B * fixed.plan().u0();
+  }
+  CHECK(allocations == 0);
+  CHECK(x.norm() < 0.5);
+}
+
+TEST_CASE("size errors name the argument, with run-time and fixed sizes") {
+  const auto p = exercise<6>(Matrix2d::Identity(), inf);
+  const auto message = [](const ctrl::Outcome& o) { return std::string(o.message()); };
+  Mpc<6> fixed;
+  auto wrong_horizon = p;
+  wrong_horizon.horizon = 5;
+  CHECK(message(fixed.setup(wrong_horizon)) == "the horizon must be N");
+  DynamicMpc mpc;
+  CHECK(mpc.solve(Eigen::VectorXd::Zero(2)).status() == Status::InvalidInput);  // before setup
+  auto d = to_dynamic(p);
+  d.B.resize(3, 1);
+  d.B.setZero();
+  CHECK(message(mpc.setup(d)) == "B must have nx rows");
+  d = to_dynamic(p);
+  d.horizon = 0;
+  CHECK(message(mpc.setup(d)) == "the horizon must be at least 1");
+  d = to_dynamic(p);
+  d.Qf = Eigen::MatrixXd::Identity(3, 3);
+  CHECK(message(mpc.setup(d)) == "Qf must be nx by nx");
+  d = to_dynamic(p);
+  d.x_max = Eigen::VectorXd::Ones(1);
+  CHECK(message(mpc.setup(d)) == "x_min and x_max must have nx entries");
+  d = to_dynamic(p);
+  d.F = Eigen::MatrixXd::Zero(1, 2);  // one row of F, none of h
+  CHECK(message(mpc.setup(d)) == "F must be np by nx");
+  REQUIRE(mpc.setup(to_dynamic(p)).ok());
+  CHECK(message(mpc.solve(Eigen::VectorXd::Zero(3))) == "x must have Nx entries");
+  CHECK(mpc.plan().fallback);
+  CHECK(mpc.solve(Eigen::VectorXd(Vector2d(-5.5, 3))).ok());
+}
+
+namespace {
+
+// x_{t+1} = A x_t + B u_t with a leak, so that its steady states need an input: x = (2, 1) is
+// held by u = 1 (x1 = 0.95 x1 + 0.1 x2, x2 = 0.9 x2 + 0.1 u).
+template <class Problem>
+void leaky_plant(Problem& p) {
+  p.A << 0.95, 0.1, 0, 0.9;
+  p.B << 0, 0.1;
+  p.Q.setIdentity();
+  p.R << 0.5;
+  p.Qf = 10 * p.Q;
+  p.u_min << -1.5;
+  p.u_max << 1.5;
+  p.x_min << -5, -5;
+  p.x_max << 5, 5;
+}
+
+}  // namespace
+
+TEST_CASE("a setpoint by references is the regulator in deviation coordinates") {
+  const Vector2d x_ref(2, 1);
+  const Eigen::Matrix<double, 1, 1> u_ref(1.0);
+  Mpc<20>::Problem absolute;
+  leaky_plant(absolute);
+  REQUIRE((absolute.A * x_ref + absolute.B * u_ref - x_ref).norm() < 1e-15);  // a steady state
+  Mpc<20>::Problem deviation = absolute;  // δx = x − x_ref, δu = u − u_ref, shifted bounds
+  deviation.u_min -= u_ref, deviation.u_max -= u_ref;
+  deviation.x_min -= x_ref, deviation.x_max -= x_ref;
+  Mpc<20> mpc, shifted;
+  REQUIRE(mpc.setup(absolute).ok());
+  REQUIRE(shifted.setup(deviation).ok());
+  CHECK(mpc.set_reference(x_ref, u_ref).ok());
+  Vector2d x(-1, 0);
+  int saturated = 0;
+  for (int t = 0; t < 300; ++t) {
+    REQUIRE(mpc.solve(x).ok());
+    REQUIRE(shifted.solve(x - x_ref).ok());
+    const auto& a = mpc.plan();
+    const auto& b = shifted.plan();
+    CHECK((a.inputs - (b.inputs.array() + u_ref(0)).matrix()).lpNorm<Eigen::Infinity>() <= 1e-10);
+    CHECK((a.states - (b.states.colwise() + x_ref)).lpNorm<Eigen::Infinity>() <= 1e-10);
+    CHECK(a.cost == Approx(b.cost).epsilon(1e-10).margin(1e-12));
+    if (a.u0()(0) >= 1.5 - 1e-12) ++saturated;
+    x = absolute.A * x + absolute.B * a.u0();
+  }
+  CHECK(saturated > 0);              // the absolute bound u ≤ 1.5 was active
+  CHECK((x - x_ref).norm() < 1e-6);  // settled at the setpoint
+  CHECK(mpc.plan().u0()(0) == Approx(1.0).margin(1e-6));
+  // A terminal equality holds at the reference, x_N = x_ref.
+  absolute.terminal_radius = 0;
+  REQUIRE(mpc.setup(absolute).ok());  // the references are kept: the sizes still fit
+  CHECK(mpc.state_reference().col(20) == x_ref);
+  REQUIRE(mpc.solve(Vector2d(2, 0.5)).ok());
+  CHECK((mpc.plan().states.col(20) - x_ref).norm() <= 1e-9);
+}
+
+TEST_CASE("per-stage references match an independent condensation") {
+  // min ½ Σ (x_k − r_k)ᵀQ(x_k − r_k) + (u_k − v_k)ᵀR(u_k − v_k) + ½ (x_N − r_N)ᵀQf(x_N − r_N)
+  // is the QP ½UᵀHU + gᵀU with H = ΓᵀQ̄Γ + R̄ and g = ΓᵀQ̄(Φx_0 − X_r) − R̄V, built here with plain
+  // products and solved by solve_qp.
+  constexpr int N = 6;
+  DynamicMpc::Problem p(2, 1, N);
+  leaky_plant(p);
+  p.u_min << -0.4;
+  p.u_max << 0.8;
+  DynamicMpc mpc;
+  REQUIRE(mpc.setup(p).ok());
+  Eigen::MatrixXd r(2, N + 1), v(1, N);
+  for (int k = 0; k <= N; ++k)
+    r.col(k) = Vector2d(std::sin(0.4 * k), 0.5 * std::cos(0.3 * k));
+  for (int k = 0; k < N; ++k)
+    v(0, k) = 0.1 * k - 0.2;
+  REQUIRE(mpc.set_reference(r, v).ok());
+  const Vector2d x0(0.3, -0.6);
+  const long allocations = ctrl_test::count_allocations([&] { mpc.set_reference(r, v); });
+  CHECK(allocations == 0);
+  REQUIRE(mpc.solve(Eigen::VectorXd(x0)).ok());
+
+  const Condensation c = condensation(p.A, p.B, p.Q, p.Qf, N);
+  Eigen::VectorXd Xr(2 * N);
+  for (int k = 0; k < N; ++k)
+    Xr.segment(2 * k, 2) = r.col(k + 1);
+  const Eigen::MatrixXd GtQ = times(c.Gamma.transpose(), c.Qbar);
+  const Eigen::MatrixXd H = times(GtQ, c.Gamma) + p.R(0) * Eigen::MatrixXd::Identity(N, N);
+  const Eigen::VectorXd g =
+      times(GtQ, times(c.Phi, x0) - Xr) - p.R(0) * Eigen::VectorXd(v.row(0).transpose());
+  const Eigen::MatrixXd C(0, N);
+  const auto reference =
+      ctrl::solve_qp(H, g, C, Eigen::VectorXd(0), Eigen::VectorXd(0),
+                     Eigen::VectorXd::Constant(N, -0.4), Eigen::VectorXd::Constant(N, 0.8));
+  REQUIRE(reference.ok());
+  CHECK((reference.value().array().abs() >= 0.4 - 1e-12).any());  // a bound is active
+  for (int k = 0; k < N; ++k)
+    CHECK(mpc.plan().inputs(0, k) == Approx(reference.value()(k)).margin(1e-10));
+  // The cost: ½ of the tracking sum along the plan, x_0's term included.
+  double cost = 0;
+  for (int k = 0; k <= N; ++k) {
+    const Eigen::Vector2d e = mpc.plan().states.col(k) - r.col(k);
+    cost += e.dot((k < N ? p.Q : p.Qf) * e);
+    if (k < N) cost += p.R(0) * std::pow(mpc.plan().inputs(0, k) - v(0, k), 2);
+  }
+  CHECK(mpc.plan().cost == Approx(0.5 * cost).epsilon(1e-12));
+}
+
+TEST_CASE("reference failures, and the fall-back holds the reference input") {
+  Mpc<6>::Problem p;
+  leaky_plant(p);
+  p.terminal_radius = 0;
+  Mpc<6> mpc;
+  CHECK(mpc.set_reference(Vector2d(2, 1), Eigen::Matrix<double, 1, 1>(1.0)).status() ==
+        Status::InvalidInput);  // before setup
+  REQUIRE(mpc.setup(p).ok());
+  const auto message = [](const ctrl::Outcome& o) { return std::string(o.message()); };
+  CHECK(message(mpc.set_reference(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(1))) ==
+        "x_ref must be an Nx-vector or Nx by N + 1");
+  CHECK(message(mpc.set_reference(Eigen::MatrixXd::Zero(2, 6), Eigen::VectorXd::Zero(1))) ==
+        "x_ref must be an Nx-vector or Nx by N + 1");
+  CHECK(message(mpc.set_reference(Vector2d::Zero(), Eigen::MatrixXd::Zero(1, 7))) ==
+        "u_ref must be an Nu-vector or Nu by N");
+  CHECK(message(mpc.set_reference(Vector2d(std::nan(""), 0), Eigen::VectorXd::Zero(1))) ==
+        "a reference is not finite");
+  CHECK(mpc.state_reference().isZero(0));  // a rejected reference changes nothing
+  // u_ref = 2 lies above u_max = 1.5: the fall-back before any plan holds it clamped.
+  REQUIRE(mpc.set_reference(Vector2d(2, 1), Eigen::Matrix<double, 1, 1>(2.0)).ok());
+  const ctrl::Outcome far = mpc.solve(Vector2d(-5, -5));  // x_6 = x_ref is out of reach
+  CHECK(far.status() == Status::Infeasible);
+  CHECK(mpc.plan().fallback);
+  CHECK(mpc.plan().inputs.isConstant(1.5));
 }

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <ctrl/mpc/linear_mpc.hpp>
+#include <vector>
 
 namespace ctrl_test {
 
@@ -13,6 +14,21 @@ using Eigen::Vector2d;
 
 template <int N>
 using Mpc = ctrl::LinearMpc<double, 2, 1, N>;
+
+// Every size at run time: one instantiation serves the tests of any horizon and row count.
+using DynamicMpc =
+    ctrl::LinearMpc<double, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic>;
+
+// The same problem with every size at run time.
+template <class Problem>
+DynamicMpc::Problem to_dynamic(const Problem& p) {
+  DynamicMpc::Problem d(p.A.rows(), p.B.cols(), p.horizon, p.h.size());
+  d.A = p.A, d.B = p.B, d.Q = p.Q, d.R = p.R, d.Qf = p.Qf;
+  d.u_min = p.u_min, d.u_max = p.u_max, d.x_min = p.x_min, d.x_max = p.x_max;
+  d.F = p.F, d.G = p.G, d.h = p.h;
+  d.terminal_radius = p.terminal_radius;
+  return d;
+}
 
 // Riccati step of eq. 3.19 and the gain of eq. 3.20.
 inline Eigen::Matrix2d riccati_step(const Matrix2d& A, const Vector2d& B, const Matrix2d& Q,
@@ -33,6 +49,36 @@ inline Eigen::Matrix2d dare_by_iteration(const Matrix2d& A, const Vector2d& B, c
     P = next;
   }
   return P;
+}
+
+// Product of run-time sized matrices by Eigen's coefficient loop: one small instantiation serves
+// every product of the tests' independent condensations (each distinct expression of blocked
+// products would compile its own kernels).
+inline Eigen::MatrixXd times(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.lazyProduct(b);
+}
+
+// The prediction X = Φx_0 + ΓU of eq. 3.55 and Q̄ = diag(Q, …, Q, Qf), built here by powers of A,
+// independently of the library's condensing.
+struct Condensation {
+  Eigen::MatrixXd Phi, Gamma, Qbar;
+};
+
+inline Condensation condensation(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                 const Eigen::MatrixXd& Q, const Eigen::MatrixXd& Qf, int N) {
+  const Eigen::Index nx = A.rows(), nu = B.cols();
+  Condensation c{Eigen::MatrixXd(N * nx, nx), Eigen::MatrixXd::Zero(N * nx, N * nu),
+                 Eigen::MatrixXd::Zero(N * nx, N * nx)};
+  std::vector<Eigen::MatrixXd> power{Eigen::MatrixXd::Identity(nx, nx)};  // A^0 … A^N
+  for (int k = 0; k < N; ++k)
+    power.push_back(times(A, power.back()));
+  for (int k = 0; k < N; ++k) {
+    c.Phi.middleRows(k * nx, nx) = power[k + 1];
+    for (int j = 0; j <= k; ++j)
+      c.Gamma.block(k * nx, j * nu, nx, nu) = times(power[k - j], B);
+    c.Qbar.block(k * nx, k * nx, nx, nx) = k + 1 < N ? Q : Qf;
+  }
+  return c;
 }
 
 template <int N>

@@ -44,6 +44,11 @@ constexpr int size_times(int k, int a) {
   return a == Dynamic ? Dynamic : k * a;
 }
 
+/// a·b for compile-time sizes, `Dynamic` when either is `Dynamic` (e.g. N stages of Nu inputs).
+constexpr int size_product(int a, int b) {
+  return a == Dynamic || b == Dynamic ? Dynamic : a * b;
+}
+
 /// Double-precision column vector of run-time size.
 using VectorXd = Eigen::VectorXd;
 /// Double-precision matrix of run-time size.

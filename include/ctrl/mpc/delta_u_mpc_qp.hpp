@@ -42,9 +42,32 @@ struct DeltaUMpcQp {
   VectorMap<Scalar> l0, u0, zl, zu;
 };
 
+/// The sizes of `DeltaUMpc::setup`'s data against the shape (nx, nu, ny from A, B, C); the
+/// message names the first argument of the wrong size.
+template <typename Scalar>
+Outcome check_delta_u_mpc_sizes(const DeltaUMpcShape& shape, const DeltaUMpcData<Scalar>& p) {
+  const Index nx = shape.nx, nu = shape.nu, ny = shape.ny;
+  if (nx < 1 || nu < 1 || ny < 1)
+    return {Status::InvalidInput, "A, B and C must have at least one state, input and output"};
+  if (shape.horizon < 1) return {Status::InvalidInput, "the horizon must be at least 1"};
+  if (p.A.rows() != nx || p.A.cols() != nx) return {Status::InvalidInput, "A must be nx by nx"};
+  if (p.B.rows() != nx) return {Status::InvalidInput, "B must have nx rows"};
+  if (p.C.cols() != nx) return {Status::InvalidInput, "C must have nx columns"};
+  if (p.Qy.rows() != ny || p.Qy.cols() != ny) return {Status::InvalidInput, "Qy must be ny by ny"};
+  if (p.R.rows() != nu || p.R.cols() != nu) return {Status::InvalidInput, "R must be nu by nu"};
+  if (p.u_min.size() != nu || p.u_max.size() != nu)
+    return {Status::InvalidInput, "u_min and u_max must have nu entries"};
+  if (p.du_min.size() != nu || p.du_max.size() != nu)
+    return {Status::InvalidInput, "du_min and du_max must have nu entries"};
+  if (p.x_min.size() != nx || p.x_max.size() != nx)
+    return {Status::InvalidInput, "x_min and x_max must have nx entries"};
+  return {};
+}
+
 /// The checks of `DeltaUMpc::setup`; see there for the statuses.
 template <typename Scalar>
-Outcome check_delta_u_mpc(const DeltaUMpcData<Scalar>& p) {
+Outcome check_delta_u_mpc(const DeltaUMpcShape& shape, const DeltaUMpcData<Scalar>& p) {
+  if (const Outcome sizes = check_delta_u_mpc_sizes(shape, p); !sizes.ok()) return sizes;
   if (!all_finite(p.A, p.B, p.C, p.Qy, p.R))
     return {Status::InvalidInput, "A, B, C, Qy or R is not finite"};
   if (!is_symmetric(p.Qy)) return {Status::InvalidInput, "Qy is not symmetric"};

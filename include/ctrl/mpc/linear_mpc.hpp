@@ -1,16 +1,19 @@
 #pragma once
 /// \file
 /// Linear MPC (section 3.4): for x_{t+1} = A x_t + B u_t, each step solves the finite-horizon
-/// problem of eqs. 3.55–3.57 in the library's ½-weighted cost convention,
+/// problem of eqs. 3.55–3.57 in the library's ½-weighted cost convention, about references
+/// x_ref,k and u_ref,k (zero unless set: the book's regulator) with δx_k = x_k − x_ref,k and
+/// δu_k = u_k − u_ref,k,
 ///
-///     minimize  J = ½ x_Nᵀ Qf x_N + Σ_{k<N} ½ (x_kᵀ Q x_k + u_kᵀ R u_k)
+///     minimize  J = ½ δx_Nᵀ Qf δx_N + Σ_{k<N} ½ (δx_kᵀ Q δx_k + δu_kᵀ R δu_k)
 ///     subject to u_min ≤ u_k ≤ u_max,  x_min ≤ x_k ≤ x_max (k = 1 … N),
-///                F x_k + G u_k ≤ h (k = 0 … N−1),  ‖x_N‖∞ ≤ r_N,
+///                F x_k + G u_k ≤ h (k = 0 … N−1),  ‖δx_N‖∞ ≤ r_N,
 ///
 /// (J is half of the book's eq. 3.57; the minimizer is the same), condensed into a dense QP
 /// ½UᵀHU + gᵀU in U = (u_0 … u_{N−1}) with H = 2(ΓᵀQ̄Γ + R̄), whose objective is 2J up to a
 /// constant, solved by `DenseQpSolver`, and applies u_0 (eq. 3.53). r_N = 0 is the terminal
-/// equality x_N = 0; r_N = ∞ drops the terminal set.
+/// equality x_N = x_ref,N; r_N = ∞ drops the terminal set. The bounds are on x and u themselves
+/// (not on the deviations), so a setpoint needs no change of coordinates.
 ///
 /// Soft state constraints (`Soft = true`): the state box becomes x_min − s ≤ x_k ≤ x_max + s with
 /// one slack s_i ≥ 0 per state component over the whole horizon; the QP objective gains
@@ -23,6 +26,7 @@
 
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
+#include "ctrl/core/storage.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/dense_map.hpp"
 #include "ctrl/mpc/linear_mpc_qp.hpp"
@@ -32,20 +36,24 @@
 namespace ctrl {
 
 /// Receding-horizon controller for x_{t+1} = A x_t + B u_t with horizon N, Np polyhedral rows
-/// per stage and optional soft state constraints. Fixed sizes only; after `setup`, a step
-/// allocates nothing. A policy with memory (the warm start): `u = mpc(t, x)`.
+/// per stage and optional soft state constraints. Nx, Nu, N and Np are fixed or `Dynamic`
+/// (sizes from the `Problem`, storage allocated by `setup`); after `setup`, `solve` allocates
+/// nothing (with run-time sizes, when x is a `StateVector`). A policy with memory (the warm
+/// start): `u = mpc(t, x)`.
 template <typename Scalar, int Nx, int Nu, int N, int Np = 0, bool Soft = false>
 class LinearMpc {
  public:
-  static_assert(Nx >= 1 && Nu >= 1 && N >= 1 && Np >= 0, "fixed positive sizes");
+  static_assert((Nx >= 1 || Nx == Dynamic) && (Nu >= 1 || Nu == Dynamic) &&
+                    (N >= 1 || N == Dynamic) && (Np >= 0 || Np == Dynamic),
+                "sizes are positive or Dynamic");
   /// Slack variables: one per state component when soft.
   static constexpr int Ns = Soft ? Nx : 0;
   /// QP variables: the stacked inputs, then the slacks.
-  static constexpr int Nz = N * Nu + Ns;
+  static constexpr int Nz = size_sum(size_product(N, Nu), Ns);
   /// QP rows of the state box per stage (two one-sided rows per component when soft).
-  static constexpr int StateRows = Soft ? 2 * Nx : Nx;
+  static constexpr int StateRows = Soft ? size_times(2, Nx) : Nx;
   /// QP rows: state boxes for k = 1 … N, polyhedral rows for k = 0 … N−1, the terminal box.
-  static constexpr int Nc = N * StateRows + N * Np + Nx;
+  static constexpr int Nc = size_sum(size_product(N, size_sum(StateRows, Np)), Nx);
   /// The QP solver of a step.
   using Qp = DenseQpSolver<Scalar, Nz, Nc>;
   /// The plan of a step.
@@ -54,68 +62,95 @@ class LinearMpc {
   using StateVector = Vector<Scalar, Nx>;
   /// An input u.
   using InputVector = Vector<Scalar, Nu>;
+  /// State references x_ref,0 … x_ref,N, one per column.
+  using StateReference = typename Plan::StateMatrix;
+  /// Input references u_ref,0 … u_ref,N−1, one per column.
+  using InputReference = typename Plan::InputMatrix;
 
   /// Data of the problem. Bounds may be ±infinity (the default: unconstrained); each pair must
-  /// pass `detail::valid_bound_pair`.
+  /// pass `detail::valid_bound_pair`. With fixed sizes the default constructor gives the
+  /// defaults below; with a `Dynamic` size, construct it with the sizes.
   struct Problem {
+    /// The defaults at the template's sizes (a `Dynamic` size starts empty, horizon 0).
+    Problem() : Problem(fixed(Nx), fixed(Nu), fixed(N), fixed(Np)) {}
+    /// The defaults for nx states, nu inputs, a horizon of `stages` stages and np
+    /// polyhedral rows per stage (sizes the template fixes are taken from it).
+    Problem(Index nx, Index nu, Index stages, Index np = fixed(Np))
+        : A(sized<SquareMatrix<Scalar, Nx>>(nx, nx).setIdentity()),
+          B(sized<Matrix<Scalar, Nx, Nu>>(nx, nu).setZero()),
+          Q(sized<SquareMatrix<Scalar, Nx>>(nx, nx).setIdentity()),
+          R(sized<SquareMatrix<Scalar, Nu>>(nu, nu).setIdentity()),
+          Qf(sized<SquareMatrix<Scalar, Nx>>(nx, nx).setIdentity()),
+          u_min(sized<InputVector>(nu, 1).setConstant(-infinity())),
+          u_max(sized<InputVector>(nu, 1).setConstant(infinity())),
+          x_min(sized<StateVector>(nx, 1).setConstant(-infinity())),
+          x_max(sized<StateVector>(nx, 1).setConstant(infinity())),
+          F(sized<Matrix<Scalar, Np, Nx>>(np, nx).setZero()),
+          G(sized<Matrix<Scalar, Np, Nu>>(np, nu).setZero()),
+          h(sized<Vector<Scalar, Np>>(np, 1).setConstant(infinity())),
+          horizon(N == Dynamic ? stages : N) {}
+
     /// State matrix of x_{t+1} = A x_t + B u_t.
-    SquareMatrix<Scalar, Nx> A = SquareMatrix<Scalar, Nx>::Identity();
+    SquareMatrix<Scalar, Nx> A;
     /// Input matrix.
-    Matrix<Scalar, Nx, Nu> B = Matrix<Scalar, Nx, Nu>::Zero();
+    Matrix<Scalar, Nx, Nu> B;
     /// State weight of eq. 3.56, Q ⪰ 0, symmetric.
-    SquareMatrix<Scalar, Nx> Q = SquareMatrix<Scalar, Nx>::Identity();
+    SquareMatrix<Scalar, Nx> Q;
     /// Input weight of eq. 3.56, R ≻ 0, symmetric.
-    SquareMatrix<Scalar, Nu> R = SquareMatrix<Scalar, Nu>::Identity();
+    SquareMatrix<Scalar, Nu> R;
     /// Terminal weight Qf ⪰ 0: Q, or the DARE solution P of eq. 3.22 (then the unconstrained
     /// MPC is the LQR).
-    SquareMatrix<Scalar, Nx> Qf = SquareMatrix<Scalar, Nx>::Identity();
+    SquareMatrix<Scalar, Nx> Qf;
     /// Lower input bound, u_min ≤ u_k (k = 0 … N−1).
-    InputVector u_min = InputVector::Constant(-std::numeric_limits<Scalar>::infinity());
+    InputVector u_min;
     /// Upper input bound, u_k ≤ u_max.
-    InputVector u_max = InputVector::Constant(std::numeric_limits<Scalar>::infinity());
+    InputVector u_max;
     /// Lower state bound, x_min ≤ x_k (k = 1 … N).
-    StateVector x_min = StateVector::Constant(-std::numeric_limits<Scalar>::infinity());
+    StateVector x_min;
     /// Upper state bound, x_k ≤ x_max.
-    StateVector x_max = StateVector::Constant(std::numeric_limits<Scalar>::infinity());
+    StateVector x_max;
     /// State part of the polyhedral rows F x_k + G u_k ≤ h, k = 0 … N−1.
-    Matrix<Scalar, Np, Nx> F = Matrix<Scalar, Np, Nx>::Zero();
+    Matrix<Scalar, Np, Nx> F;
     /// Input part of the polyhedral rows.
-    Matrix<Scalar, Np, Nu> G = Matrix<Scalar, Np, Nu>::Zero();
+    Matrix<Scalar, Np, Nu> G;
     /// Right-hand side of the polyhedral rows (+∞: no row; never NaN or −∞).
-    Vector<Scalar, Np> h = Vector<Scalar, Np>::Constant(std::numeric_limits<Scalar>::infinity());
-    /// Terminal set ‖x_N‖∞ ≤ r_N (0: x_N = 0; ∞: none).
-    Scalar terminal_radius = std::numeric_limits<Scalar>::infinity();
+    Vector<Scalar, Np> h;
+    /// The horizon N (with a fixed N, N itself).
+    Index horizon;
+    /// Terminal set ‖x_N − x_ref,N‖∞ ≤ r_N (0: x_N = x_ref,N; ∞: none).
+    Scalar terminal_radius = infinity();
     /// Soft-constraint price ρ of the ℓ1 term (> 0, finite); used when Soft.
     Scalar soft_linear_weight = Scalar(1e4);
     /// Soft-constraint price σ of the quadratic term (> 0, finite); used when Soft.
     Scalar soft_quadratic_weight = Scalar(1);
+
+   private:
+    static constexpr Index fixed(int size) { return size == Dynamic ? 0 : size; }
+    static Scalar infinity() { return std::numeric_limits<Scalar>::infinity(); }
+    // A matrix of type M with the run-time sizes given where M has none.
+    template <class M>
+    static M sized(Index rows, Index cols) {
+      return M(M::RowsAtCompileTime == Dynamic ? rows : Index(M::RowsAtCompileTime),
+               M::ColsAtCompileTime == Dynamic ? cols : Index(M::ColsAtCompileTime));
+    }
   };
 
-  /// Checks and condenses the problem, then factors the QP Hessian
-  /// H = 2(ΓᵀQ̄Γ + R̄) once. `InvalidInput`: non-finite matrices, asymmetric weights, NaN or
-  /// crossed bounds, h = −∞, r_N < 0, non-positive soft prices (the message names the field).
-  /// `NotConvex`: H not positive definite (R not positive definite).
+  /// Checks and condenses the problem, sizes the controller's storage (the only allocations,
+  /// with run-time sizes or members beyond Eigen's fixed-size limit), then factors the QP
+  /// Hessian H = 2(ΓᵀQ̄Γ + R̄) once. The references are kept when their sizes still fit, and
+  /// zero otherwise. `InvalidInput`: a wrong size or horizon (the message names it),
+  /// non-finite matrices, asymmetric weights, NaN or crossed bounds, h = −∞, r_N < 0,
+  /// non-positive soft prices (the message names the field). `NotConvex`: H not positive
+  /// definite (R not positive definite).
   Outcome setup(const Problem& p) {
     ready_ = false;
     has_plan_ = false;
-    const detail::LinearMpcShape shape{Nx, Nu, N, Np, Soft};
-    const detail::LinearMpcData<Scalar> data{const_view(p.A),
-                                             const_view(p.B),
-                                             const_view(p.Q),
-                                             const_view(p.R),
-                                             const_view(p.Qf),
-                                             const_view(p.F),
-                                             const_view(p.G),
-                                             const_vector_view(p.u_min),
-                                             const_vector_view(p.u_max),
-                                             const_vector_view(p.x_min),
-                                             const_vector_view(p.x_max),
-                                             const_vector_view(p.h),
-                                             p.terminal_radius,
-                                             p.soft_linear_weight,
-                                             p.soft_quadratic_weight};
+    const detail::LinearMpcShape shape = shape_of(p);
+    const detail::LinearMpcData<Scalar> data = data_of(p);
+    if (N != Dynamic && p.horizon != N) return {Status::InvalidInput, "the horizon must be N"};
     if (const Outcome valid = detail::check_linear_mpc(shape, data); !valid.ok()) return valid;
     problem_ = p;
+    resize(shape);
     // Condensing runs once, in run-time sized matrices (shared code for every size).
     Matrix<Scalar, Dynamic, Dynamic> H, C;
     detail::condense_linear_mpc<Scalar>(
@@ -125,7 +160,29 @@ class LinearMpc {
          dynamic_vector_view(zu_)});
     const Outcome qp = qp_.setup(H, C);
     if (!qp.ok()) return qp;
+    update_reference_terms();
     ready_ = true;
+    return {};
+  }
+
+  /// Sets the references of the cost and of the terminal set: x_ref an Nx-vector (the same at
+  /// every stage) or an Nx × (N+1) matrix x_ref,0 … x_ref,N, u_ref an Nu-vector or an Nu × N
+  /// matrix u_ref,0 … u_ref,N−1; any Eigen expressions. A steady state (A x_ref + B u_ref =
+  /// x_ref) is a setpoint the closed loop settles at; a trajectory is tracked. Costs
+  /// O(N (Nx² + Nx Nu + Nu²)) and allocates nothing (with run-time sizes, when the arguments
+  /// are `StateReference` / `InputReference` or vectors of the controller's types).
+  /// `InvalidInput` when setup has not succeeded, a size is wrong or a value is not finite.
+  template <class DX, class DU>
+  Outcome set_reference(const Eigen::MatrixBase<DX>& x_ref, const Eigen::MatrixBase<DU>& u_ref) {
+    if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
+    if (x_ref.rows() != nx_ || (x_ref.cols() != 1 && x_ref.cols() != horizon_ + 1))
+      return {Status::InvalidInput, "x_ref must be an Nx-vector or Nx by N + 1"};
+    if (u_ref.rows() != nu_ || (u_ref.cols() != 1 && u_ref.cols() != horizon_))
+      return {Status::InvalidInput, "u_ref must be an Nu-vector or Nu by N"};
+    if (!all_finite(x_ref, u_ref)) return {Status::InvalidInput, "a reference is not finite"};
+    detail::assign_stages(x_ref_, x_ref);
+    detail::assign_stages(u_ref_, u_ref);
+    update_reference_terms();
     return {};
   }
 
@@ -135,29 +192,34 @@ class LinearMpc {
   /// the predicted states or the cost overflow (x near the largest double); `InvalidInput` when
   /// setup has not succeeded or x is not finite. On failure `plan()` is the fall-back
   /// (`plan().fallback`): the previous plan shifted by one stage, re-predicted from x, or before
-  /// any plan (and after an overflow) the input of the box nearest to zero, so `plan().u0()` is
-  /// still usable.
+  /// any plan (and after an overflow) the reference input u_ref,k clamped to the input box, so
+  /// `plan().u0()` is still usable.
   template <class DX>
   Outcome solve(const Eigen::MatrixBase<DX>& x) {
-    static_assert(DX::SizeAtCompileTime == Dynamic || DX::SizeAtCompileTime == Nx,
+    static_assert(DX::SizeAtCompileTime == Dynamic || Nx == Dynamic || DX::SizeAtCompileTime == Nx,
                   "x must have Nx entries");
-    if (x.size() != Nx)
+    if (!ready_) return fall_back(nullptr, Status::InvalidInput, "setup has not succeeded", 0);
+    if (x.size() != nx_)
       return fall_back(nullptr, Status::InvalidInput, "x must have Nx entries", 0);
-    const StateVector& x_value = x.derived();  // in place, or an expression's value on the stack
+    const StateVector& x_value = x.derived();  // in place, or an expression's value
     return solve_state(x_value);
   }
 
   /// The policy form u = π(x) of eq. 3.54: `solve(x)`, then u_0 of `plan()` (the fall-back's
   /// when the step failed); t is ignored (LTI problem).
   InputVector operator()(Scalar /*t*/, const StateVector& x) {
-    solve_state(x);
+    solve(x);
     return plan_.u0();
   }
 
   /// The last plan.
   const Plan& plan() const { return plan_; }
   /// Slacks s of the last successful soft solve (empty when not soft).
-  Vector<Scalar, Ns> slack() const { return qp_.z().template tail<Ns>(); }
+  auto slack() const { return qp_.z().tail(Soft ? nx_ : 0); }
+  /// The state references x_ref,0 … x_ref,N.
+  const StateReference& state_reference() const { return x_ref_; }
+  /// The input references u_ref,0 … u_ref,N−1.
+  const InputReference& input_reference() const { return u_ref_; }
   /// How the next step warm-starts (default `Shifted`).
   void set_start(MpcStart start) { start_ = start; }
   /// How the next step warm-starts.
@@ -170,12 +232,59 @@ class LinearMpc {
   const Problem& problem() const { return problem_; }
 
  private:
+  // Sizes every member for the shape (allocates only for run-time sizes and members beyond
+  // Eigen's fixed-size limit); the references are zeroed unless they still fit.
+  void resize(const detail::LinearMpcShape& shape) {
+    const bool same = shape.nx == nx_ && shape.nu == nu_ && shape.horizon == horizon_;
+    nx_ = shape.nx, nu_ = shape.nu, horizon_ = shape.horizon;
+    const Index nz = shape.variables(), nc = shape.rows();
+    gx_.resize(nz, nx_), offset_.resize(nc, nx_);
+    g0_.resize(nz), g_.resize(nz), g_ref_.resize(nz), zl_.resize(nz), zu_.resize(nz);
+    l0_.resize(nc), u0_.resize(nc), l_.resize(nc), u_.resize(nc), shift_.resize(nc);
+    ws_.resize(nz + nc);
+    plan_.inputs.setZero(nu_, horizon_), plan_.states.setZero(nx_, horizon_ + 1);
+    if (!same) x_ref_.setZero(nx_, horizon_ + 1), u_ref_.setZero(nu_, horizon_);
+    hold_.resize(nu_, horizon_), work_.resize(nx_, 2);
+    dx_.resize(nx_), qx_.resize(nx_), du_.resize(nu_), ru_.resize(nu_);
+  }
+
+  static detail::LinearMpcShape shape_of(const Problem& p) {
+    return {p.A.rows(), p.B.cols(), p.horizon, p.h.size(), Soft};
+  }
+
+  static detail::LinearMpcData<Scalar> data_of(const Problem& p) {
+    return {const_view(p.A),
+            const_view(p.B),
+            const_view(p.Q),
+            const_view(p.R),
+            const_view(p.Qf),
+            const_view(p.F),
+            const_view(p.G),
+            const_vector_view(p.u_min),
+            const_vector_view(p.u_max),
+            const_vector_view(p.x_min),
+            const_vector_view(p.x_max),
+            const_vector_view(p.h),
+            p.terminal_radius,
+            p.soft_linear_weight,
+            p.soft_quadratic_weight};
+  }
+
+  // The references' gradient, terminal box and fall-back inputs (on views: compiled once per
+  // scalar type).
+  void update_reference_terms() {
+    has_reference_ = !(x_ref_.isZero(Scalar(0)) && u_ref_.isZero(Scalar(0)));
+    detail::linear_mpc_reference_terms<Scalar>(
+        shape_of(problem_), data_of(problem_), const_view(x_ref_), const_view(u_ref_),
+        dynamic_vector_view(g_ref_), dynamic_vector_view(l0_), dynamic_vector_view(u0_),
+        dynamic_view(hold_), dynamic_view(work_));
+  }
+
   Outcome solve_state(const StateVector& x) {
-    if (!ready_ || !all_finite(x))
-      return fall_back(&x, Status::InvalidInput,
-                       ready_ ? "x is not finite" : "setup has not succeeded", 0);
+    if (!all_finite(x)) return fall_back(&x, Status::InvalidInput, "x is not finite", 0);
     g_.noalias() = gx_ * x;
     g_ += g0_;
+    if (has_reference_) g_ += g_ref_;
     shift_.noalias() = offset_ * x;
     l_ = l0_ - shift_;  // ±∞ stays ±∞
     u_ = u0_ - shift_;
@@ -183,11 +292,11 @@ class LinearMpc {
     if (start_ == MpcStart::Shifted && has_plan_) shift_working_set();
     const Outcome out = qp_.solve(g_, l_, u_, zl_, zu_, qp_start);
     if (!out.ok()) return fall_back(&x, out.status(), out.message(), qp_.iterations());
-    for (Index k = 0; k < N; ++k)
-      plan_.inputs.col(k) = qp_.z().template segment<Nu>(k * Nu);
+    for (Index k = 0; k < horizon_; ++k)
+      plan_.inputs.col(k) = qp_.z().template segment<Nu>(k * nu_, nu_);
     predict(x);
     if (!all_finite(plan_.states, plan_.cost)) {  // x near the overflow threshold
-      has_plan_ = false;  // the fall-back is the input nearest to zero, not this plan
+      has_plan_ = false;  // the fall-back is the reference input, not this plan
       return fall_back(&x, Status::NumericalFailure, "the predicted states or the cost overflow",
                        qp_.iterations());
     }
@@ -197,51 +306,77 @@ class LinearMpc {
     return {};
   }
 
-  // x_{k+1} = A x_k + B u_k from x_0 = x, and the ½-weighted cost J (half of eq. 3.57).
+  // x_{k+1} = A x_k + B u_k from x_0 = x, and the ½-weighted cost J of the file comment.
   void predict(const StateVector& x) {
+    Scratch<StateVector> dx = scratch(dx_), qx = scratch(qx_);
+    Scratch<InputVector> du = scratch(du_), ru = scratch(ru_);
     plan_.states.col(0) = x;
     Scalar cost = Scalar(0);
-    for (Index k = 0; k < N; ++k) {
-      const StateVector xk = plan_.states.col(k);
-      const InputVector uk = plan_.inputs.col(k);
-      cost += xk.dot(problem_.Q * xk) + uk.dot(problem_.R * uk);
-      plan_.states.col(k + 1).noalias() = problem_.A * xk + problem_.B * uk;
+    for (Index k = 0; k < horizon_; ++k) {
+      dx = plan_.states.col(k);
+      du = plan_.inputs.col(k);
+      plan_.states.col(k + 1).noalias() = problem_.A * dx;
+      plan_.states.col(k + 1).noalias() += problem_.B * du;
+      if (has_reference_) dx -= x_ref_.col(k), du -= u_ref_.col(k);
+      qx.noalias() = problem_.Q * dx;
+      ru.noalias() = problem_.R * du;
+      cost += dx.dot(qx) + du.dot(ru);
     }
-    const StateVector xn = plan_.states.col(N);
-    plan_.cost = Scalar(0.5) * (cost + xn.dot(problem_.Qf * xn));
+    dx = plan_.states.col(horizon_);
+    if (has_reference_) dx -= x_ref_.col(horizon_);
+    qx.noalias() = problem_.Qf * dx;
+    plan_.cost = Scalar(0.5) * (cost + dx.dot(qx));
   }
 
   // The fall-back plan after a failed step (see `solve`), re-predicted from x when it is given
   // and finite; returns the failure.
   Outcome fall_back(const StateVector* x, Status status, const char* message, Index iterations) {
-    detail::fall_back_inputs(plan_, has_plan_,
-                             InputVector::Zero().cwiseMax(problem_.u_min).cwiseMin(problem_.u_max),
-                             iterations);
-    if (x != nullptr && all_finite(*x)) predict(*x);
+    if (ready_) {
+      detail::fall_back_inputs(plan_, has_plan_, hold_, iterations);
+      if (x != nullptr && all_finite(*x)) predict(*x);
+    } else {
+      plan_.iterations = iterations;
+      plan_.fallback = true;
+    }
     return {status, message};
   }
 
   // Moves every stage-indexed entry of the working set one stage earlier; the last stage
   // starts inactive, the terminal rows and slack bounds keep their state.
   void shift_working_set() {
+    // Compile-time sizes where the template has them (the loops then unroll).
+    const Index rows = StateRows == Dynamic ? (Soft ? 2 * nx_ : nx_) : StateRows;
+    const Index np = Np == Dynamic ? problem_.h.size() : Np;
+    const Index stages = N == Dynamic ? horizon_ : N, nu = Nu == Dynamic ? nu_ : Nu;
+    const Index nc = Nc == Dynamic ? l0_.size() : Nc;
     ws_ = qp_.working_set();
-    detail::shift_stage_block(ws_, 0, StateRows, N);
-    detail::shift_stage_block(ws_, N * StateRows, Np, N);
-    detail::shift_stage_block(ws_, Nc, Nu, N);
+    detail::shift_stage_block(ws_, 0, rows, stages);
+    detail::shift_stage_block(ws_, stages * rows, np, stages);
+    detail::shift_stage_block(ws_, nc, nu, stages);
     qp_.set_working_set(ws_);
   }
 
+  static constexpr Index fixed(int size) { return size == Dynamic ? 0 : size; }
+
   Problem problem_{};
   Qp qp_;
-  Matrix<Scalar, Nz, Nx> gx_;
-  Matrix<Scalar, Nc, Nx> offset_;
-  Vector<Scalar, Nz> g0_, g_, zl_, zu_;
-  Vector<Scalar, Nc> l0_, u0_, l_, u_, shift_;
+  Index nx_ = fixed(Nx), nu_ = fixed(Nu), horizon_ = fixed(N);
+  StorageMatrix<Scalar, Nz, Nx> gx_;
+  StorageMatrix<Scalar, Nc, Nx> offset_;
+  typename Qp::PrimalVector g0_, g_, g_ref_, zl_, zu_;
+  typename Qp::ConstraintVector l0_, u0_, l_, u_, shift_;
   typename Qp::WorkingSet ws_;
   Plan plan_{};
+  StateReference x_ref_ = StateReference::Zero(fixed(Nx), fixed(size_sum(N, 1)));
+  InputReference u_ref_ = InputReference::Zero(fixed(Nu), fixed(N));
+  InputReference hold_;                // the fall-back inputs before any plan
+  StorageMatrix<Scalar, Nx, 2> work_;  // workspace of the references' terms
+  StateVector dx_, qx_;                // workspace of the prediction (run-time sizes)
+  InputVector du_, ru_;
   MpcStart start_ = MpcStart::Shifted;
   bool ready_ = false;
   bool has_plan_ = false;
+  bool has_reference_ = false;
 };
 
 }  // namespace ctrl

@@ -4,6 +4,7 @@
 /// sized views, so that the checks and the condensing are compiled once per scalar type,
 /// whatever the state, input and horizon sizes of the controllers in a program.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -52,10 +53,33 @@ struct LinearMpcQp {
   VectorMap<Scalar> g0, l0, u0, zl, zu;
 };
 
+/// The sizes of `LinearMpc::setup`'s data against the shape (nx, nu, np from A, B, h); the
+/// message names the first argument of the wrong size.
+template <typename Scalar>
+Outcome check_linear_mpc_sizes(const LinearMpcShape& shape, const LinearMpcData<Scalar>& p) {
+  const Index nx = shape.nx, nu = shape.nu, np = shape.np;
+  if (nx < 1 || nu < 1)
+    return {Status::InvalidInput, "A and B must have at least one state and input"};
+  if (shape.horizon < 1) return {Status::InvalidInput, "the horizon must be at least 1"};
+  if (p.A.rows() != nx || p.A.cols() != nx) return {Status::InvalidInput, "A must be nx by nx"};
+  if (p.B.rows() != nx) return {Status::InvalidInput, "B must have nx rows"};
+  if (p.Q.rows() != nx || p.Q.cols() != nx) return {Status::InvalidInput, "Q must be nx by nx"};
+  if (p.R.rows() != nu || p.R.cols() != nu) return {Status::InvalidInput, "R must be nu by nu"};
+  if (p.Qf.rows() != nx || p.Qf.cols() != nx) return {Status::InvalidInput, "Qf must be nx by nx"};
+  if (p.F.rows() != np || p.F.cols() != nx) return {Status::InvalidInput, "F must be np by nx"};
+  if (p.G.rows() != np || p.G.cols() != nu) return {Status::InvalidInput, "G must be np by nu"};
+  if (p.u_min.size() != nu || p.u_max.size() != nu)
+    return {Status::InvalidInput, "u_min and u_max must have nu entries"};
+  if (p.x_min.size() != nx || p.x_max.size() != nx)
+    return {Status::InvalidInput, "x_min and x_max must have nx entries"};
+  return {};
+}
+
 /// The checks of `LinearMpc::setup`; see there for the statuses.
 template <typename Scalar>
 Outcome check_linear_mpc(const LinearMpcShape& shape, const LinearMpcData<Scalar>& p) {
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
+  if (const Outcome sizes = check_linear_mpc_sizes(shape, p); !sizes.ok()) return sizes;
   if (!all_finite(p.A, p.B, p.Q, p.R, p.Qf, p.F, p.G))
     return {Status::InvalidInput, "A, B, Q, R, Qf, F or G is not finite"};
   if (!is_symmetric(p.Q)) return {Status::InvalidInput, "Q is not symmetric"};
@@ -164,6 +188,44 @@ void condense_linear_mpc_rows(const LinearMpcShape& shape, const LinearMpcData<S
     qp.zl.tail(nx).setZero();
     qp.zu.tail(nx).setConstant(inf);
   }
+}
+
+/// The references' part of the QP of one step: the gradient g_ref = −2(Bᵀλ_{k+1} + R u_ref,k)
+/// of stage k with λ_N = Qf x_ref,N, λ_k = Q x_ref,k + Aᵀλ_{k+1} (the adjoint of the prediction:
+/// −2ΓᵀQ̄X_ref − 2R̄U_ref without forming Γ; zero on the slacks), the terminal box
+/// x_ref,N ± r_N in the last nx entries of l0 and u0, and the fall-back inputs, u_ref,k clamped
+/// to the input box. `work` is nx × 2. O(N (nx² + nx nu + nu²)), no allocation.
+template <typename Scalar>
+void linear_mpc_reference_terms(const LinearMpcShape& shape, const LinearMpcData<Scalar>& p,
+                                ConstMatrixMap<Scalar> x_ref, ConstMatrixMap<Scalar> u_ref,
+                                VectorMap<Scalar> g_ref, VectorMap<Scalar> l0, VectorMap<Scalar> u0,
+                                MatrixMap<Scalar> hold, MatrixMap<Scalar> work) {
+  const Index nx = shape.nx, nu = shape.nu, N = shape.horizon;
+  auto lambda = work.col(0);
+  auto next = work.col(1);
+  view_product<Scalar>(strided_view(p.Qf), false, strided_view(x_ref.col(N)), false,
+                       writable_strided_view(lambda));
+  for (Index k = N - 1; k >= 0; --k) {
+    auto stage = g_ref.segment(k * nu, nu);
+    view_product<Scalar>(strided_view(p.B), true, strided_view(lambda), false,
+                         writable_strided_view(stage), Scalar(-2));
+    view_product<Scalar>(strided_view(p.R), false, strided_view(u_ref.col(k)), false,
+                         writable_strided_view(stage), Scalar(-2), Scalar(1));
+    view_product<Scalar>(strided_view(p.A), true, strided_view(lambda), false,
+                         writable_strided_view(next));
+    view_product<Scalar>(strided_view(p.Q), false, strided_view(x_ref.col(k)), false,
+                         writable_strided_view(lambda));
+    lambda += next;
+  }
+  g_ref.tail(g_ref.size() - N * nu).setZero();
+  const Index box = shape.rows() - nx;
+  for (Index i = 0; i < nx; ++i) {  // ‖x_N − x_ref,N‖∞ ≤ r_N
+    l0(box + i) = x_ref(i, N) - p.terminal_radius;
+    u0(box + i) = x_ref(i, N) + p.terminal_radius;
+  }
+  for (Index k = 0; k < N; ++k)
+    for (Index i = 0; i < nu; ++i)
+      hold(i, k) = std::min(std::max(u_ref(i, k), p.u_min(i)), p.u_max(i));
 }
 
 /// Condenses the problem (eq. 3.55) into H, C and the views of `qp`. Allocates (it runs once,

@@ -5,6 +5,7 @@
 /// its `solve` returns.
 
 #include <ctrl/core/status.hpp>
+#include <ctrl/core/storage.hpp>
 #include <ctrl/core/types.hpp>
 
 namespace ctrl {
@@ -16,13 +17,18 @@ enum class MpcStart {
   Shifted,  ///< The previous working set moved one stage earlier (stage k+1 → k).
 };
 
-/// Plan of one MPC step over a horizon of N stages.
+/// Plan of one MPC step over a horizon of N stages (any size may be `Dynamic`; the controller
+/// sizes the plan at its setup).
 template <typename Scalar, int Nx, int Nu, int N>
 struct MpcPlan {
+  /// The matrix of the predicted inputs.
+  using InputMatrix = StorageMatrix<Scalar, Nu, N>;
+  /// The matrix of the predicted states.
+  using StateMatrix = StorageMatrix<Scalar, Nx, size_sum(N, 1)>;
   /// Predicted inputs u_0 … u_{N−1}, one per column.
-  Matrix<Scalar, Nu, N> inputs = Matrix<Scalar, Nu, N>::Zero();
+  InputMatrix inputs = zero<InputMatrix>();
   /// Predicted states x_0 … x_N, one per column (x_0 the measured state).
-  Matrix<Scalar, Nx, N + 1> states = Matrix<Scalar, Nx, N + 1>::Zero();
+  StateMatrix states = zero<StateMatrix>();
   /// Cost of the plan in the ½-weighted convention, without any slack penalty: half of the
   /// book's eq. 3.57 for `LinearMpc`, half of eq. 3.61 for `DeltaUMpc`.
   Scalar cost = Scalar(0);
@@ -32,8 +38,17 @@ struct MpcPlan {
   /// input repeated; before any plan, the controller's documented hold input).
   bool fallback = false;
 
-  /// The input to apply now.
-  Vector<Scalar, Nu> u0() const { return inputs.col(0); }
+  /// The input to apply now (a view of the first column of `inputs`, so reading it allocates
+  /// nothing with run-time sizes either).
+  typename InputMatrix::ConstColXpr u0() const { return inputs.col(0); }
+
+ private:
+  // Zeros for a fixed-size matrix, empty for a run-time sized one.
+  template <class M>
+  static M zero() {
+    return M::Zero(M::RowsAtCompileTime == Dynamic ? 0 : M::RowsAtCompileTime,
+                   M::ColsAtCompileTime == Dynamic ? 0 : M::ColsAtCompileTime);
+  }
 };
 
 namespace detail {
@@ -50,20 +65,33 @@ void shift_stage_block(WorkingSet& ws, Index first, Index per_stage, Index stage
 
 /// The inputs of the fall-back plan of `LinearMpc` and `DeltaUMpc` after a failed step: the
 /// previous plan shifted by one stage (its last input repeated) when there is one, otherwise
-/// `hold` at every stage; marks the plan as a fall-back with the QP's `iterations`. The caller
-/// then re-predicts the states and the cost.
-template <class Plan, class Input>
-void fall_back_inputs(Plan& plan, bool has_plan, const Input& hold, Index iterations) {
+/// `hold`, an expression with one input per stage; marks the plan as a fall-back with the QP's
+/// `iterations`. The caller then re-predicts the states and the cost.
+template <class Plan, class Hold>
+void fall_back_inputs(Plan& plan, bool has_plan, const Hold& hold, Index iterations) {
   const Index stages = plan.inputs.cols();
   if (has_plan) {
     for (Index k = 0; k + 1 < stages; ++k)
       plan.inputs.col(k) = plan.inputs.col(k + 1);
   } else {
-    for (Index k = 0; k < stages; ++k)
-      plan.inputs.col(k) = hold;
+    plan.inputs = hold;
   }
   plan.iterations = iterations;
   plan.fallback = true;
+}
+
+/// Writes a reference into `stages` (one column per stage): a single column `r` is copied to
+/// every stage, a matrix with as many columns as `stages` is copied as it is (the caller has
+/// checked the sizes).
+template <class Stages, class D>
+void assign_stages(Stages& stages, const Eigen::MatrixBase<D>& r) {
+  if constexpr (D::ColsAtCompileTime == 1) {
+    stages.colwise() = r.col(0);
+  } else if (r.cols() == 1) {
+    stages.colwise() = r.col(0);
+  } else {
+    stages = r;
+  }
 }
 
 }  // namespace detail

@@ -23,6 +23,7 @@
 
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
+#include "ctrl/core/storage.hpp"
 #include "ctrl/core/tolerance.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/cholesky.hpp"
@@ -61,25 +62,27 @@ struct QpOptions {
 /// Dual active-set QP solver that keeps the factorization of H and its working set between
 /// solves, for repeated problems with the same H and C and changing g and bounds (LTI MPC).
 ///
-/// Sizes: Nz variables and Nc general rows, fixed (the default use) or `Dynamic`. With fixed
-/// sizes, `solve` allocates nothing on the heap. `setup` must succeed before `solve`. Every
-/// matrix and vector argument may be an Eigen expression.
+/// Sizes: Nz variables and Nc general rows, fixed (the default use) or `Dynamic`. Members too
+/// big for Eigen's fixed-size limit live on the heap (`StorageMatrix`), sized by `setup`;
+/// `solve` allocates nothing (with run-time sizes too, when its arguments are of the solver's
+/// vector types). `setup` must succeed before `solve`. Every matrix and vector argument may be
+/// an Eigen expression.
 template <typename Scalar, int Nz, int Nc>
 class DenseQpSolver {
  public:
   /// Number of constraints: Nc general rows followed by Nz simple bounds.
   static constexpr int Nt = size_sum(Nz, Nc);
   /// A vector of the variables z (and of the bound multipliers w).
-  using PrimalVector = Vector<Scalar, Nz>;
+  using PrimalVector = StorageVector<Scalar, Nz>;
   /// A vector with one entry per row of C (bounds l, u, multipliers y).
-  using ConstraintVector = Vector<Scalar, Nc>;
+  using ConstraintVector = StorageVector<Scalar, Nc>;
   /// The Hessian H, Nz by Nz.
-  using HessianMatrix = SquareMatrix<Scalar, Nz>;
+  using HessianMatrix = StorageMatrix<Scalar, Nz, Nz>;
   /// The constraint matrix C, Nc by Nz.
-  using ConstraintMatrix = Matrix<Scalar, Nc, Nz>;
+  using ConstraintMatrix = StorageMatrix<Scalar, Nc, Nz>;
   /// State of every constraint: entry i < nc is row i of C, entry nc + j is the bound on z_j;
   /// −1 active at its lower bound, +1 active at its upper bound, 0 inactive.
-  using WorkingSet = Eigen::Matrix<int, Nt, 1>;
+  using WorkingSet = StorageVector<int, Nt>;
 
   /// Factors H (once) and stores C. Fails with `InvalidInput` for non-finite data, a wrong
   /// size (the message names the argument) or an asymmetric H, and `NotConvex` when H is not
@@ -565,10 +568,10 @@ class DenseQpSolver {
   Index n_ = Nz == Dynamic ? 0 : Nz, m_ = Nc == Dynamic ? 0 : Nc;
   QpOptions<Scalar> options_{};
   HessianMatrix j0_, j_, r_mat_, upper_;
-  Matrix<Scalar, Nc, Nz> c_;
+  ConstraintMatrix c_;
   ConstraintVector row_norm_, cz_;
-  Eigen::Matrix<Index, Nz, 1> active_id_;
-  Eigen::Matrix<int, Nz, 1> active_side_;
+  StorageVector<Index, Nz> active_id_;
+  StorageVector<int, Nz> active_side_;
   PrimalVector mult_, d_, r_, step_, v_, z_, w_, cert_w_;
   ConstraintVector y_, cert_y_;
   WorkingSet state_, target_;
