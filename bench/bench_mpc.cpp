@@ -4,20 +4,41 @@
 // iteration runs the whole closed loop and times every step; the counters report the median
 // step time (µs) and the mean QP iterations per step for cold, warm and shifted starts. The same
 // QPs through cvxopt: bench/mpc_cvxopt_peer.py.
+//
+// Larger problems, each on one controller type with a run-time horizon (so the sweep adds two
+// LinearMpc instantiations to the program, not seven):
+// - mpc_dynamic_horizon/…: the same double integrator on one LinearMpc<double, 2, 1, Dynamic>
+//   at N = 10, 20, 50, 100, 200; at N = 10, 20, 50 it is the fixed-horizon rows' problem, so
+//   the two show what a run-time horizon costs.
+// - mpc_quadrotor/…: a 12-state, 4-input quadrotor about hover (the problem of
+//   tests/data/make_mpc_large_reference.py: Crazyflie-class constants, inputs the motor thrusts
+//   as fractions of hover thrust minus one, zero-order hold at dt = 0.02 s, Q = diag(10 × 3,
+//   1 × 6, 0.1 × 3), R = 0.1 I, Qf = P of the DARE, |u_i| ≤ 0.5, |x_i| ≤ 5, x0 a 1.5 m position
+//   offset with 0.3 rad roll and −0.2 rad pitch) on one LinearMpc<double, 12, 4, Dynamic>, at
+//   N = 10 and 50, 50 closed-loop steps.
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <ctrl/linalg/cholesky.hpp>
+#include <ctrl/linalg/dense_map.hpp>
+#include <ctrl/linalg/products.hpp>
 #include <ctrl/lqr/are.hpp>
 #include <ctrl/mpc/linear_mpc.hpp>
+#include <string>
 #include <vector>
 
 namespace {
 
-template <int N>
-typename ctrl::LinearMpc<double, 2, 1, N>::Problem problem(bool hard) {
-  typename ctrl::LinearMpc<double, 2, 1, N>::Problem p;
+using DynamicHorizonMpc = ctrl::LinearMpc<double, 2, 1, ctrl::Dynamic>;
+using QuadrotorMpc = ctrl::LinearMpc<double, 12, 4, ctrl::Dynamic>;
+
+// The double integrator for a controller of type Mpc (a fixed N, or `Dynamic` with `horizon`).
+template <class Mpc>
+typename Mpc::Problem double_integrator(ctrl::Index horizon, bool hard) {
+  typename Mpc::Problem p(2, 1, horizon);
   p.A << 1, 0.1, 0, 1;
   p.B << 0.005, 0.1;
   p.Q.setIdentity();
@@ -31,9 +52,91 @@ typename ctrl::LinearMpc<double, 2, 1, N>::Problem problem(bool hard) {
 }
 
 template <int N>
-void closed_loop(benchmark::State& state, bool hard, ctrl::MpcStart start) {
-  using Mpc = ctrl::LinearMpc<double, 2, 1, N>;
-  const typename Mpc::Problem p = problem<N>(hard);
+typename ctrl::LinearMpc<double, 2, 1, N>::Problem problem(bool hard) {
+  return double_integrator<ctrl::LinearMpc<double, 2, 1, N>>(N, hard);
+}
+
+// op(a)·b by ctrl's run-time sized product, which LinearMpc's condensing compiles anyway: the
+// quadrotor's data below is set up with it rather than with Eigen products or
+// ctrl::discretize_zoh and ctrl::dare at 12 × 4, each of which would add hundreds of MB to this
+// file's compile for problem data.
+Eigen::MatrixXd product(const Eigen::MatrixXd& a, bool transpose_a, const Eigen::MatrixXd& b) {
+  Eigen::MatrixXd c(transpose_a ? a.cols() : a.rows(), b.cols());
+  ctrl::view_product<double>(ctrl::strided_view(a), transpose_a, ctrl::strided_view(b), false,
+                             ctrl::writable_strided_view(c));
+  return c;
+}
+
+// The quadrotor about hover with a horizon of `horizon` stages (see the file comment; the
+// motor layout and signs are those of make_mpc_large_reference.py, whose A, B and Qf these
+// match to rounding).
+QuadrotorMpc::Problem quadrotor(ctrl::Index horizon) {
+  using Eigen::MatrixXd;
+  const double mass = 0.027, arm = 0.046, g = 9.81, yaw_coefficient = 0.006, dt = 0.02;
+  const double inertia[3] = {1.66e-5, 1.66e-5, 2.93e-5};
+  const double f_hover = mass * g / 4, a = arm / std::sqrt(2.0);
+  const double s_x[4] = {1, -1, -1, 1}, s_y[4] = {-1, -1, 1, 1}, s_z[4] = {-1, 1, -1, 1};
+  // M = [[Ac, Bc], [0, 0]] dt of the continuous linearization at hover.
+  MatrixXd M = MatrixXd::Zero(16, 16);
+  for (int i = 0; i < 3; ++i) {
+    M(i, 6 + i) = dt;      // position' = velocity
+    M(3 + i, 9 + i) = dt;  // angles' = body rates
+  }
+  M(6, 4) = g * dt;   // vx' = g pitch
+  M(7, 3) = -g * dt;  // vy' = −g roll
+  for (int j = 0; j < 4; ++j) {
+    M(8, 12 + j) = f_hover / mass * dt;                     // vz' = (f_hover / m) Σ u_j
+    M(9, 12 + j) = f_hover * a * s_y[j] / inertia[0] * dt;  // body torques / inertia
+    M(10, 12 + j) = -f_hover * a * s_x[j] / inertia[1] * dt;
+    M(11, 12 + j) = f_hover * yaw_coefficient * s_z[j] / inertia[2] * dt;
+  }
+  // Zero-order hold: exp(M) = [[A, B], [0, I]], summed as its power series, which ends: the
+  // inputs drive the body rates and vz, the rates the angles, the angles vx and vy, the
+  // velocities the positions, so M is nilpotent (M⁵ = 0) and the sum is exact.
+  MatrixXd E = MatrixXd::Identity(16, 16), term = E;
+  for (int k = 1; k <= 16 && !term.isZero(0.0); ++k) {
+    term = product(term, false, M) / k;
+    E += term;
+  }
+  QuadrotorMpc::Problem p(12, 4, horizon);
+  p.A = E.topLeftCorner(12, 12);
+  p.B = E.topRightCorner(12, 4);
+  p.Q.setZero();
+  p.Q.diagonal() << 10, 10, 10, 1, 1, 1, 1, 1, 1, 0.1, 0.1, 0.1;
+  p.R = 0.1 * Eigen::Matrix4d::Identity();
+  // Qf: P of eq. 3.22, the fixed point of the Riccati recursion (eq. 3.19) iterated from Q
+  // (about 250 steps here, the closed loop's spectral radius being 0.94), symmetrized at every
+  // step: the open loop's unstable modes would otherwise grow its rounding's skew part.
+  const MatrixXd A = p.A, B = p.B, Q = p.Q, R = p.R;
+  MatrixXd P = Q;
+  for (int i = 0; i < 10000; ++i) {
+    const MatrixXd PA = product(P, false, A), BtPA = product(B, true, PA);
+    MatrixXd S = R + product(B, true, product(P, false, B)), gain = BtPA;
+    if (!ctrl::cholesky_in_place(S)) break;  // not reached: R + BᵀPB ≻ 0
+    ctrl::cholesky_solve_in_place(S, gain);  // (R + BᵀPB)⁻¹BᵀPA
+    MatrixXd next = Q + product(A, true, PA) - product(BtPA, true, gain);
+    next = (0.5 * (next + next.transpose())).eval();
+    const bool done = (next - P).norm() <= 1e-14 * next.norm();
+    P = next;
+    if (done) break;
+  }
+  p.Qf = P;
+  p.u_min.setConstant(-0.5);
+  p.u_max.setConstant(0.5);
+  p.x_min.setConstant(-5);
+  p.x_max.setConstant(5);
+  return p;
+}
+
+QuadrotorMpc::StateVector quadrotor_start() {
+  QuadrotorMpc::StateVector x = QuadrotorMpc::StateVector::Zero();
+  x.head<6>() << 1, -1, 0.5, 0.3, -0.2, 0;
+  return x;
+}
+
+template <class Mpc>
+void closed_loop(benchmark::State& state, const typename Mpc::Problem& p,
+                 const typename Mpc::StateVector& x0, ctrl::MpcStart start) {
   Mpc mpc;
   if (!mpc.setup(p).ok()) {
     state.SkipWithError("setup failed");
@@ -48,7 +151,7 @@ void closed_loop(benchmark::State& state, bool hard, ctrl::MpcStart start) {
     // A fresh controller state for every closed loop: the first step starts cold.
     if (!mpc.setup(p).ok()) state.SkipWithError("setup failed");
     state.ResumeTiming();
-    Eigen::Vector2d x(4.0, 0.0);
+    typename Mpc::StateVector x = x0;
     for (int t = 0; t < 50; ++t) {
       const auto t0 = std::chrono::steady_clock::now();
       const ctrl::Outcome step = mpc.solve(x);
@@ -80,7 +183,33 @@ void register_all() {
                                std::to_string(N) + "/" + names[s];
       const ctrl::MpcStart start = starts[s];
       benchmark::RegisterBenchmark(name.c_str(), [hard, start](benchmark::State& st) {
-        closed_loop<N>(st, hard, start);
+        closed_loop<ctrl::LinearMpc<double, 2, 1, N>>(st, problem<N>(hard),
+                                                      Eigen::Vector2d(4.0, 0.0), start);
+      })->Unit(benchmark::kMicrosecond);
+    }
+}
+
+void register_large() {
+  const char* names[] = {"cold", "warm", "shifted"};
+  const ctrl::MpcStart starts[] = {ctrl::MpcStart::Cold, ctrl::MpcStart::Warm,
+                                   ctrl::MpcStart::Shifted};
+  for (const bool hard : {false, true})
+    for (const int n : {10, 20, 50, 100, 200})
+      for (int s = 0; s < 3; ++s) {
+        const std::string name = std::string("mpc_dynamic_horizon/") + (hard ? "hard" : "easy") +
+                                 "/N" + std::to_string(n) + "/" + names[s];
+        const ctrl::MpcStart start = starts[s];
+        benchmark::RegisterBenchmark(name.c_str(), [hard, n, start](benchmark::State& st) {
+          closed_loop<DynamicHorizonMpc>(st, double_integrator<DynamicHorizonMpc>(n, hard),
+                                         Eigen::Vector2d(4.0, 0.0), start);
+        })->Unit(benchmark::kMicrosecond);
+      }
+  for (const int n : {10, 50})
+    for (int s = 0; s < 3; ++s) {
+      const std::string name = "mpc_quadrotor/N" + std::to_string(n) + "/" + names[s];
+      const ctrl::MpcStart start = starts[s];
+      benchmark::RegisterBenchmark(name.c_str(), [n, start](benchmark::State& st) {
+        closed_loop<QuadrotorMpc>(st, quadrotor(n), quadrotor_start(), start);
       })->Unit(benchmark::kMicrosecond);
     }
 }
@@ -91,6 +220,7 @@ int main(int argc, char** argv) {
   register_all<10>();
   register_all<20>();
   register_all<50>();
+  register_large();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
@@ -28,6 +29,7 @@
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/cholesky.hpp"
 #include "ctrl/linalg/definiteness.hpp"
+#include "ctrl/linalg/dense_map.hpp"
 #include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/qp/arguments.hpp"
 
@@ -88,7 +90,9 @@ class DenseQpSolver {
   /// size (the message names the argument) or an asymmetric H, and `NotConvex` when H is not
   /// positive definite relative to its scale (`is_positive_definite`) or is numerically
   /// singular: a Cholesky pivot below the smallest normal number (a denormal H), or an inverse
-  /// factor that overflows.
+  /// factor that overflows. The first setup allocates the workspace of the definiteness
+  /// certificate; a later one with the same sizes, with H and C plain matrices (not
+  /// expressions), allocates nothing, so a time-varying problem can be set up at every step.
   template <class DH, class DC>
   Outcome setup(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DC>& C) {
     ready_ = false;
@@ -98,9 +102,15 @@ class DenseQpSolver {
     if (C.cols() != H.rows())
       return {Status::InvalidInput, "C must have nz columns (as many as H)"};
     if (Nc != Dynamic && C.rows() != Nc) return {Status::InvalidInput, "C must have Nc rows"};
-    // The checks and the factorization run on run-time sized copies: setup may allocate, and
-    // the code is shared by every fixed size.
-    return setup_copies(DynMatrix(H), DynMatrix(C));
+    // The checks and the factorization run on run-time sized views (code shared by every
+    // size): plain matrices are read in place, other expressions are evaluated into copies.
+    if constexpr (is_plain<DH> && is_plain<DC>) {
+      return setup_views({H.derived().data(), H.rows(), H.cols()},
+                         {C.derived().data(), C.rows(), C.cols()});
+    } else {
+      const DynMatrix h_copy = H, c_copy = C;
+      return setup_views(const_view(h_copy), const_view(c_copy));
+    }
   }
 
   /// Solves the QP for this g and these bounds. `QpStart::Warm` starts from the last working
@@ -189,28 +199,38 @@ class DenseQpSolver {
     return {v.data(), v.size()};
   }
 
-  Outcome setup_copies(const DynMatrix& h_copy, const DynMatrix& C) {
-    if (!all_finite(h_copy, C)) return {Status::InvalidInput, "H or C is not finite"};
-    if (!is_symmetric(h_copy)) return {Status::InvalidInput, "H is not symmetric"};
-    if (!is_positive_definite(h_copy)) return {Status::NotConvex, "H is not positive definite"};
-    const Index n = h_copy.rows(), m = C.rows();
+  // Matrices read in place by `setup`: column-major storage (or a single row) with direct
+  // access and no gaps between columns.
+  template <class D>
+  static constexpr bool is_plain = std::is_base_of_v<Eigen::PlainObjectBase<D>, D> &&
+                                   (!D::IsRowMajor || D::RowsAtCompileTime == 1);
+
+  Outcome setup_views(ConstMatrixMap<Scalar> h, ConstMatrixMap<Scalar> C) {
+    if (!all_finite(h, C)) return {Status::InvalidInput, "H or C is not finite"};
+    if (!is_symmetric(h)) return {Status::InvalidInput, "H is not symmetric"};
+    const Index n = h.rows(), m = C.rows();
+    setup_work_.resize(2 * n * n + 2 * n);  // no allocation when the size is unchanged
+    if (!detail::definite_view<Scalar>(h, default_check_tolerance<Scalar>(), true,
+                                       {setup_work_.data(), setup_work_.size()}))
+      return {Status::NotConvex, "H is not positive definite"};
     resize(n, m);
-    DynMatrix factor = h_copy;
+    auto factor = mat(r_mat_);  // free until the first solve
+    factor = h;
     if (!cholesky_in_place(factor)) return {Status::NotConvex, "H is not positive definite"};
     // A pivot below the smallest normal number (a denormal H) leaves L⁻¹ without accuracy and
     // its products overflow: such an H is numerically singular, whatever its relative test says.
     for (Index j = 0; j < n; ++j)
       if (!(factor(j, j) * factor(j, j) >= std::numeric_limits<Scalar>::min()))
         return {Status::NotConvex, "H is numerically singular (a Cholesky pivot underflows)"};
-    DynMatrix j0 = DynMatrix::Identity(n, n);
+    auto j0 = mat(j0_);
+    j0.setIdentity();
     lower_transpose_solve_in_place(factor, j0);  // J0 = L⁻ᵀ, so J0ᵀ H J0 = I
     if (!all_finite(j0))
       return {Status::NotConvex, "H is numerically singular (its inverse factor overflows)"};
-    j0_ = j0;
     for (Index j = 0; j < n; ++j)  // U = Lᵀ
       for (Index i = 0; i < n; ++i)
         upper_(i, j) = i <= j ? factor(j, i) : Scalar(0);
-    c_ = C;
+    mat(c_) = C;
     for (Index i = 0; i < m; ++i) {  // stableNorm: a row of 1e200 has norm 1e200, not +∞
       const Scalar norm = mat(c_).row(i).stableNorm();
       row_norm_(i) = norm > Scalar(0) ? norm : Scalar(1);
@@ -570,6 +590,7 @@ class DenseQpSolver {
   HessianMatrix j0_, j_, r_mat_, upper_;
   ConstraintMatrix c_;
   ConstraintVector row_norm_, cz_;
+  Vector<Scalar, Dynamic> setup_work_;  // the definiteness certificate's workspace
   StorageVector<Index, Nz> active_id_;
   StorageVector<int, Nz> active_side_;
   PrimalVector mult_, d_, r_, step_, v_, z_, w_, cert_w_;
