@@ -8,8 +8,11 @@
 // Larger problems, each on one controller type with a run-time horizon (so the sweep adds two
 // LinearMpc instantiations to the program, not seven):
 // - mpc_dynamic_horizon/…: the same double integrator on one LinearMpc<double, 2, 1, Dynamic>
-//   at N = 10, 20, 50, 100, 200; at N = 10, 20, 50 it is the fixed-horizon rows' problem, so
-//   the two show what a run-time horizon costs.
+//   at N = 10, 20, 50, 100, 200, 400, 800; at N = 10, 20, 50 it is the fixed-horizon rows'
+//   problem, so the two show what a run-time horizon costs.
+// - mpc_riccati/… and mpc_riccati_quadrotor/…: the same problems on RiccatiMpc<double, 2, 1,
+//   Dynamic> and RiccatiMpc<double, 12, 4, Dynamic> (interior point on the Riccati recursion,
+//   O(N) per iteration), for the crossover with the dense QP.
 // - mpc_quadrotor/…: a 12-state, 4-input quadrotor about hover (the problem of
 //   tests/data/make_mpc_large_reference.py: Crazyflie-class constants, inputs the motor thrusts
 //   as fractions of hover thrust minus one, zero-order hold at dt = 0.02 s, Q = diag(10 × 3,
@@ -27,13 +30,17 @@
 #include <ctrl/linalg/products.hpp>
 #include <ctrl/lqr/are.hpp>
 #include <ctrl/mpc/linear_mpc.hpp>
+#include <ctrl/mpc/riccati_mpc.hpp>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace {
 
 using DynamicHorizonMpc = ctrl::LinearMpc<double, 2, 1, ctrl::Dynamic>;
 using QuadrotorMpc = ctrl::LinearMpc<double, 12, 4, ctrl::Dynamic>;
+using RiccatiHorizonMpc = ctrl::RiccatiMpc<double, 2, 1, ctrl::Dynamic>;
+using RiccatiQuadrotorMpc = ctrl::RiccatiMpc<double, 12, 4, ctrl::Dynamic>;
 
 // The double integrator for a controller of type Mpc (a fixed N, or `Dynamic` with `horizon`).
 template <class Mpc>
@@ -142,7 +149,9 @@ void closed_loop(benchmark::State& state, const typename Mpc::Problem& p,
     state.SkipWithError("setup failed");
     return;
   }
-  mpc.set_start(start);
+  if constexpr (!std::is_same_v<Mpc, RiccatiHorizonMpc> &&
+                !std::is_same_v<Mpc, RiccatiQuadrotorMpc>)
+    mpc.set_start(start);
   std::vector<double> step_seconds;
   step_seconds.reserve(50 * 1000);
   long iterations = 0, steps = 0;
@@ -194,7 +203,7 @@ void register_large() {
   const ctrl::MpcStart starts[] = {ctrl::MpcStart::Cold, ctrl::MpcStart::Warm,
                                    ctrl::MpcStart::Shifted};
   for (const bool hard : {false, true})
-    for (const int n : {10, 20, 50, 100, 200})
+    for (const int n : {10, 20, 50, 100, 200, 400, 800}) {
       for (int s = 0; s < 3; ++s) {
         const std::string name = std::string("mpc_dynamic_horizon/") + (hard ? "hard" : "easy") +
                                  "/N" + std::to_string(n) + "/" + names[s];
@@ -204,7 +213,15 @@ void register_large() {
                                          Eigen::Vector2d(4.0, 0.0), start);
         })->Unit(benchmark::kMicrosecond);
       }
-  for (const int n : {10, 50})
+      // The interior point on the Riccati recursion (always a fresh start).
+      const std::string name = std::string("mpc_riccati/") + (hard ? "hard" : "easy") + "/N" +
+                               std::to_string(n) + "/cold";
+      benchmark::RegisterBenchmark(name.c_str(), [hard, n](benchmark::State& st) {
+        closed_loop<RiccatiHorizonMpc>(st, double_integrator<DynamicHorizonMpc>(n, hard),
+                                       Eigen::Vector2d(4.0, 0.0), ctrl::MpcStart::Cold);
+      })->Unit(benchmark::kMicrosecond);
+    }
+  for (const int n : {10, 50}) {
     for (int s = 0; s < 3; ++s) {
       const std::string name = "mpc_quadrotor/N" + std::to_string(n) + "/" + names[s];
       const ctrl::MpcStart start = starts[s];
@@ -212,6 +229,11 @@ void register_large() {
         closed_loop<QuadrotorMpc>(st, quadrotor(n), quadrotor_start(), start);
       })->Unit(benchmark::kMicrosecond);
     }
+    const std::string name = "mpc_riccati_quadrotor/N" + std::to_string(n) + "/cold";
+    benchmark::RegisterBenchmark(name.c_str(), [n](benchmark::State& st) {
+      closed_loop<RiccatiQuadrotorMpc>(st, quadrotor(n), quadrotor_start(), ctrl::MpcStart::Cold);
+    })->Unit(benchmark::kMicrosecond);
+  }
 }
 
 }  // namespace

@@ -48,6 +48,24 @@ TEST_CASE("cholesky_in_place rejects indefinite and numerically singular matrice
   CHECK(ctrl::cholesky_in_place(empty));
 }
 
+TEST_CASE("a pivot floor relative to the diagonal accepts a badly scaled definite matrix",
+          "[linalg]") {
+  // D A D with A = [[1, 0.5], [0.5, 1]] (definite, condition 3) and D = diag(1e8, 1): the global
+  // floor 2ε·1e16 is above the second pivot 0.75, the diagonal floor 2ε·1 is not.
+  Mat<2, 2> a;
+  a << 1e16, 0.5e8, 0.5e8, 1;
+  Mat<2, 2> global = a, diagonal = a;
+  CHECK_FALSE(ctrl::cholesky_in_place(global));
+  REQUIRE(ctrl::cholesky_in_place(diagonal, ctrl::PivotFloor::Diagonal));
+  const Mat<2, 2> L = diagonal.triangularView<Eigen::Lower>();
+  CHECK((L * L.transpose() - a).norm() <= 1e-15 * a.norm());
+  CHECK(L(1, 1) == Approx(std::sqrt(0.75)).epsilon(1e-14));
+  // An indefinite matrix is still rejected, at any scaling.
+  Mat<2, 2> indefinite;
+  indefinite << 1e16, 2e8, 2e8, 1;
+  CHECK_FALSE(ctrl::cholesky_in_place(indefinite, ctrl::PivotFloor::Diagonal));
+}
+
 TEST_CASE("lu_in_place factors PA = LU and solves with A and Aᵀ", "[linalg]") {
   std::mt19937 rng(2);
   for (int trial = 0; trial < 20; ++trial) {

@@ -28,12 +28,24 @@ constexpr bool fits_inline(int rows, int cols) {
 #endif
 }
 
-/// A Rows × Cols member matrix: `Matrix<Scalar, Rows, Cols>` when it fits inline, run-time
-/// sized otherwise (a vector stays a vector; the owner sizes it at setup).
+namespace detail {
+/// The compile-time rows (`rows_dimension`) or columns of a `StorageMatrix`: both as given when
+/// the matrix fits inline or already has a run-time size (a run-time column count with a fixed
+/// row count keeps the rows fixed, so a column of it is a fixed-size vector); otherwise the
+/// larger one becomes run-time, which puts the storage on the heap.
+constexpr int storage_dimension(bool fits, int own, int other, bool rows_dimension) {
+  if (fits || own == Dynamic || other == Dynamic) return own;
+  return own < other || (own == other && rows_dimension) ? own : Dynamic;
+}
+}  // namespace detail
+
+/// A Rows × Cols member matrix: `Matrix<Scalar, Rows, Cols>` when it fits inline, with its
+/// larger dimension run-time sized otherwise (on the heap; the owner sizes it at setup).
 template <typename Scalar, int Rows, int Cols>
 using StorageMatrix =
-    Eigen::Matrix<Scalar, fits_inline<Scalar>(Rows, Cols) || Rows == 1 ? Rows : Dynamic,
-                  fits_inline<Scalar>(Rows, Cols) || Cols == 1 ? Cols : Dynamic>;
+    Eigen::Matrix<Scalar,
+                  detail::storage_dimension(fits_inline<Scalar>(Rows, Cols), Rows, Cols, true),
+                  detail::storage_dimension(fits_inline<Scalar>(Rows, Cols), Cols, Rows, false)>;
 
 /// A member column vector of Rows entries, inline or on the heap as `StorageMatrix` says.
 template <typename Scalar, int Rows>

@@ -9,7 +9,9 @@
 /// Definiteness policy of every solver in ctrl: a matrix is numerically positive definite when
 /// the factorization completes with every pivot (the square of a diagonal entry of L) above
 /// n·ε·max|a_ij|. Below that floor a pivot is rounding noise, so a numerically singular matrix
-/// is not taken for a definite one.
+/// is not taken for a definite one. The one exception is the interior point of `RiccatiMpc`,
+/// whose barrier Hessians have diagonals spanning many orders of magnitude by construction: it
+/// measures each pivot against its own diagonal entry (`PivotFloor::Diagonal`).
 
 #include <cmath>
 #include <limits>
@@ -19,26 +21,38 @@
 
 namespace ctrl {
 
+/// What a Cholesky pivot is compared with.
+enum class PivotFloor {
+  /// n·ε times the largest entry of A (the file comment's test).
+  Scale,
+  /// n·ε times the pivot's own diagonal entry of A: invariant under a diagonal scaling of A, for
+  /// matrices whose diagonal spans many orders of magnitude by construction (the barrier
+  /// Hessians of an interior-point method).
+  Diagonal,
+};
+
 /// Overwrites the lower triangle of `a` with the Cholesky factor L of A = LLᵀ, reading only the
 /// lower triangle of A (the strictly upper triangle is left as it was). False, with `a` partly
-/// overwritten, when A is not numerically positive definite (see the file comment) or has a
-/// non-finite entry. An empty matrix factors.
+/// overwritten, when A is not numerically positive definite (a pivot at or below the floor
+/// `floor` says) or has a non-finite entry. An empty matrix factors.
 template <class M>
-bool cholesky_in_place(M&& a) {
+bool cholesky_in_place(M&& a, PivotFloor floor = PivotFloor::Scale) {
   using Scalar = typename std::decay_t<M>::Scalar;
   using std::abs;
   using std::sqrt;
   const Index n = a.rows();
   Scalar scale = Scalar(0);
-  for (Index j = 0; j < n; ++j)
-    for (Index i = j; i < n; ++i)
-      scale = abs(a(i, j)) > scale ? abs(a(i, j)) : scale;
-  const Scalar floor = Scalar(n) * std::numeric_limits<Scalar>::epsilon() * scale;
+  if (floor == PivotFloor::Scale)
+    for (Index j = 0; j < n; ++j)
+      for (Index i = j; i < n; ++i)
+        scale = abs(a(i, j)) > scale ? abs(a(i, j)) : scale;
+  const Scalar relative = Scalar(n) * std::numeric_limits<Scalar>::epsilon();
   for (Index k = 0; k < n; ++k) {
     Scalar pivot = a(k, k);
+    const Scalar least = relative * (floor == PivotFloor::Scale ? scale : abs(a(k, k)));
     for (Index j = 0; j < k; ++j)
       pivot -= a(k, j) * a(k, j);
-    if (!(pivot > floor) || !(pivot < std::numeric_limits<Scalar>::infinity())) return false;
+    if (!(pivot > least) || !(pivot < std::numeric_limits<Scalar>::infinity())) return false;
     const Scalar d = sqrt(pivot);
     a(k, k) = d;
     for (Index i = k + 1; i < n; ++i) {
