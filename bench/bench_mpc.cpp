@@ -10,15 +10,17 @@
 // - mpc_dynamic_horizon/…: the same double integrator on one LinearMpc<double, 2, 1, Dynamic>
 //   at N = 10, 20, 50, 100, 200, 400, 800; at N = 10, 20, 50 it is the fixed-horizon rows'
 //   problem, so the two show what a run-time horizon costs.
-// - mpc_riccati/… and mpc_riccati_quadrotor/…: the same problems on RiccatiMpc<double, 2, 1,
-//   Dynamic> and RiccatiMpc<double, 12, 4, Dynamic> (interior point on the Riccati recursion,
-//   O(N) per iteration), for the crossover with the dense QP.
+// - mpc_riccati/…, mpc_riccati_quadrotor/… and mpc_riccati_two_mass/…: the same problems on
+//   RiccatiMpc (interior point on the Riccati recursion, O(N) per iteration), for the crossover
+//   with the dense QP.
 // - mpc_quadrotor/…: a 12-state, 4-input quadrotor about hover (the problem of
 //   tests/data/make_mpc_large_reference.py: Crazyflie-class constants, inputs the motor thrusts
 //   as fractions of hover thrust minus one, zero-order hold at dt = 0.02 s, Q = diag(10 × 3,
 //   1 × 6, 0.1 × 3), R = 0.1 I, Qf = P of the DARE, |u_i| ≤ 0.5, |x_i| ≤ 5, x0 a 1.5 m position
 //   offset with 0.3 rad roll and −0.2 rad pitch) on one LinearMpc<double, 12, 4, Dynamic>, at
-//   N = 10 and 50, 50 closed-loop steps.
+//   N = 10, 20, 50, 100, 200, 50 closed-loop steps.
+// - mpc_two_mass/…: two unit masses joined by a spring and a damper, a force on each (4 × 2,
+//   ZOH at dt = 0.1, |u| ≤ 1, |x| ≤ 5), on one LinearMpc<double, 4, 2, Dynamic>, same horizons.
 
 #include <benchmark/benchmark.h>
 
@@ -33,6 +35,7 @@
 #include <ctrl/mpc/riccati_mpc.hpp>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -41,6 +44,8 @@ using DynamicHorizonMpc = ctrl::LinearMpc<double, 2, 1, ctrl::Dynamic>;
 using QuadrotorMpc = ctrl::LinearMpc<double, 12, 4, ctrl::Dynamic>;
 using RiccatiHorizonMpc = ctrl::RiccatiMpc<double, 2, 1, ctrl::Dynamic>;
 using RiccatiQuadrotorMpc = ctrl::RiccatiMpc<double, 12, 4, ctrl::Dynamic>;
+using TwoMassMpc = ctrl::LinearMpc<double, 4, 2, ctrl::Dynamic>;
+using RiccatiTwoMassMpc = ctrl::RiccatiMpc<double, 4, 2, ctrl::Dynamic>;
 
 // The double integrator for a controller of type Mpc (a fixed N, or `Dynamic` with `horizon`).
 template <class Mpc>
@@ -74,47 +79,29 @@ Eigen::MatrixXd product(const Eigen::MatrixXd& a, bool transpose_a, const Eigen:
   return c;
 }
 
-// The quadrotor about hover with a horizon of `horizon` stages (see the file comment; the
-// motor layout and signs are those of make_mpc_large_reference.py, whose A, B and Qf these
-// match to rounding).
-QuadrotorMpc::Problem quadrotor(ctrl::Index horizon) {
+// The zero-order hold [[A, B], [0, I]] = exp([[Ac, Bc], [0, 0]] dt), summed as its power series
+// until a term is below rounding (or ends: the quadrotor's M is nilpotent).
+std::pair<Eigen::MatrixXd, Eigen::MatrixXd> zero_order_hold(const Eigen::MatrixXd& Ac,
+                                                            const Eigen::MatrixXd& Bc, double dt) {
   using Eigen::MatrixXd;
-  const double mass = 0.027, arm = 0.046, g = 9.81, yaw_coefficient = 0.006, dt = 0.02;
-  const double inertia[3] = {1.66e-5, 1.66e-5, 2.93e-5};
-  const double f_hover = mass * g / 4, a = arm / std::sqrt(2.0);
-  const double s_x[4] = {1, -1, -1, 1}, s_y[4] = {-1, -1, 1, 1}, s_z[4] = {-1, 1, -1, 1};
-  // M = [[Ac, Bc], [0, 0]] dt of the continuous linearization at hover.
-  MatrixXd M = MatrixXd::Zero(16, 16);
-  for (int i = 0; i < 3; ++i) {
-    M(i, 6 + i) = dt;      // position' = velocity
-    M(3 + i, 9 + i) = dt;  // angles' = body rates
-  }
-  M(6, 4) = g * dt;   // vx' = g pitch
-  M(7, 3) = -g * dt;  // vy' = −g roll
-  for (int j = 0; j < 4; ++j) {
-    M(8, 12 + j) = f_hover / mass * dt;                     // vz' = (f_hover / m) Σ u_j
-    M(9, 12 + j) = f_hover * a * s_y[j] / inertia[0] * dt;  // body torques / inertia
-    M(10, 12 + j) = -f_hover * a * s_x[j] / inertia[1] * dt;
-    M(11, 12 + j) = f_hover * yaw_coefficient * s_z[j] / inertia[2] * dt;
-  }
-  // Zero-order hold: exp(M) = [[A, B], [0, I]], summed as its power series, which ends: the
-  // inputs drive the body rates and vz, the rates the angles, the angles vx and vy, the
-  // velocities the positions, so M is nilpotent (M⁵ = 0) and the sum is exact.
-  MatrixXd E = MatrixXd::Identity(16, 16), term = E;
-  for (int k = 1; k <= 16 && !term.isZero(0.0); ++k) {
+  const Eigen::Index nx = Ac.rows(), nu = Bc.cols();
+  MatrixXd M = MatrixXd::Zero(nx + nu, nx + nu);
+  M.topLeftCorner(nx, nx) = Ac * dt;
+  M.topRightCorner(nx, nu) = Bc * dt;
+  MatrixXd E = MatrixXd::Identity(nx + nu, nx + nu), term = E;
+  for (int k = 1; k <= 60 && term.lpNorm<Eigen::Infinity>() > 1e-18; ++k) {
     term = product(term, false, M) / k;
     E += term;
   }
-  QuadrotorMpc::Problem p(12, 4, horizon);
-  p.A = E.topLeftCorner(12, 12);
-  p.B = E.topRightCorner(12, 4);
-  p.Q.setZero();
-  p.Q.diagonal() << 10, 10, 10, 1, 1, 1, 1, 1, 1, 0.1, 0.1, 0.1;
-  p.R = 0.1 * Eigen::Matrix4d::Identity();
-  // Qf: P of eq. 3.22, the fixed point of the Riccati recursion (eq. 3.19) iterated from Q
-  // (about 250 steps here, the closed loop's spectral radius being 0.94), symmetrized at every
-  // step: the open loop's unstable modes would otherwise grow its rounding's skew part.
-  const MatrixXd A = p.A, B = p.B, Q = p.Q, R = p.R;
+  return {E.topLeftCorner(nx, nx), E.topRightCorner(nx, nu)};
+}
+
+// P of eq. 3.22, the fixed point of the Riccati recursion (eq. 3.19) iterated from Q,
+// symmetrized at every step: an open loop's unstable modes would otherwise grow its rounding's
+// skew part.
+Eigen::MatrixXd riccati_fixed_point(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                    const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R) {
+  using Eigen::MatrixXd;
   MatrixXd P = Q;
   for (int i = 0; i < 10000; ++i) {
     const MatrixXd PA = product(P, false, A), BtPA = product(B, true, PA);
@@ -127,12 +114,70 @@ QuadrotorMpc::Problem quadrotor(ctrl::Index horizon) {
     P = next;
     if (done) break;
   }
-  p.Qf = P;
+  return P;
+}
+
+// The quadrotor about hover with a horizon of `horizon` stages (see the file comment; the
+// motor layout and signs are those of make_mpc_large_reference.py, whose A, B and Qf these
+// match to rounding).
+QuadrotorMpc::Problem quadrotor(ctrl::Index horizon) {
+  using Eigen::MatrixXd;
+  const double mass = 0.027, arm = 0.046, g = 9.81, yaw_coefficient = 0.006, dt = 0.02;
+  const double inertia[3] = {1.66e-5, 1.66e-5, 2.93e-5};
+  const double f_hover = mass * g / 4, a = arm / std::sqrt(2.0);
+  const double s_x[4] = {1, -1, -1, 1}, s_y[4] = {-1, -1, 1, 1}, s_z[4] = {-1, 1, -1, 1};
+  MatrixXd Ac = MatrixXd::Zero(12, 12), Bc = MatrixXd::Zero(12, 4);
+  for (int i = 0; i < 3; ++i) {
+    Ac(i, 6 + i) = 1;      // position' = velocity
+    Ac(3 + i, 9 + i) = 1;  // angles' = body rates
+  }
+  Ac(6, 4) = g;   // vx' = g pitch
+  Ac(7, 3) = -g;  // vy' = −g roll
+  for (int j = 0; j < 4; ++j) {
+    Bc(8, j) = f_hover / mass;                     // vz' = (f_hover / m) Σ u_j
+    Bc(9, j) = f_hover * a * s_y[j] / inertia[0];  // body torques / inertia
+    Bc(10, j) = -f_hover * a * s_x[j] / inertia[1];
+    Bc(11, j) = f_hover * yaw_coefficient * s_z[j] / inertia[2];
+  }
+  const auto [A, B] = zero_order_hold(Ac, Bc, dt);
+  QuadrotorMpc::Problem p(12, 4, horizon);
+  p.A = A;
+  p.B = B;
+  p.Q.setZero();
+  p.Q.diagonal() << 10, 10, 10, 1, 1, 1, 1, 1, 1, 0.1, 0.1, 0.1;
+  p.R = 0.1 * Eigen::Matrix4d::Identity();
+  p.Qf = riccati_fixed_point(A, B, p.Q, p.R);
   p.u_min.setConstant(-0.5);
   p.u_max.setConstant(0.5);
   p.x_min.setConstant(-5);
   p.x_max.setConstant(5);
   return p;
+}
+
+// Two unit masses joined by a spring (k = 1) and a damper (0.1), a force on each: states the
+// positions and velocities, ZOH at dt = 0.1, Q = I, R = 0.1 I, Qf = P of the DARE, |u| ≤ 1,
+// |x| ≤ 5, from positions (2, −2) at rest.
+TwoMassMpc::Problem two_mass(ctrl::Index horizon) {
+  Eigen::MatrixXd Ac = Eigen::MatrixXd::Zero(4, 4), Bc = Eigen::MatrixXd::Zero(4, 2);
+  Ac(0, 2) = Ac(1, 3) = 1;
+  Ac(2, 0) = Ac(3, 1) = -1, Ac(2, 1) = Ac(3, 0) = 1;
+  Ac(2, 2) = Ac(3, 3) = -0.1, Ac(2, 3) = Ac(3, 2) = 0.1;
+  Bc(2, 0) = Bc(3, 1) = 1;
+  const auto [A, B] = zero_order_hold(Ac, Bc, 0.1);
+  TwoMassMpc::Problem p(4, 2, horizon);
+  p.A = A;
+  p.B = B;
+  p.R = 0.1 * Eigen::Matrix2d::Identity();
+  p.Qf = riccati_fixed_point(A, B, p.Q, p.R);
+  p.u_min.setConstant(-1);
+  p.u_max.setConstant(1);
+  p.x_min.setConstant(-5);
+  p.x_max.setConstant(5);
+  return p;
+}
+
+TwoMassMpc::StateVector two_mass_start() {
+  return TwoMassMpc::StateVector(2, -2, 0, 0);
 }
 
 QuadrotorMpc::StateVector quadrotor_start() {
@@ -150,7 +195,8 @@ void closed_loop(benchmark::State& state, const typename Mpc::Problem& p,
     return;
   }
   if constexpr (!std::is_same_v<Mpc, RiccatiHorizonMpc> &&
-                !std::is_same_v<Mpc, RiccatiQuadrotorMpc>)
+                !std::is_same_v<Mpc, RiccatiQuadrotorMpc> &&
+                !std::is_same_v<Mpc, RiccatiTwoMassMpc>)
     mpc.set_start(start);
   std::vector<double> step_seconds;
   step_seconds.reserve(50 * 1000);
@@ -221,17 +267,25 @@ void register_large() {
                                        Eigen::Vector2d(4.0, 0.0), ctrl::MpcStart::Cold);
       })->Unit(benchmark::kMicrosecond);
     }
-  for (const int n : {10, 50}) {
+  for (const int n : {10, 20, 50, 100, 200}) {
     for (int s = 0; s < 3; ++s) {
-      const std::string name = "mpc_quadrotor/N" + std::to_string(n) + "/" + names[s];
       const ctrl::MpcStart start = starts[s];
-      benchmark::RegisterBenchmark(name.c_str(), [n, start](benchmark::State& st) {
+      const std::string quad = "mpc_quadrotor/N" + std::to_string(n) + "/" + names[s];
+      benchmark::RegisterBenchmark(quad.c_str(), [n, start](benchmark::State& st) {
         closed_loop<QuadrotorMpc>(st, quadrotor(n), quadrotor_start(), start);
       })->Unit(benchmark::kMicrosecond);
+      const std::string masses = "mpc_two_mass/N" + std::to_string(n) + "/" + names[s];
+      benchmark::RegisterBenchmark(masses.c_str(), [n, start](benchmark::State& st) {
+        closed_loop<TwoMassMpc>(st, two_mass(n), two_mass_start(), start);
+      })->Unit(benchmark::kMicrosecond);
     }
-    const std::string name = "mpc_riccati_quadrotor/N" + std::to_string(n) + "/cold";
-    benchmark::RegisterBenchmark(name.c_str(), [n](benchmark::State& st) {
+    const std::string quad = "mpc_riccati_quadrotor/N" + std::to_string(n) + "/cold";
+    benchmark::RegisterBenchmark(quad.c_str(), [n](benchmark::State& st) {
       closed_loop<RiccatiQuadrotorMpc>(st, quadrotor(n), quadrotor_start(), ctrl::MpcStart::Cold);
+    })->Unit(benchmark::kMicrosecond);
+    const std::string masses = "mpc_riccati_two_mass/N" + std::to_string(n) + "/cold";
+    benchmark::RegisterBenchmark(masses.c_str(), [n](benchmark::State& st) {
+      closed_loop<RiccatiTwoMassMpc>(st, two_mass(n), two_mass_start(), ctrl::MpcStart::Cold);
     })->Unit(benchmark::kMicrosecond);
   }
 }
