@@ -341,12 +341,9 @@ class DenseQpSolver {
         const Scalar d2_norm2 = vec(d_).tail(free).squaredNorm();
         const bool dependent = !(d2_norm2 > dependence_tol2() * d_norm2);  // NaN: dependent
         // Dual direction r = R⁻¹ d₁ (upper triangular back substitution).
-        for (Index i = q_ - 1; i >= 0; --i) {
-          Scalar s = d_(i);
-          for (Index k = i + 1; k < q_; ++k)
-            s -= r_mat_(i, k) * r_(k);
-          r_(i) = s / r_mat_(i, i);
-        }
+        for (Index i = 0; i < q_; ++i)
+          r_(i) = d_(i);
+        upper_solve_in_place(r_);
         Scalar t1 = inf;
         Index leave = -1;
         const Scalar r_tol =
@@ -490,6 +487,21 @@ class DenseQpSolver {
     }
   }
 
+  // Overwrites the first q entries of v with R⁻¹v, R the upper triangle of r_mat_, column by
+  // column: each solved entry updates the ones above it down a contiguous column of R
+  // (independent updates), where the dot-product form walks a row of the column-major R with
+  // one dependent chain per entry.
+  template <class V>
+  void upper_solve_in_place(V& v) const {
+    for (Index k = q_ - 1; k >= 0; --k) {
+      const Scalar vk = v(k) / r_mat_(k, k);
+      v(k) = vk;
+      const Scalar* column = &r_mat_.coeffRef(0, k);
+      for (Index i = 0; i < k; ++i)
+        v(i) -= column[i] * vk;
+    }
+  }
+
   // Minimizer of the objective on the working set (as equalities) and its multipliers:
   // z = J [R⁻ᵀ b_A; −J₂ᵀg], multipliers R⁻¹(R⁻ᵀ b_A + J₁ᵀg).
   void compute_point() {
@@ -502,12 +514,9 @@ class DenseQpSolver {
         s -= r_mat_(k, i) * r_(k);
       r_(i) = s / r_mat_(i, i);
     }
-    for (Index i = q_ - 1; i >= 0; --i) {  // back substitution R λ = x + J₁ᵀg
-      Scalar s = r_(i) + v_(i);
-      for (Index k = i + 1; k < q_; ++k)
-        s -= r_mat_(i, k) * mult_(k);
-      mult_(i) = s / r_mat_(i, i);
-    }
+    for (Index i = 0; i < q_; ++i)  // back substitution R λ = x + J₁ᵀg
+      mult_(i) = r_(i) + v_(i);
+    upper_solve_in_place(mult_);
     for (Index i = 0; i < q_; ++i)
       v_(i) = r_(i);
     for (Index i = q_; i < n_; ++i)
