@@ -99,9 +99,14 @@ TEST_CASE("a binding terminal box") {
   Matrix2d A;
   A << 1, 1, 0, 1;
   const Matrix2d P = dare_by_iteration(A, Vector2d(0, 1), Matrix2d::Identity(), 10.0);
-  auto p = exercise<6>(P, 0.25);
-  Mpc<6> dense;
-  ctrl::RiccatiMpc<double, 2, 1, 6> riccati;
+  const auto e = exercise<6>(P, 0.25);
+  DenseDynamic::Problem p;
+  p.A = e.A, p.B = e.B, p.Q = e.Q, p.R = e.R, p.Qf = e.Qf;
+  p.u_min = e.u_min, p.u_max = e.u_max, p.x_min = e.x_min, p.x_max = e.x_max;
+  p.terminal_radius = e.terminal_radius;
+  p.horizon = 6;
+  DenseDynamic dense;
+  DynamicRiccati riccati;
   REQUIRE(dense.setup(p).ok());
   REQUIRE(riccati.setup(p).ok());
   REQUIRE(dense.solve(Vector2d(-5.5, 3)).ok());
