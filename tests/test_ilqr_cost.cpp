@@ -28,6 +28,16 @@ struct SmoothTerminal {
   }
 };
 
+// ½ dᵀ W d by plain loops over the entries (no Eigen product of AutoDiff scalars to compile).
+template <class T, int N>
+T half_form(const Vector<T, N>& d, const Matrix<double, N, N>& W) {
+  T sum = T(0);
+  for (Index i = 0; i < N; ++i)
+    for (Index j = 0; j < N; ++j)
+      sum += d(i) * T(W(i, j)) * d(j);
+  return T(0.5) * sum;
+}
+
 Matrix<double, 3, 3> spd3() {
   Matrix<double, 3, 3> M;
   M << 4, 1, 0.5, 1, 3, 0.2, 0.5, 0.2, 2;
@@ -55,15 +65,16 @@ TEST_CASE("QuadraticCost toward a goal: values and exact expansion") {
       [&](Index, const auto& xs, const auto& us) {
         using T = typename std::decay_t<decltype(xs)>::Scalar;
         const Vector<T, 3> d = xs - goal.cast<T>();
+        const Vector<T, 2> v = us;
         // Stored as T: with AutoDiff scalars the bare expression would refer to temporaries
         // that die when the lambda returns.
-        const T value = T(0.5) * d.dot(Q.cast<T>() * d) + T(0.5) * us.dot(R.cast<T>() * us);
+        const T value = half_form(d, Q) + half_form(v, R);
         return value;
       },
       [&](const auto& xs) {
         using T = typename std::decay_t<decltype(xs)>::Scalar;
         const Vector<T, 3> d = xs - goal.cast<T>();
-        const T value = T(0.5) * d.dot(Qf.cast<T>() * d);
+        const T value = half_form(d, Qf);
         return value;
       });
   StageCostExpansion<double, 3, 2> e, ea;

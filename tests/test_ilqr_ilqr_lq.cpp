@@ -1,19 +1,22 @@
-#include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
 #include <ctrl/ilqr/ilqr.hpp>
 
 #include "support/allocation_counter.hpp"
+#include "support/lqr_reference.hpp"
 
 using namespace ctrl;
+using ctrl_test::mul;
+using ctrl_test::tr;
 
 namespace {
 
-// x⁺ = A x + B u: a lightly unstable 3-state, 2-input system.
+// x⁺ = A x + B u: a lightly unstable system with 3 states and 3 inputs (as many inputs as states:
+// every matrix of the solver then has one type, which makes this file much cheaper to compile).
 struct LinearMap {
   Matrix<double, 3, 3> A;
-  Matrix<double, 3, 2> B;
+  Matrix<double, 3, 3> B;
   template <class T>
-  Vector<T, 3> operator()(const Vector<T, 3>& x, const Vector<T, 2>& u) const {
+  Vector<T, 3> operator()(const Vector<T, 3>& x, const Vector<T, 3>& u) const {
     return A.cast<T>() * x + B.cast<T>() * u;
   }
 };
@@ -21,8 +24,8 @@ struct LinearMap {
 // The same map with its exact Jacobians as a member, which the solver uses instead of AutoDiff.
 struct LinearMapWithJacobians : LinearMap {
   mutable int calls = 0;
-  void jacobians(const Vector<double, 3>&, const Vector<double, 2>&, Matrix<double, 3, 3>& Ja,
-                 Matrix<double, 3, 2>& Jb) const {
+  void jacobians(const Vector<double, 3>&, const Vector<double, 3>&, Matrix<double, 3, 3>& Ja,
+                 Matrix<double, 3, 3>& Jb) const {
     ++calls;
     Ja = A;
     Jb = B;
@@ -32,7 +35,7 @@ struct LinearMapWithJacobians : LinearMap {
 LinearMap make_map() {
   LinearMap f;
   f.A << 1.02, 0.1, 0, -0.05, 0.98, 0.1, 0.01, 0, 1.01;
-  f.B << 0, 0.1, 0.1, 0, 0.05, 0.02;
+  f.B << 0, 0.1, 0, 0.1, 0, 0.02, 0.05, 0.02, 0.1;
   return f;
 }
 
@@ -43,21 +46,23 @@ TEST_CASE("On a linear model with a quadratic cost iLQR converges in one iterati
   const LinearMap f = make_map();
   Matrix<double, 3, 3> Q;
   Q << 2, 0.3, 0, 0.3, 1, 0.1, 0, 0.1, 0.5;
-  Matrix<double, 2, 2> R;
-  R << 0.2, 0.05, 0.05, 0.1;
+  Matrix<double, 3, 3> R;
+  R << 0.2, 0.05, 0, 0.05, 0.1, 0.02, 0, 0.02, 0.3;
   const Matrix<double, 3, 3> Qf = 20 * Matrix<double, 3, 3>::Identity();
   const Vector<double, 3> goal(1, -0.5, 0.25);
-  const QuadraticCost<double, 3, 2> cost(Q, R, Qf, goal);
+  const QuadraticCost<double, 3, 3> cost(Q, R, Qf, goal);
   const Vector<double, 3> x0(-1, 2, 0.5);
 
   // Independent reference: the same problem condensed into one QP in U = (u_0..u_{N−1}),
-  // X = Φ x0 + Γ U, minimized by one Eigen solve of its normal equations.
-  Eigen::MatrixXd Phi(3 * (N + 1), 3), Gamma = Eigen::MatrixXd::Zero(3 * (N + 1), 2 * N);
+  // X = Φ x0 + Γ U, minimized by one solve of its normal equations (the plain Gaussian
+  // elimination of lqr_reference.hpp), all on run-time sizes.
+  const Eigen::MatrixXd A = f.A;
+  Eigen::MatrixXd Phi(3 * (N + 1), 3), Gamma = Eigen::MatrixXd::Zero(3 * (N + 1), 3 * N);
   Phi.topRows(3).setIdentity();
   for (int t = 0; t < N; ++t) {
-    Phi.middleRows(3 * (t + 1), 3) = f.A * Phi.middleRows(3 * t, 3);
-    Gamma.middleRows(3 * (t + 1), 3) = f.A * Gamma.middleRows(3 * t, 3);
-    Gamma.block(3 * (t + 1), 2 * t, 3, 2) = f.B;
+    Phi.middleRows(3 * (t + 1), 3) = mul(A, Phi.middleRows(3 * t, 3));
+    Gamma.middleRows(3 * (t + 1), 3) = mul(A, Gamma.middleRows(3 * t, 3));
+    Gamma.block(3 * (t + 1), 3 * t, 3, 3) = f.B;
   }
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(3 * (N + 1), 3 * (N + 1));
   Eigen::VectorXd ref(3 * (N + 1));
@@ -65,22 +70,27 @@ TEST_CASE("On a linear model with a quadratic cost iLQR converges in one iterati
     W.block(3 * t, 3 * t, 3, 3) = t < N ? Q : Qf;
     ref.segment(3 * t, 3) = goal;
   }
-  Eigen::MatrixXd Rbar = Eigen::MatrixXd::Zero(2 * N, 2 * N);
+  Eigen::MatrixXd Rbar = Eigen::MatrixXd::Zero(3 * N, 3 * N);
   for (int t = 0; t < N; ++t)
-    Rbar.block(2 * t, 2 * t, 2, 2) = R;
-  const Eigen::MatrixXd H = Gamma.transpose() * W * Gamma + Rbar;
-  const Eigen::VectorXd g = Gamma.transpose() * W * (Phi * x0 - ref);
-  const Eigen::LLT<Eigen::MatrixXd> llt(H);
-  const Eigen::VectorXd U = llt.solve(-g);
-  const Eigen::VectorXd Xs = Phi * x0 + Gamma * U;
-  const double J_ref = 0.5 * (Xs - ref).dot(W * (Xs - ref)) + 0.5 * U.dot(Rbar * U);
+    Rbar.block(3 * t, 3 * t, 3, 3) = R;
+  const Eigen::MatrixXd GtW = mul(tr(Gamma), W);
+  const Eigen::MatrixXd H = mul(GtW, Gamma) + Rbar;
+  const Eigen::MatrixXd x0d = x0;
+  const Eigen::MatrixXd g = mul(GtW, mul(Phi, x0d) - ref);
   // The optimal U is affine in x0, U = −H⁻¹(ΓᵀWΦ x0 + …): its first block row is −K_0.
-  const Eigen::MatrixXd dU_dx0 = llt.solve(-(Gamma.transpose() * W * Phi));
+  Eigen::MatrixXd rhs(3 * N, 4);
+  rhs << -g, -mul(GtW, Phi);
+  const Eigen::MatrixXd solved = ctrl_test::solve_dense(H, rhs);
+  const Eigen::VectorXd U = solved.col(0);
+  const Eigen::MatrixXd dU_dx0 = solved.rightCols(3);
+  const Eigen::VectorXd Xs = mul(Phi, x0d) + mul(Gamma, U);
+  const Eigen::VectorXd dX = Xs - ref;
+  const double J_ref = 0.5 * dX.dot(mul(W, dX).col(0)) + 0.5 * U.dot(mul(Rbar, U).col(0));
 
   for (const bool ddp : {false, true}) {
     IlqrOptions<double> options;
     options.second_order = ddp;
-    Ilqr<double, 3, 2> solver(N, options);
+    Ilqr<double, 3, 3> solver(N, options);
     const auto result = solver.solve(f, cost, x0);
     REQUIRE(result.ok());
     CHECK(result->iterations == 1);
@@ -88,10 +98,10 @@ TEST_CASE("On a linear model with a quadratic cost iLQR converges in one iterati
     CHECK(result->cost == Approx(J_ref).epsilon(1e-12));
     double du = 0;
     for (int t = 0; t < N; ++t)
-      du = std::max(du, (solver.u_bar(t) - U.segment(2 * t, 2)).norm());
+      du = std::max(du, (solver.u_bar(t) - U.segment(3 * t, 3)).norm());
     CHECK(du < 1e-10);
     CHECK((solver.x_bar(N) - Xs.tail(3)).norm() < 1e-10);
-    CHECK((solver.K(0) + dU_dx0.topRows(2)).norm() < 1e-10);
+    CHECK((solver.K(0) + dU_dx0.topRows(3)).norm() < 1e-10);
     CHECK(solver.k(0).norm() < 1e-10);  // at the optimum no feedforward correction is left
   }
 }
@@ -99,12 +109,14 @@ TEST_CASE("On a linear model with a quadratic cost iLQR converges in one iterati
 TEST_CASE("A solve with fixed sizes allocates nothing") {
   constexpr int N = 20;
   const LinearMap f = make_map();
-  const QuadraticCost<double, 3, 2> cost(
-      Matrix<double, 3, 3>::Identity(), Matrix<double, 2, 2>::Identity(),
+  const QuadraticCost<double, 3, 3> cost(
+      Matrix<double, 3, 3>::Identity(), Matrix<double, 3, 3>::Identity(),
       Matrix<double, 3, 3>::Identity(), Vector<double, 3>::Ones());
-  Ilqr<double, 3, 2> solver(N);
-  REQUIRE(solver.set_input_bounds(Vector<double, 2>(-0.5, -0.5), Vector<double, 2>(0.5, 0.5)).ok());
-  const Ilqr<double, 3, 2>::Inputs guess(N, Vector<double, 2>::Zero());
+  Ilqr<double, 3, 3> solver(N);
+  REQUIRE(
+      solver.set_input_bounds(Vector<double, 3>::Constant(-0.5), Vector<double, 3>::Constant(0.5))
+          .ok());
+  const Ilqr<double, 3, 3>::Inputs guess(N, Vector<double, 3>::Zero());
   const Vector<double, 3> x0(0, 0, 0);
   bool ok = false;
   const long allocations =
@@ -117,11 +129,11 @@ TEST_CASE("A map's own Jacobians replace AutoDiff and give the same solve") {
   constexpr int N = 15;
   LinearMapWithJacobians g;
   static_cast<LinearMap&>(g) = make_map();
-  const QuadraticCost<double, 3, 2> cost(
-      Matrix<double, 3, 3>::Identity(), 0.1 * Matrix<double, 2, 2>::Identity(),
+  const QuadraticCost<double, 3, 3> cost(
+      Matrix<double, 3, 3>::Identity(), 0.1 * Matrix<double, 3, 3>::Identity(),
       10 * Matrix<double, 3, 3>::Identity(), Vector<double, 3>(1, 0, -1));
   const Vector<double, 3> x0(0.5, -0.5, 0);
-  Ilqr<double, 3, 2> by_autodiff(N), by_member(N);
+  Ilqr<double, 3, 3> by_autodiff(N), by_member(N);
   const auto a = by_autodiff.solve(static_cast<const LinearMap&>(g), cost, x0);
   const auto b = by_member.solve(g, cost, x0);
   REQUIRE(a.ok());

@@ -1,23 +1,38 @@
-// care and dare against closed forms, every failure status, fixed against dynamic sizes, and the
-// checks switched off (the allocation test and larger fixed sizes are in test_lqr_lqr.cpp).
+// care and dare against closed forms (and care against scipy's solution of the problem of
+// make_dre_reference.py), every failure status, the wrong sizes of run-time-sized data, and the
+// checks switched off. Every solve here has run-time sizes, so that this file compiles one
+// instantiation of each solver; fixed sizes, their allocation test and their agreement with
+// run-time sizes are in test_lqr_lqr.cpp.
 
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "ctrl/lqr/are.hpp"
+#include "support/lqr_reference.hpp"
+#include "support/test_data.hpp"
 
 namespace {
 
-using ctrl::Matrix;
-using ctrl::SquareMatrix;
 using ctrl::Status;
-using M1 = SquareMatrix<double, 1>;
-using M2 = SquareMatrix<double, 2>;
-using V2 = Matrix<double, 2, 1>;
+using ctrl_test::mat;
+using Eigen::MatrixXd;
 
-M1 scalar(double v) {
-  return M1::Constant(v);
+MatrixXd scalar(double v) {
+  return MatrixXd::Constant(1, 1, v);
+}
+
+MatrixXd col(double a, double b) {
+  return mat(2, 1, {a, b});
+}
+
+MatrixXd eye(Eigen::Index n) {
+  return MatrixXd::Identity(n, n);
+}
+
+MatrixXd zeros(Eigen::Index n) {
+  return MatrixXd::Zero(n, n);
 }
 
 // Stabilizing root of 2ap − p²b²/r + q = 0.
@@ -35,14 +50,23 @@ double scalar_dare(double a, double b, double q, double r) {
 
 TEST_CASE("care of the double integrator matches the closed form", "[are]") {
   // ẍ = u, Q = I, R = 1: P = [[√3, 1], [1, √3]] (Algorithm 3.2.1).
-  M2 A;
-  A << 0, 1, 0, 0;
-  const V2 B(0, 1);
-  const auto res = ctrl::care(A, B, M2::Identity(), scalar(1));
+  const MatrixXd A = mat(2, 2, {0, 1, 0, 0});
+  const auto res = ctrl::care(A, col(0, 1), eye(2), scalar(1));
   REQUIRE(res.ok());
-  M2 expected;
-  expected << std::sqrt(3.0), 1, 1, std::sqrt(3.0);
+  const MatrixXd expected = mat(2, 2, {std::sqrt(3.0), 1, 1, std::sqrt(3.0)});
   CHECK((res.value() - expected).cwiseAbs().maxCoeff() < 1e-13);
+}
+
+TEST_CASE("care matches scipy on the problem of make_dre_reference.py", "[are]") {
+  const MatrixXd A = mat(3, 3, {0.5, 1.0, 0.0, 0.0, -0.3, 1.0, 0.2, 0.0, -1.0});
+  const MatrixXd B = mat(3, 2, {0.0, 0.0, 1.0, 0.0, 0.0, 1.0});
+  const MatrixXd Q = mat(3, 3, {1.0, 0.1, 0.0, 0.1, 2.0, 0.0, 0.0, 0.0, 0.5});
+  const MatrixXd R = mat(2, 2, {1.0, 0.2, 0.2, 0.5});
+  const auto res = ctrl::care(A, B, Q, R);
+  REQUIRE(res.ok());
+  const MatrixXd scipy_care = ctrl_test::read_matrix("care_reference.csv");
+  CHECK((res.value() - scipy_care).cwiseAbs().maxCoeff() <
+        1e-10 * scipy_care.cwiseAbs().maxCoeff());
 }
 
 TEST_CASE("scalar care and dare match their quadratic roots", "[are]") {
@@ -78,12 +102,12 @@ TEST_CASE("an unobservable, uncontrollable stable mode and a singular A are hand
   // the second mode is neither reached nor observed, so P = diag(p, 0) with p the scalar root for
   // (a, b, q, r) = (0, 1, 1, 1). In discrete time A is singular.
   for (const bool discrete : {false, true}) {
-    M2 A = M2::Zero();
+    MatrixXd A = zeros(2);
     A(1, 1) = discrete ? 0.5 : -0.5;
-    M2 Q = M2::Zero();
+    MatrixXd Q = zeros(2);
     Q(0, 0) = 1;
     const auto res =
-        discrete ? ctrl::dare(A, V2(1, 0), Q, scalar(1)) : ctrl::care(A, V2(1, 0), Q, scalar(1));
+        discrete ? ctrl::dare(A, col(1, 0), Q, scalar(1)) : ctrl::care(A, col(1, 0), Q, scalar(1));
     INFO((discrete ? "dare" : "care"));
     REQUIRE(res.ok());
     const double p = discrete ? scalar_dare(0, 1, 1, 1) : scalar_care(0, 1, 1, 1);
@@ -94,31 +118,31 @@ TEST_CASE("an unobservable, uncontrollable stable mode and a singular A are hand
 }
 
 TEST_CASE("the checks report each violated precondition", "[are]") {
-  M2 A;
-  A << 1, 1, 0, 1;
-  const V2 B(0, 1);
-  const M2 Q = M2::Identity();
-  const M1 R = scalar(1);
-  const V2 S(0.1, 0.2);
+  const MatrixXd A = mat(2, 2, {1, 1, 0, 1});
+  const MatrixXd B = col(0, 1);
+  const MatrixXd Q = eye(2);
+  const MatrixXd R = scalar(1);
+  const MatrixXd S = col(0.1, 0.2);
   for (const bool discrete : {false, true}) {
     INFO((discrete ? "dare" : "care"));
-    const auto solve = [discrete](const M2& a, const V2& b, const M2& q, const M1& r) {
+    const auto solve = [discrete](const MatrixXd& a, const MatrixXd& b, const MatrixXd& q,
+                                  const MatrixXd& r) {
       return discrete ? ctrl::dare(a, b, q, r) : ctrl::care(a, b, q, r);
     };
-    const auto solve_s = [discrete](const M2& a, const V2& b, const M2& q, const M1& r,
-                                    const V2& n) {
+    const auto solve_s = [discrete](const MatrixXd& a, const MatrixXd& b, const MatrixXd& q,
+                                    const MatrixXd& r, const MatrixXd& n) {
       return discrete ? ctrl::dare(a, b, q, r, n) : ctrl::care(a, b, q, r, n);
     };
     REQUIRE(solve(A, B, Q, R).ok());
     REQUIRE(solve_s(A, B, Q, R, S).ok());
 
-    M2 bad = A;
+    MatrixXd bad = A;
     bad(0, 1) = std::numeric_limits<double>::quiet_NaN();
     CHECK(solve(bad, B, Q, R).status() == Status::InvalidInput);
-    CHECK(solve_s(A, B, Q, R, V2(0, std::numeric_limits<double>::infinity())).status() ==
+    CHECK(solve_s(A, B, Q, R, col(0, std::numeric_limits<double>::infinity())).status() ==
           Status::InvalidInput);
 
-    M2 asym = Q;
+    MatrixXd asym = Q;
     asym(0, 1) = 0.5;
     const auto r1 = solve(A, B, asym, R);
     CHECK(r1.status() == Status::InvalidInput);
@@ -128,37 +152,35 @@ TEST_CASE("the checks report each violated precondition", "[are]") {
     CHECK(r2.status() == Status::NotConvex);
     CHECK(std::string(r2.message()) == "R is not positive definite");
 
-    M2 indefinite = Q;
+    MatrixXd indefinite = Q;
     indefinite(1, 1) = -1;
     const auto r3 = solve(A, B, indefinite, R);
     CHECK(r3.status() == Status::NotConvex);
     CHECK(std::string(r3.message()) == "Q is not positive semidefinite");
 
     // Q − S R⁻¹ Sᵀ = I − [[1, 1], [1, 1]] is indefinite.
-    const auto r4 = solve_s(A, B, Q, R, V2(1, 1));
+    const auto r4 = solve_s(A, B, Q, R, col(1, 1));
     CHECK(r4.status() == Status::NotConvex);
     CHECK(std::string(r4.message()) == "Q - S R^-1 S^T is not positive semidefinite");
 
     // An unstable mode (1 or 2, depending on the domain) that B does not reach.
-    M2 Au;
-    Au << 2, 0, 0, -0.5;
-    const auto r5 = solve(Au, V2(0, 1), Q, R);
+    const MatrixXd Au = mat(2, 2, {2, 0, 0, -0.5});
+    const auto r5 = solve(Au, col(0, 1), Q, R);
     CHECK(r5.status() == Status::NotStabilizable);
     CHECK(std::string(r5.message()) == "(A, B) is not stabilizable");
 
     // The same unstable mode reached by B but unobserved by Q.
-    M2 Qo = M2::Zero();
+    MatrixXd Qo = zeros(2);
     Qo(1, 1) = 1;
-    const auto r6 = solve(Au, V2(1, 1), Qo, R);
+    const auto r6 = solve(Au, col(1, 1), Qo, R);
     CHECK(r6.status() == Status::NotDetectable);
     CHECK(std::string(r6.message()) == "(A, Q) is not detectable");
   }
 }
 
 TEST_CASE("an asymmetric R is rejected", "[are]") {
-  const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(2, 2);
-  Eigen::MatrixXd R(2, 2);
-  R << 1, 0.5, 0, 1;
+  const MatrixXd A = eye(2);
+  const MatrixXd R = mat(2, 2, {1, 0.5, 0, 1});
   const auto res = ctrl::dare(A, A, A, R);
   CHECK(res.status() == Status::InvalidInput);
   CHECK(std::string(res.message()) == "R is not symmetric");
@@ -167,19 +189,17 @@ TEST_CASE("an asymmetric R is rejected", "[are]") {
 TEST_CASE("modes on the stability boundary are tested", "[are]") {
   // Double integrator (eigenvalues 0, 0): detectable from the position, not from the velocity
   // alone (the position mode is unobserved and marginal).
-  M2 A;
-  A << 0, 1, 0, 0;
-  const V2 B(0, 1);
-  M2 Qv = M2::Zero();
+  const MatrixXd A = mat(2, 2, {0, 1, 0, 0});
+  const MatrixXd B = col(0, 1);
+  MatrixXd Qv = zeros(2);
   Qv(1, 1) = 1;
   CHECK(ctrl::care(A, B, Qv, scalar(1)).status() == Status::NotDetectable);
-  M2 Qp = M2::Zero();
+  MatrixXd Qp = zeros(2);
   Qp(0, 0) = 1;
   CHECK(ctrl::care(A, B, Qp, scalar(1)).ok());
   // Discrete: a rotation by 90° has |λ| = 1 and B = 0 cannot reach it.
-  M2 rot;
-  rot << 0, -1, 1, 0;
-  CHECK(ctrl::dare(rot, V2(0, 0), M2::Identity(), scalar(1)).status() == Status::NotStabilizable);
+  const MatrixXd rot = mat(2, 2, {0, -1, 1, 0});
+  CHECK(ctrl::dare(rot, col(0, 0), eye(2), scalar(1)).status() == Status::NotStabilizable);
 }
 
 TEST_CASE("without the checks, failures surface as MaxIterations or NumericalFailure", "[are]") {
@@ -199,9 +219,8 @@ TEST_CASE("without the checks, failures surface as MaxIterations or NumericalFai
   // A residual bound of zero rejects any rounded solution.
   ctrl::AreOptions<double> strict;
   strict.residual_tolerance = 0;
-  M2 A;
-  A << 0.3, 1.1, -0.7, 0.9;
-  const auto r = ctrl::dare(A, V2(0.2, 1), M2::Identity(), scalar(0.3), strict);
+  const MatrixXd A = mat(2, 2, {0.3, 1.1, -0.7, 0.9});
+  const auto r = ctrl::dare(A, col(0.2, 1), eye(2), scalar(0.3), strict);
   CHECK(r.status() == Status::NumericalFailure);
   CHECK(std::string(r.message()) == "the residual of the solution is too large");
 }
@@ -210,17 +229,14 @@ TEST_CASE("an uncontrollable mode at exactly 1 is never reported solved (fuzz fi
   // A = I with one input: the mode along w = (7.25, -0.5625), wᵀB = 0, stays at 1 under every
   // gain. With Q certified definite the PBH test is skipped; the stability certificate must
   // then have a margin that rounding cannot fake.
-  M2 Q;
-  Q << 60.2890625, 19.15625, 19.15625, 36.7890625;
-  const auto r = ctrl::dare(M2::Identity(), V2(0.5625, 7.25), Q, scalar(53.47265625));
+  const MatrixXd Q = mat(2, 2, {60.2890625, 19.15625, 19.15625, 36.7890625});
+  const auto r = ctrl::dare(eye(2), col(0.5625, 7.25), Q, scalar(53.47265625));
   CHECK_FALSE(r.ok());
   CHECK((r.status() == Status::NotStabilizable || r.status() == Status::NumericalFailure));
   // The same with a cross term, three states.
-  using M3 = SquareMatrix<double, 3>;
-  using V3 = Matrix<double, 3, 1>;
-  const M3 Q3 = V3(7.1875, 4.1875, 6.875).asDiagonal();
-  const auto r3 = ctrl::dare(M3::Identity(), V3(7.1875, 6.0625, 7.3125), Q3, scalar(16),
-                             V3(-4.9375, -4.9375, 0.703125));
+  const MatrixXd Q3 = mat(3, 3, {7.1875, 0, 0, 0, 4.1875, 0, 0, 0, 6.875});
+  const auto r3 = ctrl::dare(eye(3), mat(3, 1, {7.1875, 6.0625, 7.3125}), Q3, scalar(16),
+                             mat(3, 1, {-4.9375, -4.9375, 0.703125}));
   CHECK_FALSE(r3.ok());
   CHECK((r3.status() == Status::NotStabilizable || r3.status() == Status::NumericalFailure));
   // A genuine closed loop near the boundary is still solved: an integrator with a small state
@@ -242,41 +258,34 @@ TEST_CASE("an uncontrollable mode at exactly 1 is never reported solved (fuzz fi
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;
-  M2 A;
-  A << 0.99, 1, 0, 0.98;
-  const auto res = ctrl::dare(A, V2(0, 1), M2::Identity(), scalar(100), capped);
+  const MatrixXd A = mat(2, 2, {0.99, 1, 0, 0.98});
+  const auto res = ctrl::dare(A, col(0, 1), eye(2), scalar(100), capped);
   CHECK(res.status() == Status::MaxIterations);
   CHECK(res.value().allFinite());
   CHECK(res.value()(0, 0) > 1);
-  const auto full = ctrl::dare(A, V2(0, 1), M2::Identity(), scalar(100));
+  const auto full = ctrl::dare(A, col(0, 1), eye(2), scalar(100));
   REQUIRE(full.ok());
   CHECK(full.value()(0, 0) > res.value()(0, 0));
 }
 
-TEST_CASE("dynamic sizes give the fixed-size answer and reject wrong sizes", "[are]") {
-  M2 A;
-  A << 0.1, 1, 0.4, -0.5;
-  const V2 B(0.3, 1);
-  const M2 Q = M2::Identity();
-  const M1 R = scalar(2);
-  const V2 S(0.1, -0.2);
+TEST_CASE("run-time sizes that do not fit are named", "[are]") {
+  const MatrixXd A = mat(2, 2, {0.1, 1, 0.4, -0.5});
+  const MatrixXd B = col(0.3, 1);
+  const MatrixXd Q = eye(2);
+  const MatrixXd R = scalar(2);
+  const MatrixXd S = col(0.1, -0.2);
   for (const bool discrete : {false, true}) {
-    const auto fixed = discrete ? ctrl::dare(A, B, Q, R, S) : ctrl::care(A, B, Q, R, S);
-    const Eigen::MatrixXd Ad = A, Bd = B, Qd = Q, Rd = R, Sd = S;
-    const auto dyn = discrete ? ctrl::dare(Ad, Bd, Qd, Rd, Sd) : ctrl::care(Ad, Bd, Qd, Rd, Sd);
-    REQUIRE(fixed.ok());
-    REQUIRE(dyn.ok());
-    CHECK((fixed.value() - dyn.value()).cwiseAbs().maxCoeff() < 1e-13);
-    const Eigen::MatrixXd Bwrong = Eigen::MatrixXd::Ones(3, 1);
-    const auto wrong = discrete ? ctrl::dare(Ad, Bwrong, Qd, Rd) : ctrl::care(Ad, Bwrong, Qd, Rd);
+    INFO((discrete ? "dare" : "care"));
+    REQUIRE((discrete ? ctrl::dare(A, B, Q, R, S) : ctrl::care(A, B, Q, R, S)).ok());
+    const MatrixXd Bwrong = MatrixXd::Ones(3, 1);
+    const auto wrong = discrete ? ctrl::dare(A, Bwrong, Q, R) : ctrl::care(A, Bwrong, Q, R);
     CHECK(wrong.status() == Status::InvalidInput);
     CHECK(std::string(wrong.message()) == "B must have nx rows and nu >= 1 columns");
-    const Eigen::MatrixXd Swrong = Eigen::MatrixXd::Ones(2, 2);
-    const auto wrong_s =
-        discrete ? ctrl::dare(Ad, Bd, Qd, Rd, Swrong) : ctrl::care(Ad, Bd, Qd, Rd, Swrong);
+    const MatrixXd Swrong = MatrixXd::Ones(2, 2);
+    const auto wrong_s = discrete ? ctrl::dare(A, B, Q, R, Swrong) : ctrl::care(A, B, Q, R, Swrong);
     CHECK(wrong_s.status() == Status::InvalidInput);
     CHECK(std::string(wrong_s.message()) == "S must have nx rows and nu columns");
-    const Eigen::MatrixXd empty(0, 0);
-    CHECK(ctrl::dare(empty, Eigen::MatrixXd(0, 1), empty, Rd).status() == Status::InvalidInput);
+    const MatrixXd empty(0, 0);
+    CHECK(ctrl::dare(empty, MatrixXd(0, 1), empty, R).status() == Status::InvalidInput);
   }
 }

@@ -5,9 +5,9 @@
 // the rounding floor 4ε·(sum of the norms of the residual's terms). The cases and scipy's
 // solutions come from tests/data/make_are_benchmarks.py.
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <string>
@@ -60,7 +60,90 @@ std::vector<Case> read_cases(const std::string& file) {
   return cases;
 }
 
-using MatrixXl = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+// The residuals are evaluated in long double by plain loops (one compilation for both equations,
+// and no Eigen expression of long double to compile).
+using Real = long double;
+
+// A dense matrix of long double, column-major.
+struct Wide {
+  Eigen::Index rows = 0, cols = 0;
+  std::vector<Real> v;
+  Wide(Eigen::Index r, Eigen::Index c) : rows(r), cols(c), v(static_cast<std::size_t>(r * c), 0) {}
+  explicit Wide(const MatrixXd& m) : Wide(m.rows(), m.cols()) {
+    for (Eigen::Index j = 0; j < cols; ++j)
+      for (Eigen::Index i = 0; i < rows; ++i)
+        (*this)(i, j) = m(i, j);
+  }
+  Real& operator()(Eigen::Index i, Eigen::Index j) {
+    return v[static_cast<std::size_t>(i + j * rows)];
+  }
+  Real operator()(Eigen::Index i, Eigen::Index j) const {
+    return v[static_cast<std::size_t>(i + j * rows)];
+  }
+};
+
+// op(a)·op(b), op(x) = xᵀ when its flag is set.
+Wide product(const Wide& a, bool ta, const Wide& b, bool tb) {
+  const Eigen::Index n = ta ? a.cols : a.rows, m = tb ? b.rows : b.cols, k = ta ? a.rows : a.cols;
+  Wide c(n, m);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < m; ++j) {
+      Real s = 0;
+      for (Eigen::Index l = 0; l < k; ++l)
+        s += (ta ? a(l, i) : a(i, l)) * (tb ? b(j, l) : b(l, j));
+      c(i, j) = s;
+    }
+  return c;
+}
+
+// aᵀ.
+Wide transpose(const Wide& a) {
+  Wide t(a.cols, a.rows);
+  for (Eigen::Index j = 0; j < a.cols; ++j)
+    for (Eigen::Index i = 0; i < a.rows; ++i)
+      t(j, i) = a(i, j);
+  return t;
+}
+
+// α·a + β·b.
+Wide combine(Real alpha, const Wide& a, Real beta, const Wide& b) {
+  Wide c(a.rows, a.cols);
+  for (std::size_t i = 0; i < c.v.size(); ++i)
+    c.v[i] = alpha * a.v[i] + beta * b.v[i];
+  return c;
+}
+
+// Frobenius norm.
+Real norm(const Wide& a) {
+  Real s = 0;
+  for (const Real x : a.v)
+    s += x * x;
+  return std::sqrt(s);
+}
+
+// F H⁻¹ Fᵀ for H symmetric positive definite: ZᵀZ with Z = L⁻¹Fᵀ, L the Cholesky factor of H.
+Wide inverse_form(const Wide& F, Wide H) {
+  const Eigen::Index m = H.rows;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    for (Eigen::Index j = 0; j < k; ++j)
+      H(k, k) -= H(k, j) * H(k, j);
+    H(k, k) = std::sqrt(H(k, k));
+    for (Eigen::Index i = k + 1; i < m; ++i) {
+      for (Eigen::Index j = 0; j < k; ++j)
+        H(i, k) -= H(i, j) * H(k, j);
+      H(i, k) /= H(k, k);
+    }
+  }
+  Wide Z(m, F.rows);  // Z = L⁻¹Fᵀ
+  for (Eigen::Index c = 0; c < F.rows; ++c)
+    for (Eigen::Index i = 0; i < m; ++i) {
+      Real s = F(c, i);
+      for (Eigen::Index j = 0; j < i; ++j)
+        s -= H(i, j) * Z(j, c);
+      Z(i, c) = s / H(i, i);
+    }
+  return product(Z, true, Z, false);
+}
 
 struct Residual {
   double norm;   // ‖residual‖_F, evaluated in long double
@@ -69,27 +152,24 @@ struct Residual {
 
 // ‖AᵀX + XA − (XB + N)R⁻¹(BᵀX + Nᵀ) + Q‖_F.
 Residual care_residual(const Case& k, const MatrixXd& Xd) {
-  const MatrixXl A = k.A.cast<long double>(), B = k.B.cast<long double>();
-  const MatrixXl Q = k.Q.cast<long double>(), R = k.R.cast<long double>();
-  const MatrixXl X = Xd.cast<long double>();
-  const MatrixXl F = X * B + k.N.cast<long double>();
-  const MatrixXl AX = A.transpose() * X;
-  const MatrixXl FRF = F * R.llt().solve(F.transpose());
-  const MatrixXl res = AX + AX.transpose() - FRF + Q;
-  return {double(res.norm()), double(2 * AX.norm() + FRF.norm() + Q.norm())};
+  const Wide A(k.A), B(k.B), Q(k.Q), R(k.R), N(k.N), X(Xd);
+  const Wide F = combine(1, product(X, false, B, false), 1, N);
+  const Wide AX = product(A, true, X, false);
+  const Wide FRF = inverse_form(F, R);
+  const Wide res = combine(1, combine(1, AX, 1, transpose(AX)), 1, combine(-1, FRF, 1, Q));
+  return {double(norm(res)), double(2 * norm(AX) + norm(FRF) + norm(Q))};
 }
 
 // ‖AᵀXA − X − (AᵀXB + N)(R + BᵀXB)⁻¹(BᵀXA + Nᵀ) + Q‖_F.
 Residual dare_residual(const Case& k, const MatrixXd& Xd) {
-  const MatrixXl A = k.A.cast<long double>(), B = k.B.cast<long double>();
-  const MatrixXl Q = k.Q.cast<long double>(), R = k.R.cast<long double>();
-  const MatrixXl X = Xd.cast<long double>();
-  const MatrixXl F = A.transpose() * X * B + k.N.cast<long double>();
-  const MatrixXl H = R + B.transpose() * X * B;
-  const MatrixXl AXA = A.transpose() * X * A;
-  const MatrixXl FHF = F * H.llt().solve(F.transpose());
-  const MatrixXl res = AXA - X - FHF + Q;
-  return {double(res.norm()), double(AXA.norm() + X.norm() + FHF.norm() + Q.norm())};
+  const Wide A(k.A), B(k.B), Q(k.Q), R(k.R), N(k.N), X(Xd);
+  const Wide XB = product(X, false, B, false);
+  const Wide F = combine(1, product(A, true, XB, false), 1, N);
+  const Wide H = combine(1, R, 1, product(B, true, XB, false));
+  const Wide AXA = product(A, true, product(X, false, A, false), false);
+  const Wide FHF = inverse_form(F, H);
+  const Wide res = combine(1, combine(1, AXA, -1, X), 1, combine(-1, FHF, 1, Q));
+  return {double(norm(res)), double(norm(AXA) + norm(X) + norm(FHF) + norm(Q))};
 }
 
 template <class Solve, class ResidualFn>
@@ -104,7 +184,7 @@ void check_collection(const std::string& file, Solve solve, ResidualFn residual)
               << k.B.cols() << "): " << ctrl::to_string(res.status()) << " " << res.message());
     REQUIRE(res.ok());
     // Every iterate is symmetrized, so P is exactly symmetric.
-    CHECK(res.value() == res.value().transpose());
+    CHECK((res.value().array() == res.value().transpose().array()).all());
     const Residual ours = residual(k, res.value());
     const Residual theirs = residual(k, k.X);
     INFO("our residual " << ours.norm << ", scipy's " << theirs.norm << " (scipy reported "

@@ -1,7 +1,10 @@
 // The continuous differential Riccati equation (eqs. 3.15–3.16): against scipy's DOP853 solution
-// stored in tests/data (make_dre_reference.py), convergence to care as tf grows, and its statuses.
+// stored in tests/data (make_dre_reference.py), convergence to scipy's care solution as tf grows,
+// and its statuses. The reference problem is solved with run-time sizes; the allocation test and
+// the comparison of fixed with run-time sizes use the fixed size 3 × 3 (the reference problem with
+// a third input that reaches nothing: as many states as inputs give every matrix one type, which
+// makes the fixed size much cheaper to compile).
 
-#include <Eigen/LU>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -9,48 +12,63 @@
 
 #include "ctrl/lqr/finite_horizon.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/lqr_reference.hpp"
 #include "support/test_data.hpp"
 
 namespace {
 
+using ctrl_test::inverse2;
+using ctrl_test::mat;
+using ctrl_test::max_abs;
+using ctrl_test::mul;
+using ctrl_test::tr;
+using Eigen::MatrixXd;
 using M3 = ctrl::Matrix<double, 3, 3>;
-using M32 = ctrl::Matrix<double, 3, 2>;
-using M2 = ctrl::Matrix<double, 2, 2>;
 
 // The data of make_dre_reference.py.
 struct Data {
-  M3 A = (M3() << 0.5, 1.0, 0.0, 0.0, -0.3, 1.0, 0.2, 0.0, -1.0).finished();
-  M32 B = (M32() << 0.0, 0.0, 1.0, 0.0, 0.0, 1.0).finished();
-  M3 Q = (M3() << 1.0, 0.1, 0.0, 0.1, 2.0, 0.0, 0.0, 0.0, 0.5).finished();
-  M2 R = (M2() << 1.0, 0.2, 0.2, 0.5).finished();
-  M3 Qf = M3(ctrl::Vector<double, 3>(3.0, 1.0, 2.0).asDiagonal());
+  MatrixXd A = mat(3, 3, {0.5, 1.0, 0.0, 0.0, -0.3, 1.0, 0.2, 0.0, -1.0});
+  MatrixXd B = mat(3, 2, {0.0, 0.0, 1.0, 0.0, 0.0, 1.0});
+  MatrixXd Q = mat(3, 3, {1.0, 0.1, 0.0, 0.1, 2.0, 0.0, 0.0, 0.0, 0.5});
+  MatrixXd R = mat(2, 2, {1.0, 0.2, 0.2, 0.5});
+  MatrixXd Qf = mat(3, 3, {3.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0});
 };
 
-M3 row_major(const Eigen::MatrixXd& rows, Eigen::Index r, Eigen::Index first_col) {
-  M3 P;
+// The same problem at the fixed size 3 × 3: a third input whose column of B is zero, with unit
+// weight, changes nothing in P(t).
+struct FixedData {
+  M3 A, B, Q, R, Qf;
+  FixedData() {
+    const Data d;
+    A = d.A, Q = d.Q, Qf = d.Qf;
+    B.setZero();
+    B.leftCols(2) = d.B;
+    R.setIdentity();
+    R.topLeftCorner(2, 2) = d.R;
+  }
+};
+
+MatrixXd row_major(const MatrixXd& rows, Eigen::Index r, Eigen::Index first_col) {
+  MatrixXd P(3, 3);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       P(i, j) = rows(r, first_col + 3 * i + j);
   return P;
 }
 
-double max_abs(const Eigen::MatrixXd& m) {
-  return m.cwiseAbs().maxCoeff();
-}
-
 }  // namespace
 
 TEST_CASE("DRE matches the stored DOP853 reference at every time", "[dre]") {
   const Data d;
-  const Eigen::MatrixXd ref = ctrl_test::read_matrix("dre_reference.csv");
+  const MatrixXd ref = ctrl_test::read_matrix("dre_reference.csv");
   REQUIRE(ref.rows() == 21);
   REQUIRE(ref.cols() == 10);
   const auto sol = ctrl::continuous_finite_horizon_lqr(d.A, d.B, d.Q, d.R, d.Qf, 2.0, 2000);
   REQUIRE(sol.ok());
   double worst = 0;
   for (Eigen::Index r = 0; r < ref.rows(); ++r) {
-    const M3 Pref = row_major(ref, r, 1);
-    const M3 P = sol->P(ref(r, 0));
+    const MatrixXd Pref = row_major(ref, r, 1);
+    const MatrixXd P = sol->P(ref(r, 0));
     worst = std::max(worst, max_abs(P - Pref) / max_abs(Pref));
     CHECK(max_abs(P - P.transpose()) == 0);
   }
@@ -66,27 +84,43 @@ TEST_CASE("DRE matches the stored DOP853 reference at every time", "[dre]") {
   CHECK(coarse_worst > worst);
   // K(t) = R⁻¹BᵀP(t) (eq. 3.16) and the policy is u = −K(t)x.
   const double t = 0.73;
-  const ctrl::Matrix<double, 2, 3> K = d.R.inverse() * d.B.transpose() * sol->P(t);
+  const MatrixXd K = mul(inverse2(d.R), tr(d.B), sol->P(t));
   CHECK(max_abs(sol->K(t) - K) < 1e-12 * max_abs(K));
-  const ctrl::Vector<double, 3> x(1.0, -2.0, 0.5);
-  CHECK((sol->operator()(t, x) + K * x).norm() < 1e-12 * (K * x).norm());
+  const MatrixXd x = mat(3, 1, {1.0, -2.0, 0.5});
+  const MatrixXd Kx = mul(K, x);
+  CHECK((MatrixXd(sol->operator()(t, Eigen::VectorXd(x))) + Kx).norm() < 1e-12 * Kx.norm());
   CHECK(max_abs(sol->P(2.0) - d.Qf) < 1e-14);
 }
 
 TEST_CASE("DRE over a long horizon reaches scipy's CARE solution", "[dre][care]") {
   const Data d;
-  const Eigen::MatrixXd scipy_care = ctrl_test::read_matrix("care_reference.csv");
+  const MatrixXd scipy_care = ctrl_test::read_matrix("care_reference.csv");
   const auto sol = ctrl::continuous_finite_horizon_lqr(d.A, d.B, d.Q, d.R, d.Qf, 25.0, 5000);
   REQUIRE(sol.ok());
   CHECK(max_abs(sol->P(0.0) - scipy_care) < 1e-10 * max_abs(scipy_care));
   CHECK(max_abs(sol->P(20.0) - scipy_care) > 1e-4);
 }
 
-TEST_CASE("evaluating K(t) allocates nothing with fixed sizes", "[dre][alloc]") {
+TEST_CASE("DRE converges to scipy's CARE solution as tf grows", "[dre][care]") {
   const Data d;
+  const MatrixXd scipy_care = ctrl_test::read_matrix("care_reference.csv");
+  double previous = std::numeric_limits<double>::infinity();
+  for (double tf : {2.0, 5.0, 10.0, 20.0}) {
+    const auto sol = ctrl::continuous_finite_horizon_lqr(d.A, d.B, d.Q, d.R, d.Qf, tf,
+                                                         static_cast<Eigen::Index>(200 * tf));
+    REQUIRE(sol.ok());
+    const double gap = max_abs(sol->P(0.0) - scipy_care);
+    CHECK(gap < previous);
+    previous = gap;
+  }
+  CHECK(previous < 1e-10 * max_abs(scipy_care));
+}
+
+TEST_CASE("evaluating K(t) allocates nothing with fixed sizes", "[dre][alloc]") {
+  const FixedData d;
   const auto sol = ctrl::continuous_finite_horizon_lqr(d.A, d.B, d.Q, d.R, d.Qf, 1.0, 100);
   REQUIRE(sol.ok());
-  ctrl::Vector<double, 2> u = ctrl::Vector<double, 2>::Zero();
+  ctrl::Vector<double, 3> u = ctrl::Vector<double, 3>::Zero();
   const ctrl::Vector<double, 3> x(0.1, 0.2, 0.3);
   const long allocations = ctrl_test::count_allocations([&] {
     for (int i = 0; i <= 100; ++i)
@@ -97,43 +131,50 @@ TEST_CASE("evaluating K(t) allocates nothing with fixed sizes", "[dre][alloc]") 
 }
 
 TEST_CASE("DRE with dynamic sizes matches fixed sizes", "[dre][dynamic]") {
-  const Data d;
-  const Eigen::MatrixXd A = d.A, B = d.B, Q = d.Q, R = d.R, Qf = d.Qf;
-  const auto fixed = ctrl::continuous_finite_horizon_lqr(d.A, d.B, d.Q, d.R, d.Qf, 2.0, 100);
-  const auto dynamic = ctrl::continuous_finite_horizon_lqr(A, B, Q, R, Qf, 2.0, 100);
+  const FixedData f;
+  const MatrixXd Af = f.A, Bf = f.B, Qf3 = f.Q, Rf = f.R, Qff = f.Qf;
+  const auto fixed = ctrl::continuous_finite_horizon_lqr(f.A, f.B, f.Q, f.R, f.Qf, 2.0, 100);
+  const auto embedded = ctrl::continuous_finite_horizon_lqr(Af, Bf, Qf3, Rf, Qff, 2.0, 100);
   REQUIRE(fixed.ok());
+  REQUIRE(embedded.ok());
+  CHECK(max_abs(embedded->K(0.3) - MatrixXd(fixed->K(0.3))) < 1e-13 * max_abs(fixed->K(0.3)));
+  const Data d;
+  const MatrixXd A = d.A, B = d.B, Q = d.Q, R = d.R, Qf = d.Qf;
+  // The embedding changes nothing in P(t).
+  const auto dynamic = ctrl::continuous_finite_horizon_lqr(A, B, Q, R, Qf, 2.0, 100);
   REQUIRE(dynamic.ok());
-  CHECK(max_abs(dynamic->K(0.3) - fixed->K(0.3)) < 1e-13 * max_abs(fixed->K(0.3)));
-  const auto wrong = ctrl::continuous_finite_horizon_lqr(A, B.topRows(2), Q, R, Qf, 2.0);
+  CHECK(max_abs(dynamic->P(0.3) - MatrixXd(fixed->P(0.3))) < 1e-13 * max_abs(dynamic->P(0.3)));
+  const MatrixXd B2 = B.topRows(2);
+  const auto wrong = ctrl::continuous_finite_horizon_lqr(A, B2, Q, R, Qf, 2.0);
   CHECK(wrong.status() == ctrl::Status::InvalidInput);
   CHECK(std::string(wrong.message()) == "B must have nx rows and nu columns");
   // Eigen expressions are accepted as they are.
-  const auto expression = ctrl::continuous_finite_horizon_lqr(
-      A, B, Q, 2.0 * R, Eigen::MatrixXd::Identity(3, 3), 2.0, 100);
-  const Eigen::MatrixXd R2 = 2.0 * R, I = Eigen::MatrixXd::Identity(3, 3);
+  const auto expression =
+      ctrl::continuous_finite_horizon_lqr(A, B, Q, 2.0 * R, MatrixXd::Identity(3, 3), 2.0, 100);
+  const MatrixXd R2 = 2.0 * R, I = MatrixXd::Identity(3, 3);
   const auto plain = ctrl::continuous_finite_horizon_lqr(A, B, Q, R2, I, 2.0, 100);
   REQUIRE(expression.ok());
   REQUIRE(plain.ok());
-  CHECK(expression->K(0.3) == plain->K(0.3));
+  CHECK((expression->K(0.3).array() == plain->K(0.3).array()).all());
 }
 
 TEST_CASE("DRE failure statuses", "[dre][failure]") {
   const Data d;
   SECTION("non-finite entry") {
-    M3 Q = d.Q;
+    MatrixXd Q = d.Q;
     Q(2, 2) = std::numeric_limits<double>::infinity();
     CHECK(ctrl::continuous_finite_horizon_lqr(d.A, d.B, Q, d.R, d.Qf, 1.0).status() ==
           ctrl::Status::InvalidInput);
   }
   SECTION("non-symmetric R") {
-    M2 R = d.R;
+    MatrixXd R = d.R;
     R(0, 1) = 0.3;
     const auto sol = ctrl::continuous_finite_horizon_lqr(d.A, d.B, d.Q, R, d.Qf, 1.0);
     CHECK(sol.status() == ctrl::Status::InvalidInput);
     CHECK(std::string(sol.message()) == "R is not symmetric");
   }
   SECTION("R not positive definite") {
-    const M2 R = (M2() << 1.0, 0.0, 0.0, -1e-3).finished();
+    const MatrixXd R = mat(2, 2, {1.0, 0.0, 0.0, -1e-3});
     CHECK(ctrl::continuous_finite_horizon_lqr(d.A, d.B, d.Q, R, d.Qf, 1.0).status() ==
           ctrl::Status::NotConvex);
   }
@@ -146,9 +187,10 @@ TEST_CASE("DRE failure statuses", "[dre][failure]") {
   SECTION("finite escape time of an indefinite terminal weight") {
     // Scalar case ẋ = u, Q = 0, R = 1: −ṗ = −p², so p(t) = qf / (1 + qf (t − tf)), which for
     // qf = −1 blows up at tf − t = 1. The integration reports it instead of returning garbage.
-    const ctrl::Matrix<double, 1, 1> z = ctrl::Matrix<double, 1, 1>::Zero();
-    const ctrl::Matrix<double, 1, 1> one = ctrl::Matrix<double, 1, 1>::Identity();
-    const auto sol = ctrl::continuous_finite_horizon_lqr(z, one, z, one, -one, 3.0, 3000);
+    const MatrixXd z = MatrixXd::Zero(1, 1);
+    const MatrixXd one = MatrixXd::Identity(1, 1);
+    const MatrixXd minus_one = -one;
+    const auto sol = ctrl::continuous_finite_horizon_lqr(z, one, z, one, minus_one, 3.0, 3000);
     CHECK(sol.status() == ctrl::Status::NumericalFailure);
     // The same equation with qf = +1 has the closed form p(0) = 1 / (1 + tf).
     const auto ok = ctrl::continuous_finite_horizon_lqr(z, one, z, one, one, 3.0, 300);

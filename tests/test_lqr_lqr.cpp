@@ -1,34 +1,48 @@
 // lqr and dlqr: closed forms, optimality of K against perturbed gains (costs from Lyapunov
 // equations solved here by Kronecker products), the cross weight, statuses and allocations.
 
-#include <Eigen/Cholesky>
-#include <Eigen/LU>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <complex>
 #include <random>
 #include <string>
 
+#include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/lu.hpp"
 #include "ctrl/linalg/symmetric_eigenvalues.hpp"
 #include "ctrl/lqr/lqr.hpp"
 #include "ctrl/lqr/pbh.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/lqr_reference.hpp"
 
 namespace {
 
 using ctrl::Matrix;
 using ctrl::SquareMatrix;
 using ctrl::Status;
+using ctrl_test::mul;
+using ctrl_test::tr;
 using Eigen::MatrixXd;
+using M2 = SquareMatrix<double, 2>;
+
+// A 2 × 2 matrix from its entries row by row.
+M2 m2(double a, double b, double c, double d) {
+  M2 m;
+  m << a, b, c, d;
+  return m;
+}
 
 // Cost matrix X of u = −Kx for the stage cost xᵀQx + 2xᵀNu + uᵀRu: the closed loop's Lyapunov
 // equation A_cᵀX + XA_c + M = 0 (continuous) or X = A_cᵀXA_c + M (discrete), with
-// M = Q − NK − KᵀSᵀ + KᵀRK, solved as one n²×n² linear system.
+// M = Q − NK − KᵀSᵀ + KᵀRK, solved as one n²×n² linear system (by ctrl's partial-pivoting LU
+// on run-time sizes, tested in test_linalg_factorizations.cpp, which the Riccati solvers' own
+// certificates do not use).
 MatrixXd cost_of_gain(bool discrete, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
                       const MatrixXd& R, const MatrixXd& S, const MatrixXd& K) {
   const Eigen::Index n = A.rows();
-  const MatrixXd Ac = A - B * K;
-  const MatrixXd M = Q - S * K - K.transpose() * S.transpose() + K.transpose() * R * K;
+  const MatrixXd Ac = A - mul(B, K);
+  const MatrixXd SK = mul(S, K);
+  const MatrixXd M = Q - SK - tr(SK) + mul(tr(K), R, K);
   MatrixXd L = MatrixXd::Zero(n * n, n * n);
   // vec(AcᵀX) = (I ⊗ Acᵀ) vec X, vec(XAc) = (Acᵀ ⊗ I) vec X, vec(AcᵀXAc) = (Acᵀ ⊗ Acᵀ) vec X.
   for (Eigen::Index i = 0; i < n; ++i)
@@ -46,17 +60,20 @@ MatrixXd cost_of_gain(bool discrete, const MatrixXd& A, const MatrixXd& B, const
           }
           L(row, col) = v;
         }
-  const Eigen::Map<const Eigen::VectorXd> m(M.data(), n * n);
-  const Eigen::VectorXd x =
-      L.partialPivLu().solve(discrete ? Eigen::VectorXd(m) : Eigen::VectorXd(-m));
+  MatrixXd x = Eigen::Map<const MatrixXd>(M.data(), n * n, 1);
+  if (!discrete) x = -x;
+  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> pivots(n * n);
+  REQUIRE(ctrl::lu_in_place(L, pivots));
+  ctrl::lu_solve_in_place(L, pivots, x);
   MatrixXd X = Eigen::Map<const MatrixXd>(x.data(), n, n);
-  return (X + X.transpose()) / 2;
+  return (X + tr(X)) / 2;
 }
 
 }  // namespace
 
-// Fixed sizes are tested at 4×1 below; the other tests use dynamic sizes, so that this file
-// compiles two instantiations of the solvers, not one per size.
+// Fixed sizes are tested at 2 × 2 below (as many inputs as states: every matrix of the solvers
+// then has one type, which makes the fixed size much cheaper to compile); the other tests use
+// dynamic sizes, so that this file compiles two instantiations of the solvers, not one per size.
 TEST_CASE("lqr of the double integrator: K = [1, sqrt 3], eigenvalues (-sqrt 3 ± i)/2", "[lqr]") {
   MatrixXd A(2, 2);
   A << 0, 1, 0, 0;
@@ -148,7 +165,10 @@ TEST_CASE("K minimizes the cost among perturbed gains, with and without S", "[lq
     const MatrixXd R = MatrixXd::Identity(m, m) + 0.2 * MatrixXd::Ones(m, m);
     const MatrixXd S = cross ? MatrixXd(0.2 * random(n, m)) : MatrixXd::Zero(n, m);
     // Q = CᵀC + S R⁻¹ Sᵀ makes Q − S R⁻¹ Sᵀ = CᵀC > 0.
-    const MatrixXd Q = Cq.transpose() * Cq + S * R.llt().solve(S.transpose());
+    MatrixXd factor = R, RinvSt = S.transpose();
+    REQUIRE(ctrl::cholesky_in_place(factor));
+    ctrl::cholesky_solve_in_place(factor, RinvSt);
+    const MatrixXd Q = mul(tr(Cq), Cq) + mul(S, RinvSt);
     const auto res = cross ? (discrete ? ctrl::dlqr(A, B, Q, R, S) : ctrl::lqr(A, B, Q, R, S))
                            : (discrete ? ctrl::dlqr(A, B, Q, R) : ctrl::lqr(A, B, Q, R));
     INFO("trial " << trial);
@@ -158,7 +178,8 @@ TEST_CASE("K minimizes the cost among perturbed gains, with and without S", "[lq
     for (int k = 0; k < 5; ++k) {
       const MatrixXd K2 = res->K + 1e-3 * random(m, n);
       const MatrixXd X2 = cost_of_gain(discrete, A, B, Q, R, S, K2);
-      const auto gap = ctrl::symmetric_eigenvalues(X2 - X);
+      const MatrixXd difference = X2 - X;
+      const auto gap = ctrl::symmetric_eigenvalues(difference);
       REQUIRE(gap.ok());
       CHECK(gap->minCoeff() > -1e-10);
       CHECK(gap->maxCoeff() > 0);
@@ -183,17 +204,16 @@ TEST_CASE("lqr passes on the Riccati solver's failure", "[lqr]") {
 
 TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic sizes",
           "[lqr][are]") {
-  SquareMatrix<double, 4> A;
-  A << 1, 0.1, 0, 0, 0, 1, 0.1, 0, 0, 0, 1, 0.1, 0.05, 0, 0, 1;
-  const Matrix<double, 4, 1> B(0, 0, 0.005, 0.1);
-  const Matrix<double, 4, 1> S(0.01, 0, 0, 0.02);
-  const SquareMatrix<double, 4> Q = SquareMatrix<double, 4>::Identity();
-  const Matrix<double, 1, 1> R = Matrix<double, 1, 1>::Constant(1);
+  const M2 A = m2(1, 0.1, 0.05, 1);
+  const M2 B = m2(0.005, 0, 0.1, 0.05);
+  const M2 S = m2(0.01, 0, 0, 0.02);
+  const M2 Q = M2::Identity();
+  const M2 R = m2(1, 0.2, 0.2, 0.5);
   ctrl::AreOptions<double> off;
   off.check_preconditions = false;
   bool all_ok = true;
-  ctrl::LqrSolution<double, 4, 1> s1, s2;
-  SquareMatrix<double, 4> p_on, p_off;
+  ctrl::LqrSolution<double, 2, 2> s1, s2;
+  M2 p_on, p_off, p_care_s;
   const long allocations = ctrl_test::count_allocations([&] {
     const auto d = ctrl::dlqr(A, B, Q, R, S);
     const auto c = ctrl::lqr(A, B, Q, R);
@@ -205,36 +225,41 @@ TEST_CASE("fixed-size care, dare, lqr and dlqr do not allocate and match dynamic
     s2 = c.value();
     p_on = on.value();
     p_off = off_d.value();
+    p_care_s = off_c.value();
   });
   CHECK(all_ok);
   CHECK(allocations == 0);
   // Skipping the checks does not change the answer.
-  CHECK(p_on == p_off);
-  // Rd is built from R's entry: GCC 12 takes Eigen's vectorized copy of a 1 × 1 matrix for an
-  // out-of-bounds read.
-  const MatrixXd Ad = A, Bd = B, Qd = Q, Rd = MatrixXd::Constant(1, 1, R(0, 0)), Sd = S;
+  CHECK((p_on.array() == p_off.array()).all());
+  const MatrixXd Ad = A, Bd = B, Qd = Q, Rd = R, Sd = S;
   const auto dd = ctrl::dlqr(Ad, Bd, Qd, Rd, Sd);
   const auto cd = ctrl::lqr(Ad, Bd, Qd, Rd);
-  REQUIRE((dd.ok() && cd.ok()));
+  const auto care_s = ctrl::care(Ad, Bd, Qd, Rd, Sd);
+  REQUIRE((dd.ok() && cd.ok() && care_s.ok()));
   // Fixed sizes invert by Gauss–Jordan with lazy products, dynamic sizes solve with LU and
   // blocked products: the same iteration with different rounding.
   CHECK((dd->K - s1.K).norm() < 1e-12 * s1.K.norm());
   CHECK((cd->K - s2.K).norm() < 1e-12 * s2.K.norm());
+  // The Riccati solutions themselves, with the cross weight in both domains (dare through dlqr).
+  const auto gap = [](const MatrixXd& a, const MatrixXd& b) {
+    return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+  };
+  CHECK(gap(dd->P, s1.P) < 1e-13);
+  CHECK(gap(cd->P, s2.P) < 1e-13);
+  CHECK(gap(care_s.value(), p_care_s) < 1e-13);
 }
 
 TEST_CASE("the precondition checks of fixed sizes do not allocate when they run the PBH tests",
           "[lqr][are]") {
   // Q = e₁e₁ᵀ is only semidefinite, so the checks compute the eigenvalues of A and run the PBH
   // rank tests before solving; a mode that B does not reach makes them fail.
-  SquareMatrix<double, 4> A;
-  A << 1, 0.1, 0, 0, 0, 1, 0.1, 0, 0, 0, 1, 0.1, 0.05, 0, 0, 1;
-  const Matrix<double, 4, 1> B(0, 0, 0.005, 0.1);
-  SquareMatrix<double, 4> Q = SquareMatrix<double, 4>::Zero();
-  Q(0, 0) = 1;
-  const Matrix<double, 1, 1> R = Matrix<double, 1, 1>::Constant(1);
-  SquareMatrix<double, 4> Au = SquareMatrix<double, 4>::Zero();
-  Au.diagonal() << 2, 0.5, 0.5, 0.5;
-  const Matrix<double, 4, 1> Bu(0, 1, 1, 1);
+  const M2 A = m2(1, 0.1, 0.05, 1);
+  const M2 B = m2(0.005, 0, 0.1, 0.05);
+  const M2 Q = m2(1, 0, 0, 0);
+  const M2 R = m2(1, 0.2, 0.2, 0.5);
+  // The unstable mode e₁ of Au is not reached by Bu.
+  const M2 Au = m2(2, 0, 0, 0.5);
+  const M2 Bu = m2(0, 0, 1, 1);
   Status dare_status{}, care_status{}, unreached{};
   const long allocations = ctrl_test::count_allocations([&] {
     dare_status = ctrl::dare(A, B, Q, R).status();

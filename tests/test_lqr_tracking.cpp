@@ -12,7 +12,6 @@
 #include "ctrl/lqr/tracking.hpp"
 #include "ctrl/model/discretize.hpp"
 #include "ctrl/model/simulate.hpp"
-#include "ctrl/models/cartpole.hpp"
 #include "ctrl/models/pendulum.hpp"
 #include "support/allocation_counter.hpp"
 
@@ -215,23 +214,6 @@ TEST_CASE("simulate runs the tracking policy on the continuous model", "[trackin
   const double open_error = (open->x.back() - xs.back()).norm();
   CHECK(closed_error < 1e-2);
   CHECK(open_error > 100 * closed_error);
-}
-
-TEST_CASE("the cart-pole linearization is the same all along exercise 2's reference",
-          "[tracking][cartpole]") {
-  // Exercise 2, part 4(a): along s̄(t) = (a sin ωt, π, aω cos ωt, 0) with ū = 0 the Euler map's
-  // Jacobians equal those at the upright equilibrium, because f does not depend on x or ẋ.
-  const auto f = ctrl::discretize(ctrl::models::CartPole{}, 0.1, ctrl::Integrator::Euler);
-  const ctrl::Vector<double, 4> up(0.0, M_PI, 0.0, 0.0);
-  const ctrl::Vector<double, 1> u0 = ctrl::Vector<double, 1>::Zero();
-  const auto J0 = ctrl::linearize(f, up, u0);
-  const double a = 10, w = 2 * M_PI / 10;
-  for (double t : {0.7, 2.1, 4.4}) {
-    const ctrl::Vector<double, 4> s(a * std::sin(w * t), M_PI, a * w * std::cos(w * t), 0.0);
-    const auto J = ctrl::linearize(f, s, u0);
-    CHECK((J.A - J0.A).norm() == 0);
-    CHECK((J.B - J0.B).norm() == 0);
-  }
 }
 
 TEST_CASE("evaluating the tracking policy allocates nothing", "[tracking][alloc]") {

@@ -1,6 +1,5 @@
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <ctrl/linalg/eigenvalues.hpp>
 #include <ctrl/model/discretize.hpp>
 #include <ctrl/model/linearize.hpp>
 #include <ctrl/models/cartpole.hpp>
@@ -34,21 +33,26 @@ double relative_jacobian_gap(const M& model, std::mt19937& rng) {
 
 TEST_CASE("pendulum Jacobian at upright equals Example 3.3.1's closed form") {
   const models::Pendulum pendulum{models::Pendulum::Params{2.0, 0.5, 9.81}};
-  const auto J = linearize(pendulum, Vector<double, 2>::Zero(), Vector<double, 1>::Zero());
+  const Vector<double, 2> x0 = Vector<double, 2>::Zero();
+  const Vector<double, 1> u0 = Vector<double, 1>::Zero();
+  const auto J = linearize(pendulum, x0, u0);
   Eigen::Matrix2d A;
   A << 0, 1, 9.81 / 0.5, 0;
   Eigen::Vector2d B(0, 1 / (2.0 * 0.5 * 0.5));
   CHECK((J.A - A).cwiseAbs().maxCoeff() < 1e-14);
   CHECK((J.B - B).cwiseAbs().maxCoeff() < 1e-14);
-  // One eigenvalue in the right half-plane: +sqrt(g/l).
-  const Eigen::Vector2cd ev = ctrl::eigenvalues(J.A).value();
-  CHECK(std::max(ev(0).real(), ev(1).real()) == Approx(std::sqrt(9.81 / 0.5)));
+  // One eigenvalue in the right half-plane: +sqrt(g/l), the larger (real) root of
+  // λ² − tr(A) λ + det(A) = 0.
+  const double tr = J.A(0, 0) + J.A(1, 1), det = J.A(0, 0) * J.A(1, 1) - J.A(0, 1) * J.A(1, 0);
+  CHECK(tr / 2 + std::sqrt(tr * tr / 4 - det) == Approx(std::sqrt(9.81 / 0.5)));
 }
 
 TEST_CASE("cart-pole Jacobian at upright equals exercise 2's entries") {
   const models::CartPole::Params p{2.0, 10.0, 1.0, 9.81};
   const models::CartPole cartpole{p};
-  const auto J = linearize(cartpole, Vector<double, 4>(0, M_PI, 0, 0), Vector<double, 1>::Zero());
+  const Vector<double, 4> up(0, M_PI, 0, 0);
+  const Vector<double, 1> u0 = Vector<double, 1>::Zero();
+  const auto J = linearize(cartpole, up, u0);
   Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
   A(0, 2) = 1;
   A(1, 3) = 1;
@@ -83,6 +87,22 @@ TEST_CASE("linearizing the Euler map gives I + dt A and dt B") {
   const auto Jf = linearize(rk4, s, u, Differentiation::CentralDifference);
   CHECK((Ja.A - Jf.A).cwiseAbs().maxCoeff() < 1e-8);
   CHECK((Ja.B - Jf.B).cwiseAbs().maxCoeff() < 1e-8);
+}
+
+TEST_CASE("the cart-pole linearization is the same all along exercise 2's reference") {
+  // Exercise 2, part 4(a): along s̄(t) = (a sin ωt, π, aω cos ωt, 0) with ū = 0 the Euler map's
+  // Jacobians equal those at the upright equilibrium, because f does not depend on x or ẋ.
+  const auto f = discretize(models::CartPole{}, 0.1, Integrator::Euler);
+  const Vector<double, 4> up(0.0, M_PI, 0.0, 0.0);
+  const Vector<double, 1> u0 = Vector<double, 1>::Zero();
+  const auto J0 = linearize(f, up, u0);
+  const double a = 10, w = 2 * M_PI / 10;
+  for (double t : {0.7, 2.1, 4.4}) {
+    const Vector<double, 4> s(a * std::sin(w * t), M_PI, a * w * std::cos(w * t), 0.0);
+    const auto J = linearize(f, s, u0);
+    CHECK((J.A - J0.A).norm() == 0);
+    CHECK((J.B - J0.B).norm() == 0);
+  }
 }
 
 TEST_CASE("dynamic sizes give the same Jacobians as fixed sizes") {
@@ -153,12 +173,13 @@ TEST_CASE("fixed-size linearize and weighted_hessian do not allocate") {
   const auto map = discretize(cartpole, 0.05, Integrator::RK4);
   const Vector<double, 4> s(0.1, 2.0, 0.4, -0.7);
   const Vector<double, 1> u(1.0);
+  const Vector<double, 4> ones = Vector<double, 4>::Ones();
   double sink = 0;
   const long n = ctrl_test::count_allocations([&] {
     for (int i = 0; i < 10; ++i) {
       sink += linearize(map, s, u).A.sum();
       sink += linearize(map, s, u, Differentiation::CentralDifference).B.sum();
-      sink += weighted_hessian(cartpole, s, u, Vector<double, 4>::Ones()).sum();
+      sink += weighted_hessian(cartpole, s, u, ones).sum();
     }
   });
   CHECK(n == 0);

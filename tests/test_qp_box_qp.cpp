@@ -13,21 +13,25 @@
 
 using namespace ctrl;
 
+// The fixed-size tests share one size (2 variables); the others have run-time sizes, so that this
+// file compiles two instantiations of the solver. The reference solves use one run-time-sized
+// Eigen LDLT.
+
 namespace {
 
 // Reference minimizer by enumerating every assignment of each coordinate to {free, at lower,
 // at upper} (3^n KKT systems) and keeping the best feasible point: independent of the
 // projected Newton iteration.
-template <int N>
-Vector<double, N> enumerate_box_qp(const Matrix<double, N, N>& H, const Vector<double, N>& g,
-                                   const Vector<double, N>& lo, const Vector<double, N>& hi) {
-  Vector<double, N> best = Vector<double, N>::Zero();
+Eigen::VectorXd enumerate_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
+                                 const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  const int N = static_cast<int>(g.size());
+  Eigen::VectorXd best = Eigen::VectorXd::Zero(N);
   double best_value = std::numeric_limits<double>::infinity();
   int total = 1;
   for (int i = 0; i < N; ++i)
     total *= 3;
   for (int code = 0; code < total; ++code) {
-    Vector<double, N> x = Vector<double, N>::Zero();
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(N);
     std::vector<int> free;
     for (int i = 0, c = code; i < N; ++i, c /= 3) {
       const int where = c % 3;
@@ -66,25 +70,28 @@ Vector<double, N> enumerate_box_qp(const Matrix<double, N, N>& H, const Vector<d
 TEST_CASE("Box QP matches enumeration of active sets on random problems") {
   std::mt19937 rng(7);
   std::normal_distribution<double> normal;
-  BoxQp<double, 4> qp;
+  BoxQp<double, Dynamic> qp(4);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(4);
   for (int trial = 0; trial < 40; ++trial) {
-    Matrix<double, 4, 4> M;
+    Eigen::MatrixXd M(4, 4);
     for (int i = 0; i < 16; ++i)
       M(i) = normal(rng);
-    const Matrix<double, 4, 4> H = M * M.transpose() + 0.1 * Matrix<double, 4, 4>::Identity();
-    Vector<double, 4> g, lo, hi;
+    const Eigen::MatrixXd Mt = M.transpose();
+    Eigen::MatrixXd H = M * Mt;
+    H.diagonal().array() += 0.1;
+    Eigen::VectorXd g(4), lo(4), hi(4);
     for (int i = 0; i < 4; ++i) {
       g(i) = 3 * normal(rng);
       lo(i) = -std::abs(normal(rng));
       hi(i) = std::abs(normal(rng));
     }
-    REQUIRE(qp.solve(H, g, lo, hi, Vector<double, 4>::Zero()).ok());
-    const Vector<double, 4> ref = enumerate_box_qp<4>(H, g, lo, hi);
+    REQUIRE(qp.solve(H, g, lo, hi, zero).ok());
+    const Eigen::VectorXd ref = enumerate_box_qp(H, g, lo, hi);
     CHECK((qp.solution() - ref).norm() < 1e-6 * (1 + ref.norm()));
     CHECK((qp.solution().array() >= lo.array()).all());
     CHECK((qp.solution().array() <= hi.array()).all());
     // KKT: zero gradient on the free set, outward gradient on the clamped set.
-    const Vector<double, 4> grad = H * qp.solution() + g;
+    const Eigen::VectorXd grad = H * qp.solution() + g;
     for (int i = 0; i < 4; ++i) {
       if (qp.free_mask()(i) == 1.0)
         CHECK(std::abs(grad(i)) < 1e-6);
@@ -103,7 +110,8 @@ TEST_CASE("Box QP with an inactive box is the Newton step; free-set solve zeroes
       Vector<double, 2>::Constant(std::numeric_limits<double>::infinity());
   BoxQp<double, 2> qp;
   REQUIRE(qp.solve(H, g, -inf, inf, Vector<double, 2>::Zero()).ok());
-  CHECK((qp.solution() - H.ldlt().solve(-g)).norm() < 1e-12);
+  const Eigen::VectorXd newton = Eigen::MatrixXd(H).ldlt().solve(-Eigen::VectorXd(g));
+  CHECK((qp.solution() - newton).norm() < 1e-12);
 
   // Clamp coordinate 0 at 0.1 (its unconstrained optimum is below); coordinate 1 stays free.
   REQUIRE(qp.solve(H, g, Vector<double, 2>(0.1, -10), Vector<double, 2>(10, 10),
@@ -141,30 +149,30 @@ TEST_CASE("Box QP failure paths") {
   CHECK(qp.solve(Hc, Vector<double, 2>(-5, 4), lo, hi, Vector<double, 2>::Zero(), one).status() ==
         Status::MaxIterations);
   // Fuzz finding: g = DBL_MAX on a free coordinate drives x to -inf; that is not a success.
+  // (One variable, with run-time sizes.)
   const double inf = std::numeric_limits<double>::infinity();
-  BoxQp<double, 1> scalar;
-  const auto huge = scalar.solve(
-      Matrix<double, 1, 1>(0.375), Vector<double, 1>(std::numeric_limits<double>::max()),
-      Vector<double, 1>(-inf), Vector<double, 1>(inf), Vector<double, 1>::Zero());
+  const auto entry = [](double v) { return Eigen::VectorXd::Constant(1, v); };
+  const Eigen::MatrixXd h = Eigen::MatrixXd::Constant(1, 1, 0.375);
+  BoxQp<double, Dynamic> scalar(1);
+  const auto huge =
+      scalar.solve(h, entry(std::numeric_limits<double>::max()), entry(-inf), entry(inf), entry(0));
   CHECK(huge.status() == Status::NumericalFailure);
   // Fuzz finding: a huge gradient against a near bound. The clamped step is much shorter than
   // the Newton step, so the Armijo test must use the step actually taken (x = 1, not 0).
-  const auto near =
-      scalar.solve(Matrix<double, 1, 1>(0.375), Vector<double, 1>(-3.12995e105),
-                   Vector<double, 1>(-inf), Vector<double, 1>(1.0), Vector<double, 1>::Zero());
+  const auto near = scalar.solve(h, entry(-3.12995e105), entry(-inf), entry(1.0), entry(0));
   REQUIRE(near.ok());
   CHECK(scalar.solution()(0) == 1.0);
 }
 
 TEST_CASE("Box QP allocates nothing with fixed sizes") {
-  Matrix<double, 3, 3> H;
-  H << 3, 1, 0, 1, 2, 0.5, 0, 0.5, 1;
-  const Vector<double, 3> g(4, -3, 1), lo(-0.5, -0.5, -0.5), hi(0.5, 0.5, 0.5);
-  BoxQp<double, 3> qp;
-  Matrix<double, 3, 2> B = Matrix<double, 3, 2>::Ones();
+  Matrix<double, 2, 2> H;
+  H << 3, 1, 1, 2;
+  const Vector<double, 2> g(4, -3), lo(-0.5, -0.5), hi(0.5, 0.5), x0(0, 0);
+  BoxQp<double, 2> qp;
+  Matrix<double, 2, 3> B = Matrix<double, 2, 3>::Ones();
   bool ok = false;
   const long allocations = ctrl_test::count_allocations([&] {
-    ok = qp.solve(H, g, lo, hi, Vector<double, 3>::Zero()).ok();
+    ok = qp.solve(H, g, lo, hi, x0).ok();
     qp.solve_free(B);
   });
   CHECK(ok);

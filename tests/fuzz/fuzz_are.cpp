@@ -1,12 +1,18 @@
 // care, dare, lqr and dlqr on run-time-sized data of up to 5 states and 3 inputs. A success must
 // give a finite symmetric P with a small residual, a stabilizing gain, and a pair (A, B) that is
-// stabilizable by an SVD rank test; the checks use Eigen's own decompositions, not ctrl's.
+// stabilizable by an SVD rank test. The rank tests use Eigen's SVD. The gain solve and the
+// eigenvalues use ctrl's partial-pivoting LU and Hessenberg QR (linalg/lu.hpp and
+// linalg/eigenvalues.hpp, tested against closed forms in test_linalg_*.cpp), which the solvers
+// compile anyway: Eigen's EigenSolver and LU would double the cost of compiling this file. Neither
+// is what the solvers' own certificates rest on (a residual from Cholesky factors and a norm
+// bound on a power of the closed loop).
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <complex>
 #include <limits>
 
+#include "ctrl/linalg/eigenvalues.hpp"
+#include "ctrl/linalg/lu.hpp"
 #include "ctrl/lqr/are.hpp"
 #include "ctrl/lqr/lqr.hpp"
 #include "fuzz_input.hpp"
@@ -17,6 +23,33 @@ using Eigen::MatrixXd;
 
 constexpr const char* kTarget = "fuzz_are";
 
+// Jacobi SVD of square matrices only, so without the QR preconditioner that a rectangular one
+// needs (and its compile cost).
+using Svd = Eigen::JacobiSVD<MatrixXd, Eigen::NoQRPreconditioner>;
+
+// Products and transposes through plain matrices: one Eigen product for every formula below,
+// where each chained product expression would compile its own.
+MatrixXd mul(const MatrixXd& a, const MatrixXd& b) {
+  return a * b;
+}
+
+MatrixXd tr(const MatrixXd& a) {
+  return a.transpose();
+}
+
+double max_abs(const MatrixXd& a) {
+  return a.cwiseAbs().maxCoeff();
+}
+
+// lhs⁻¹ rhs by partial-pivoting LU; false when a pivot is zero or not finite.
+bool solve(MatrixXd lhs, MatrixXd rhs, MatrixXd& x) {
+  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> pivots(lhs.rows());
+  if (!ctrl::lu_in_place(lhs, pivots)) return false;
+  ctrl::lu_solve_in_place(lhs, pivots, rhs);
+  x = rhs;
+  return true;
+}
+
 /// True when some eigenvalue λ of A outside the stable region has a left eigenvector w with
 /// wᵀB = 0: an uncontrollable unstable mode, so no stabilizing solution exists. The left
 /// eigenspace is the numerical null space of (A − λI)ᵀ relative to ‖A − λI‖, and wᵀB is judged
@@ -24,11 +57,11 @@ constexpr const char* kTarget = "fuzz_are";
 /// [[A − aI, bI], [−bI, A − aI]].
 bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete) {
   const Eigen::Index n = A.rows(), m = B.cols();
-  const Eigen::EigenSolver<MatrixXd> eig(A, false);
-  if (eig.info() != Eigen::Success) return false;
+  const auto eig = ctrl::eigenvalues(A);
+  if (!eig.ok()) return false;
   const double b_norm = B.norm();
   for (Eigen::Index i = 0; i < n; ++i) {
-    const std::complex<double> lambda = eig.eigenvalues()(i);
+    const std::complex<double> lambda = eig.value()(i);
     const bool unstable = discrete ? std::abs(lambda) >= 1.0 - 1e-12 : lambda.real() >= -1e-12;
     if (!unstable) continue;
     const double a = lambda.real(), b = lambda.imag();
@@ -41,15 +74,18 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete)
     MatrixXd Bm = MatrixXd::Zero(2 * n, 2 * m);
     Bm.block(0, 0, n, m) = B;
     Bm.block(n, m, n, m) = B;
-    const Eigen::JacobiSVD<MatrixXd> svd(M.transpose(), Eigen::ComputeFullV);
+    const Svd svd(M.transpose(), Eigen::ComputeFullV);
     const Eigen::VectorXd& sigma = svd.singularValues();
     Eigen::Index k = 0;  // dimension of the numerical left null space
     while (k < 2 * n && sigma(2 * n - 1 - k) <= 1e-10 * std::max(sigma(0), 1e-300))
       ++k;
     if (k == 0) continue;
     if (k > 2 * m) return true;
-    const MatrixXd WB = svd.matrixV().rightCols(k).transpose() * Bm;
-    const Eigen::JacobiSVD<MatrixXd> reach(WB);
+    // WBᵀ (2m × k, k ≤ 2m) padded with zero columns to a square matrix: the padding adds only
+    // zero singular values, after WB's k.
+    MatrixXd WBt = MatrixXd::Zero(2 * m, 2 * m);
+    WBt.leftCols(k) = tr(mul(tr(svd.matrixV().rightCols(k)), Bm));
+    const Svd reach(WBt);
     if (reach.singularValues()(k - 1) <= 1e-14 * b_norm) return true;
   }
   return false;
@@ -58,34 +94,39 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete)
 void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                     const MatrixXd& S, const MatrixXd& P, bool discrete) {
   if (!P.allFinite()) ctrl_fuzz::wrong_success(kTarget, "P is not finite");
-  const double p_scale = std::max(1e-300, P.cwiseAbs().maxCoeff());
-  if ((P - P.transpose()).cwiseAbs().maxCoeff() > 1e-8 * p_scale)
-    ctrl_fuzz::wrong_success(kTarget, "P is not symmetric");
+  const double p_scale = std::max(1e-300, max_abs(P));
+  if (max_abs(P - tr(P)) > 1e-8 * p_scale) ctrl_fuzz::wrong_success(kTarget, "P is not symmetric");
   MatrixXd K, closed, residual;
   double terms;
-  // A gain system entirely below the smallest normal number cannot be solved here (Eigen's
-  // LU multiplies by the reciprocal pivot, 0 * inf); P was checked above.
-  const MatrixXd gain_lhs = discrete ? MatrixXd(R + B.transpose() * P * B) : R;
-  if (gain_lhs.cwiseAbs().maxCoeff() < std::numeric_limits<double>::min()) return;
+  const MatrixXd At = tr(A), Bt = tr(B), St = tr(S);
+  // A gain system entirely below the smallest normal number cannot be solved here (the triangular
+  // solves multiply by the reciprocal pivot, 0 * inf); P was checked above.
+  const MatrixXd BtP = mul(Bt, P);
+  const MatrixXd gain_lhs = discrete ? MatrixXd(R + mul(BtP, B)) : R;
+  if (max_abs(gain_lhs) < std::numeric_limits<double>::min()) return;
   if (discrete) {
-    K = gain_lhs.partialPivLu().solve(B.transpose() * P * A + S.transpose());
-    residual = A.transpose() * P * A - P - (A.transpose() * P * B + S) * K + Q;
-    terms = (A.transpose() * P * A).cwiseAbs().maxCoeff() + p_scale + Q.cwiseAbs().maxCoeff() +
-            ((A.transpose() * P * B + S) * K).cwiseAbs().maxCoeff();
+    const MatrixXd AtP = mul(At, P), AtPA = mul(AtP, A);
+    if (!solve(gain_lhs, mul(BtP, A) + St, K))
+      ctrl_fuzz::wrong_success(kTarget, "the gain system is singular");
+    const MatrixXd FK = mul(mul(AtP, B) + S, K);
+    residual = AtPA - P - FK + Q;
+    terms = max_abs(AtPA) + p_scale + max_abs(Q) + max_abs(FK);
   } else {
-    K = gain_lhs.partialPivLu().solve(B.transpose() * P + S.transpose());
-    residual = A.transpose() * P + P * A - (P * B + S) * K + Q;
-    terms = 2 * (P * A).cwiseAbs().maxCoeff() + Q.cwiseAbs().maxCoeff() +
-            ((P * B + S) * K).cwiseAbs().maxCoeff();
+    const MatrixXd PA = mul(P, A);
+    if (!solve(gain_lhs, BtP + St, K))
+      ctrl_fuzz::wrong_success(kTarget, "the gain system is singular");
+    const MatrixXd FK = mul(mul(P, B) + S, K);
+    residual = mul(At, P) + PA - FK + Q;
+    terms = 2 * max_abs(PA) + max_abs(Q) + max_abs(FK);
   }
   if (!K.allFinite() || !residual.allFinite())
     ctrl_fuzz::wrong_success(kTarget, "the gain or the residual is not finite");
-  if (residual.cwiseAbs().maxCoeff() > 1e-6 * std::max(terms, 1e-300))
+  if (max_abs(residual) > 1e-6 * std::max(terms, 1e-300))
     ctrl_fuzz::wrong_success(kTarget, "the Riccati residual is large");
-  closed = A - B * K;
-  const Eigen::EigenSolver<MatrixXd> eig(closed, false);
-  if (eig.info() == Eigen::Success) {
-    const auto& poles = eig.eigenvalues();
+  closed = A - mul(B, K);
+  const auto eig = ctrl::eigenvalues(closed);
+  if (eig.ok()) {
+    const auto& poles = eig.value();
     const bool stable =
         discrete ? poles.cwiseAbs().maxCoeff() < 1.0 : poles.real().maxCoeff() < 0.0;
     if (!stable) ctrl_fuzz::wrong_success(kTarget, "the closed loop is not stable");
