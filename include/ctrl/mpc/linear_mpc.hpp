@@ -189,21 +189,7 @@ class LinearMpc {
   }
 
   static detail::LinearMpcData<Scalar> data_of(const Problem& p) {
-    return {const_view(p.A),
-            const_view(p.B),
-            const_view(p.Q),
-            const_view(p.R),
-            const_view(p.Qf),
-            const_view(p.F),
-            const_view(p.G),
-            const_vector_view(p.u_min),
-            const_vector_view(p.u_max),
-            const_vector_view(p.x_min),
-            const_vector_view(p.x_max),
-            const_vector_view(p.h),
-            p.terminal_radius,
-            p.soft_linear_weight,
-            p.soft_quadratic_weight};
+    return detail::linear_mpc_data(p);
   }
 
   // The references' gradient, terminal box and fall-back inputs (on views: compiled once per

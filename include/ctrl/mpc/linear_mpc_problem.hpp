@@ -14,8 +14,10 @@ namespace ctrl {
 /// stage (each fixed or `Dynamic`). Bounds may be ±infinity (the default: unconstrained); each
 /// pair must pass `detail::valid_bound_pair`. With fixed sizes the default constructor gives
 /// the defaults below; with a `Dynamic` size, construct it with the sizes.
-template <typename Scalar, int Nx, int Nu, int N, int Np = 0>
+template <typename ScalarType, int Nx, int Nu, int N, int Np = 0>
 struct LinearMpcProblem {
+  /// The scalar type of the data.
+  using Scalar = ScalarType;
   /// The defaults at the template's sizes (a `Dynamic` size starts empty, horizon 0).
   LinearMpcProblem() : LinearMpcProblem(fixed(Nx), fixed(Nu), fixed(N), fixed(Np)) {}
   /// The defaults for nx states, nu inputs, a horizon of `stages` stages and np polyhedral

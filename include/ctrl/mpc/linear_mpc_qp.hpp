@@ -15,6 +15,7 @@
 #include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/mpc/condensing.hpp"
+#include "ctrl/mpc/mpc_plan.hpp"
 #include "ctrl/qp/arguments.hpp"
 
 namespace ctrl::detail {
@@ -52,6 +53,27 @@ struct LinearMpcQp {
   MatrixMap<Scalar> gx, offset;
   VectorMap<Scalar> g0, l0, u0, zl, zu;
 };
+
+/// The views of a `LinearMpcProblem` (any sizes), as `check_linear_mpc` and the condensing
+/// take them.
+template <class Problem>
+LinearMpcData<typename Problem::Scalar> linear_mpc_data(const Problem& p) {
+  return {const_view(p.A),
+          const_view(p.B),
+          const_view(p.Q),
+          const_view(p.R),
+          const_view(p.Qf),
+          const_view(p.F),
+          const_view(p.G),
+          const_vector_view(p.u_min),
+          const_vector_view(p.u_max),
+          const_vector_view(p.x_min),
+          const_vector_view(p.x_max),
+          const_vector_view(p.h),
+          p.terminal_radius,
+          p.soft_linear_weight,
+          p.soft_quadratic_weight};
+}
 
 /// The sizes of `LinearMpc::setup`'s data against the shape (nx, nu, np from A, B, h); the
 /// message names the first argument of the wrong size.
@@ -223,9 +245,7 @@ void linear_mpc_reference_terms(const LinearMpcShape& shape, const LinearMpcData
     l0(box + i) = x_ref(i, N) - p.terminal_radius;
     u0(box + i) = x_ref(i, N) + p.terminal_radius;
   }
-  for (Index k = 0; k < N; ++k)
-    for (Index i = 0; i < nu; ++i)
-      hold(i, k) = std::min(std::max(u_ref(i, k), p.u_min(i)), p.u_max(i));
+  clamp_stages(hold, u_ref, p.u_min, p.u_max);
 }
 
 /// Condenses the problem (eq. 3.55) into H, C and the views of `qp`. Allocates (it runs once,

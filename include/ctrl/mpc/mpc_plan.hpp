@@ -4,6 +4,8 @@
 /// states over the horizon, the cost and the QP's work. The status of the step is the `Outcome`
 /// its `solve` returns.
 
+#include <algorithm>
+
 #include <ctrl/core/status.hpp>
 #include <ctrl/core/storage.hpp>
 #include <ctrl/core/types.hpp>
@@ -78,6 +80,14 @@ void fall_back_inputs(Plan& plan, bool has_plan, const Hold& hold, Index iterati
   }
   plan.iterations = iterations;
   plan.fallback = true;
+}
+
+/// hold = u_ref clamped stage by stage to [u_min, u_max]: the fall-back inputs before any plan.
+template <class Hold, class Reference, class Bound>
+void clamp_stages(Hold& hold, const Reference& u_ref, const Bound& u_min, const Bound& u_max) {
+  for (Index k = 0; k < hold.cols(); ++k)
+    for (Index i = 0; i < hold.rows(); ++i)
+      hold(i, k) = std::min(std::max(u_ref(i, k), u_min(i)), u_max(i));
 }
 
 /// Writes a reference into `stages` (one column per stage): a single column `r` is copied to

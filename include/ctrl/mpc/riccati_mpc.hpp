@@ -85,21 +85,7 @@ class RiccatiMpc {
     has_plan_ = false;
     if (N != Dynamic && p.horizon != N) return {Status::InvalidInput, "the horizon must be N"};
     const detail::LinearMpcShape shape{Nx, Nu, p.horizon, 0, false};
-    const detail::LinearMpcData<Scalar> data{const_view(p.A),
-                                             const_view(p.B),
-                                             const_view(p.Q),
-                                             const_view(p.R),
-                                             const_view(p.Qf),
-                                             const_view(p.F),
-                                             const_view(p.G),
-                                             const_vector_view(p.u_min),
-                                             const_vector_view(p.u_max),
-                                             const_vector_view(p.x_min),
-                                             const_vector_view(p.x_max),
-                                             const_vector_view(p.h),
-                                             p.terminal_radius,
-                                             p.soft_linear_weight,
-                                             p.soft_quadratic_weight};
+    const detail::LinearMpcData<Scalar> data = detail::linear_mpc_data(p);
     if (const Outcome valid = detail::check_linear_mpc(shape, data); !valid.ok()) return valid;
     if (!(p.terminal_radius > Scalar(0)))
       return {Status::InvalidInput, "the Riccati path needs a terminal radius r_N > 0"};
@@ -510,9 +496,7 @@ class RiccatiMpc {
   // clamped to the box, re-predicted from the measured state when `predictable`.
   Outcome fall_back(bool predictable, Status status, const char* message, Index iterations) {
     if (ready_) {
-      for (Index k = 0; k < horizon_; ++k)
-        for (Index i = 0; i < Nu; ++i)
-          hold_(i, k) = std::min(std::max(u_ref_(i, k), problem_.u_min(i)), problem_.u_max(i));
+      detail::clamp_stages(hold_, u_ref_, problem_.u_min, problem_.u_max);
       detail::fall_back_inputs(plan_, has_plan_, hold_, iterations);
       if (predictable) predict();
     } else {

@@ -318,9 +318,7 @@ class TimeVaryingMpc {
   // `predictable` (x_ holds the measured state); returns the failure.
   Outcome fall_back(bool predictable, Status status, const char* message, Index iterations) {
     if (ready_) {
-      for (Index k = 0; k < horizon_; ++k)
-        for (Index i = 0; i < nu_; ++i)
-          hold_(i, k) = std::min(std::max(u_ref_(i, k), problem_.u_min(i)), problem_.u_max(i));
+      detail::clamp_stages(hold_, u_ref_, problem_.u_min, problem_.u_max);
       detail::fall_back_inputs(plan_, has_plan_, hold_, iterations);
       if (predictable) predict();
     } else {
