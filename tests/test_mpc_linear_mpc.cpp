@@ -298,8 +298,10 @@ TEST_CASE("LinearMpc takes Eigen expressions, and its policy form applies the fa
 TEST_CASE("a QP step length that is not a number fails cleanly (fuzz finding)") {
   // B's second entry is the smallest normal double and R is negative (H is still positive
   // definite): the cold solve reached a partial step with no blocking multiplier, and dropped
-  // constraint -1 (an out-of-bounds read). Any status is fine; memory safety and a usable
-  // fall-back are what is checked.
+  // constraint -1 (an out-of-bounds read). Any status but Ok is fine (the data sit at the edge
+  // of the floating-point range: a cold start that takes the polyhedral rows at once finds an
+  // infeasibility certificate, one that adds them one by one a step length that is not a
+  // number); memory safety and a usable fall-back are what is checked.
   DynamicMpc::Problem p(2, 1, 5, 1);
   p.A << 0, 2.1875, 0, 2.1875;
   p.B << -5.5, std::numeric_limits<double>::min();
@@ -312,7 +314,7 @@ TEST_CASE("a QP step length that is not a number fails cleanly (fuzz finding)") 
   mpc.set_start(MpcStart::Cold);
   REQUIRE(mpc.setup(p).ok());
   const ctrl::Outcome out = mpc.solve(Vector2d::Zero());
-  CHECK(out.status() == Status::NumericalFailure);
+  CHECK(!out.ok());
   CHECK(mpc.plan().fallback);
   CHECK(mpc.plan().inputs.allFinite());
 }

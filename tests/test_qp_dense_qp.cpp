@@ -129,6 +129,29 @@ TEST_CASE("a closed-form box-constrained QP") {
   CHECK(solver.working_set()(1) == -1);
 }
 
+TEST_CASE("a cold start's initial rows that the solution leaves inactive are dropped") {
+  // min ½‖z − (2, 2)‖² s.t. z₁ ≤ 1.5 and z₁ + z₂ ≤ 2: the unconstrained minimizer (2, 2)
+  // violates both rows, so a cold start takes both at once. On both, z = (1.5, 0.5) and
+  // z − (2, 2) + y₁e₁ + y₂(1, 1) = 0 give y₂ = 1.5, y₁ = −1 < 0: row 1 must leave. The
+  // optimum is the projection onto z₁ + z₂ ≤ 2 alone, z = (1, 1) with y = (0, 1).
+  MatrixXd H = MatrixXd::Identity(2, 2), C(2, 2);
+  C << 1, 0, 1, 1;
+  VectorXd g(2), l = VectorXd::Constant(2, -inf), u(2);
+  VectorXd zl = VectorXd::Constant(2, -inf), zu = VectorXd::Constant(2, inf);
+  g << -2, -2;
+  u << 1.5, 2;
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(solver.solve(g, l, u, zl, zu, QpStart::Cold).ok());
+  CHECK(solver.z()(0) == Approx(1.0).margin(1e-14));
+  CHECK(solver.z()(1) == Approx(1.0).margin(1e-14));
+  CHECK(solver.y()(0) == 0.0);
+  CHECK(solver.y()(1) == Approx(1.0).margin(1e-14));
+  CHECK(solver.working_set()(0) == 0);
+  CHECK(solver.working_set()(1) == 1);
+  CHECK(solver.iterations() == 1);  // the drop of row 1; row 2 needed no search
+}
+
 TEST_CASE("equal bounds act as equalities, also when dependent") {
   // min ½‖z‖² s.t. z0 + z1 = 1 (twice, the second as 2z0 + 2z1 = 2): z = (½, ½).
   MatrixXd H = MatrixXd::Identity(2, 2), C(3, 2);

@@ -259,7 +259,10 @@ class DenseQpSolver {
                                                          "zl, zu: a bound on z is NaN or crossed");
         !box.ok())
       return box;
-    const auto clock_start = std::chrono::steady_clock::now();
+    // The clock is read only under a time budget (a read costs about as much as a scan).
+    const bool timed = options_.time_limit > Scalar(0);
+    const auto clock_start =
+        timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
 
     if (start == QpStart::Cold) {
       reset_factorization();
@@ -278,8 +281,27 @@ class DenseQpSolver {
       for (Index id = 0; id < m + n; ++id)
         if (state_(id) == 0 && target_(id) != 0 && std::isfinite(bound(id, target_(id))))
           add(id, target_(id));
-    // Make the start dual feasible: drop inequalities with negative multipliers.
     compute_point();
+    bool values_current = false;  // whether cz_ holds C z for the current z
+    if (start == QpStart::Cold) {
+      // Rows of C that the unconstrained minimizer violates join the working set at once: in a
+      // condensed MPC such a row is a state bound that the free response crosses, and it is
+      // usually active at the solution over the stretch where it is crossed (input bounds are
+      // not: the unconstrained plan overshoots them at both ends, so they enter one by one).
+      // Any independent set is a valid start once its negative multipliers are dropped below.
+      vec(cz_).noalias() = mat(c_) * vec(z_);
+      values_current = true;
+      const Index before = q_;
+      for (Index id = 0; id < m; ++id)
+        if (state_(id) == 0) {
+          if (cz_(id) < l(id))
+            add(id, -1);
+          else if (cz_(id) > u(id))
+            add(id, 1);
+        }
+      if (q_ > before) compute_point(), values_current = false;
+    }
+    // Make the start dual feasible: drop inequalities with negative multipliers.
     for (;;) {
       Index worst = -1;
       Scalar worst_mult = Scalar(0);
@@ -289,6 +311,7 @@ class DenseQpSolver {
       drop(worst);
       ++iterations_;
       compute_point();
+      values_current = false;
     }
     clamp_multipliers();
 
@@ -299,12 +322,10 @@ class DenseQpSolver {
       Index p = -1;
       int p_side = 0;
       Scalar p_violation = Scalar(0);
-      vec(cz_).noalias() = mat(c_) * vec(z_);
-      for (Index id = 0; id < m + n; ++id) {
-        if (state_(id) != 0) continue;
-        const Scalar lo = id < m ? l(id) : zl(id - m), hi = id < m ? u(id) : zu(id - m);
-        const Scalar value = id < m ? cz_(id) : z_(id - m);
-        const Scalar scale = id < m ? row_norm_(id) : Scalar(1);
+      if (!values_current) vec(cz_).noalias() = mat(c_) * vec(z_);
+      values_current = false;
+      // Rows of C, then the bounds on z (two loops: no per-entry choice between them).
+      const auto scan = [&](Index id, Scalar value, Scalar lo, Scalar hi, Scalar scale) {
         // Divisions only for a bound that is missed at all (the rare case).
         if (value < lo) {
           const Scalar below = (lo - value) / scale;
@@ -315,12 +336,23 @@ class DenseQpSolver {
           if (above > tolerance(hi / scale) && above > p_violation)
             p_violation = above, p = id, p_side = 1;
         }
-      }
+      };
+      for (Index i = 0; i < m; ++i)
+        if (state_(i) == 0) scan(i, cz_(i), l(i), u(i), row_norm_(i));
+      for (Index j = 0; j < n; ++j)
+        if (state_(m + j) == 0) scan(m + j, z_(j), zl(j), zu(j), Scalar(1));
       if (p < 0) {
         if (polished) break;
-        compute_point();  // recompute the point from the factorization, then re-check
+        // Recompute the point from the factorization, then re-check, unless it moved no more
+        // than the rounding of the scan's own C z (n ε ‖z‖ along any unit normal): then the
+        // scan's verdict stands.
+        vec(step_) = vec(z_);  // the point the scan accepted
+        compute_point();
         clamp_multipliers();
         polished = true;
+        if ((vec(z_) - vec(step_)).norm() <=
+            Scalar(n) * std::numeric_limits<Scalar>::epsilon() * vec(z_).norm())
+          break;
         continue;
       }
       polished = false;
@@ -330,7 +362,7 @@ class DenseQpSolver {
       for (;;) {
         if (iterations_ >= options_.max_iterations)
           return finish(Status::MaxIterations, "iteration cap reached");
-        if (options_.time_limit > Scalar(0) &&
+        if (timed &&
             std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count() >
                 static_cast<double>(options_.time_limit))
           return finish(Status::TimeLimit, "time budget spent");
@@ -408,6 +440,7 @@ class DenseQpSolver {
     c_.resize(m, n), row_norm_.resize(m), cz_.resize(m);
     active_id_.resize(n), active_side_.resize(n), mult_.resize(n);
     d_.resize(n), r_.resize(n), step_.resize(n), v_.resize(n), z_.resize(n);
+    inverse_diagonal_.resize(n);
     y_.resize(m), w_.resize(n), cert_y_.resize(m), cert_w_.resize(n);
     state_.resize(n + m), target_.resize(n + m);
     z_.setZero(), y_.setZero(), w_.setZero(), cert_y_.setZero(), cert_w_.setZero();
@@ -428,17 +461,27 @@ class DenseQpSolver {
     if (side > 0) vec(d_) = -vec(d_);
   }
 
-  // Adds constraint (id, side) to the factorization with d already computed.
+  // Adds constraint (id, side) to the factorization, with d = Jᵀn and step = J₂d₂ already
+  // computed: one Householder reflection of J's columns q..n−1 maps d[q..n) onto −sign(d_q)
+  // ‖d[q..n)‖ e_q. With v = d[q..n) + sign(d_q) ‖d[q..n)‖ e_q (no cancellation), the update
+  // J₂ −= β (J₂v) vᵀ reuses the step for J₂v = step + sign(d_q) ‖d[q..n)‖ J e_q: a rank-one
+  // update, where a chain of Givens rotations would wait on a square root per column.
   void append(Index id, int side, Scalar multiplier) {
-    for (Index i = n_ - 1; i > q_; --i) {  // rotate d[q+1..n) into d[q]
-      const Scalar a = d_(i - 1), b = d_(i);
-      if (b == Scalar(0)) continue;
-      const Scalar h = std::sqrt(a * a + b * b), c = a / h, s = b / h;
-      d_(i - 1) = h, d_(i) = Scalar(0);
-      rotate_columns(i - 1, i, c, s);
+    const Index rest = n_ - q_ - 1;  // entries of d below d[q]
+    const Scalar below2 = rest > 0 ? vec(d_).segment(q_ + 1, rest).squaredNorm() : Scalar(0);
+    if (below2 > Scalar(0)) {
+      const Scalar head = d_(q_), norm = std::sqrt(head * head + below2);
+      const Scalar signed_norm = head < Scalar(0) ? -norm : norm;
+      d_(q_) = head + signed_norm;
+      const Scalar beta = Scalar(1) / (norm * (norm + std::abs(head)));  // 2 / vᵀv
+      vec(step_) += signed_norm * mat(j_).col(q_);                       // J₂v
+      mat(j_).middleCols(q_, rest + 1).noalias() -=
+          (beta * vec(step_)) * vec(d_).segment(q_, rest + 1).transpose();
+      d_(q_) = -signed_norm;
     }
     for (Index i = 0; i <= q_; ++i)
       r_mat_(i, q_) = d_(i);
+    inverse_diagonal_(q_) = Scalar(1) / d_(q_);
     active_id_(q_) = id, active_side_(q_) = side, mult_(q_) = multiplier;
     state_(id) = side;
     ++q_;
@@ -451,6 +494,7 @@ class DenseQpSolver {
     if (q_ >= n_ ||
         !(vec(d_).tail(n_ - q_).squaredNorm() > dependence_tol2() * vec(d_).squaredNorm()))
       return false;
+    vec(step_).noalias() = mat(j_).rightCols(n_ - q_) * vec(d_).tail(n_ - q_);
     append(id, side, Scalar(0));
     return true;
   }
@@ -467,9 +511,13 @@ class DenseQpSolver {
     --q_;
     for (Index j = k; j < q_; ++j) {  // R is Hessenberg from column k on
       const Scalar a = r_mat_(j, j), b = r_mat_(j + 1, j);
-      if (b == Scalar(0)) continue;
+      if (b == Scalar(0)) {
+        inverse_diagonal_(j) = Scalar(1) / a;
+        continue;
+      }
       const Scalar h = std::sqrt(a * a + b * b), c = a / h, s = b / h;
       r_mat_(j, j) = h, r_mat_(j + 1, j) = Scalar(0);
+      inverse_diagonal_(j) = Scalar(1) / h;
       for (Index col = j + 1; col < q_; ++col) {
         const Scalar x = r_mat_(j, col), y = r_mat_(j + 1, col);
         r_mat_(j, col) = c * x + s * y;
@@ -490,11 +538,12 @@ class DenseQpSolver {
   // Overwrites the first q entries of v with R⁻¹v, R the upper triangle of r_mat_, column by
   // column: each solved entry updates the ones above it down a contiguous column of R
   // (independent updates), where the dot-product form walks a row of the column-major R with
-  // one dependent chain per entry.
+  // one dependent chain per entry. The stored reciprocals of R's diagonal keep divisions off
+  // that chain.
   template <class V>
   void upper_solve_in_place(V& v) const {
     for (Index k = q_ - 1; k >= 0; --k) {
-      const Scalar vk = v(k) / r_mat_(k, k);
+      const Scalar vk = v(k) * inverse_diagonal_(k);
       v(k) = vk;
       const Scalar* column = &r_mat_.coeffRef(0, k);
       for (Index i = 0; i < k; ++i)
@@ -512,7 +561,7 @@ class DenseQpSolver {
       Scalar s = -side * bound(id, side);
       for (Index k = 0; k < i; ++k)
         s -= r_mat_(k, i) * r_(k);
-      r_(i) = s / r_mat_(i, i);
+      r_(i) = s * inverse_diagonal_(i);
     }
     for (Index i = 0; i < q_; ++i)  // back substitution R λ = x + J₁ᵀg
       mult_(i) = r_(i) + v_(i);
@@ -603,6 +652,7 @@ class DenseQpSolver {
   StorageVector<Index, Nz> active_id_;
   StorageVector<int, Nz> active_side_;
   PrimalVector mult_, d_, r_, step_, v_, z_, w_, cert_w_;
+  PrimalVector inverse_diagonal_;  // 1 / R(k, k) for k < q
   ConstraintVector y_, cert_y_;
   WorkingSet state_, target_;
   Index q_ = 0;
