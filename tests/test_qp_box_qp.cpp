@@ -162,6 +162,17 @@ TEST_CASE("Box QP failure paths") {
   const auto near = scalar.solve(h, entry(-3.12995e105), entry(-inf), entry(1.0), entry(0));
   REQUIRE(near.ok());
   CHECK(scalar.solution()(0) == 1.0);
+  // Fuzz finding: H = 3.36e-308 and g = −4 put the minimizer at 4 / H ≈ 1.19e308, where the
+  // objective (≈ −2.4e308) overflows; the line search stopped at x ≈ 7.1e307 with gradient
+  // Hx + g ≈ −1.6, and that was reported Ok. A success must be stationary.
+  const auto tiny = scalar.solve(Eigen::MatrixXd::Constant(1, 1, 3.3572440233501396e-308),
+                                 entry(-4), entry(-1.75), entry(inf), entry(0));
+  CHECK(tiny.status() == Status::NumericalFailure);
+  // The same minimizer at a representable objective: H = 1e-300, g = −1e-3 (x = 1e297).
+  const auto small = scalar.solve(Eigen::MatrixXd::Constant(1, 1, 1e-300), entry(-1e-3),
+                                  entry(-1.75), entry(inf), entry(0));
+  REQUIRE(small.ok());
+  CHECK(scalar.solution()(0) == Approx(1e297).epsilon(1e-12));
 }
 
 TEST_CASE("Box QP allocates nothing with fixed sizes") {

@@ -12,7 +12,9 @@
 /// directions only (the clamped rows of the gain are zero).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
@@ -32,6 +34,10 @@ struct BoxQpOptions {
   Scalar step_decrease = Scalar(0.6);          ///< backtracking factor
   Scalar min_step = Scalar(1e-22);             ///< line search gives up below this step
   Scalar armijo = Scalar(0.1);                 ///< sufficient-decrease fraction
+  /// An `Ok` solution's projected gradient is at most this fraction of the gradient's scale
+  /// 1 + ‖Hx‖∞ + ‖g‖∞ (ε^¼: 1.2e-4 for double, as loose as the relative-improvement stop
+  /// allows and far above rounding).
+  Scalar stationarity_tolerance = std::sqrt(std::sqrt(std::numeric_limits<Scalar>::epsilon()));
 };
 
 /// Solver for the box QP with storage for one problem size (fixed Nz: nothing allocates).
@@ -60,8 +66,10 @@ class BoxQp {
   /// −∞); `NotConvex` when the free block of H is not positive definite (the solution then
   /// holds the last feasible iterate); `MaxIterations` when the cap is reached (the solution is
   /// feasible and the best found); `NumericalFailure` when the solution is not finite (a huge g
-  /// on an unbounded coordinate). On success (`Ok`) the solution is finite, satisfies the box
-  /// exactly, and `free_mask()` marks the coordinates not clamped at it.
+  /// on an unbounded coordinate) or its projected gradient does not vanish (an objective that
+  /// overflows before its minimizer). On success (`Ok`) the solution is finite, satisfies the
+  /// box exactly, has a projected gradient within `BoxQpOptions::stationarity_tolerance`, and
+  /// `free_mask()` marks the coordinates not clamped at it.
   template <class DH, class DG, class DL, class DU, class DX>
   Outcome solve(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DG>& g,
                 const Eigen::MatrixBase<DL>& lower, const Eigen::MatrixBase<DU>& upper,
@@ -124,7 +132,7 @@ class BoxQp {
     for (Index it = 0; it < options.max_iterations; ++it) {
       iterations_ = it + 1;
       if (it > 0 && old_value - value < options.relative_improvement * std::abs(old_value))
-        return converged();
+        return converged(options);
       old_value = value;
       grad_.noalias() = H * x_;
       grad_ += g;
@@ -138,9 +146,9 @@ class BoxQp {
         free_(i) = f;
         if (!clamped) ++n_free;
       }
-      if (n_free == 0) return converged();
+      if (n_free == 0) return converged(options);
       if (changed && !factor(H)) return {Status::NotConvex, "the free block of H is not definite"};
-      if (grad_.cwiseProduct(free_).norm() < options.gradient_tolerance) return converged();
+      if (grad_.cwiseProduct(free_).norm() < options.gradient_tolerance) return converged(options);
 
       // Newton step on the free coordinates with the clamped ones held: the free part of the
       // minimizer solves H_ff y_f = −(g + H_fc x_c).
@@ -152,7 +160,7 @@ class BoxQp {
       search_ = (trial_ - x_).cwiseProduct(free_);
       if (!all_finite(search_)) return {Status::NumericalFailure, "the Newton step overflows"};
       const Scalar slope = search_.dot(grad_);
-      if (!(slope < 0)) return converged();  // no descent left: at the minimizer to rounding
+      if (!(slope < 0)) return converged(options);  // no descent left: at the minimizer to rounding
 
       Scalar step = 1;
       trial_ = (x_ + step * search_).cwiseMax(lower).cwiseMin(upper);
@@ -162,7 +170,7 @@ class BoxQp {
       // shorter than step · search (a huge gradient against a near bound).
       while (!((trial_value - value) <= options.armijo * grad_.dot(trial_ - x_))) {
         step *= options.step_decrease;
-        if (step < options.min_step) return converged();
+        if (step < options.min_step) return converged(options);
         trial_ = (x_ + step * search_).cwiseMax(lower).cwiseMin(upper);
         trial_value = objective(H, g, trial_);
       }
@@ -172,10 +180,30 @@ class BoxQp {
     return {Status::MaxIterations, "box QP iteration cap reached"};
   }
 
-  /// Ok for a finite solution; a huge g can drive x to ±∞ (NumericalFailure).
-  Outcome converged() const {
-    if (all_finite(x_)) return {};
-    return {Status::NumericalFailure, "the solution is not finite"};
+  /// Ok for a finite solution whose projected gradient vanishes: every coordinate off its
+  /// bounds, or on one with the gradient pointing into the box, has |(Hx + g)_i| within
+  /// `stationarity_tolerance`. A huge g can drive x to ±∞; an objective that overflows before
+  /// its minimizer (a tiny H) stops the line search short. Both are NumericalFailure.
+  Outcome converged(const BoxQpOptions<Scalar>& options) {
+    if (!all_finite(x_)) return {Status::NumericalFailure, "the solution is not finite"};
+    const HessianMatrix& H = *h_;
+    const PrimalVector& g = *g_;
+    trial_.noalias() = H * x_;  // trial_ is free once the search has stopped
+    const Scalar scale = Scalar(1) + trial_.cwiseAbs().maxCoeff() + g.cwiseAbs().maxCoeff();
+    trial_ += g;
+    for (Index i = 0; i < x_.size(); ++i) {
+      const Scalar d = trial_(i);
+      const bool at_lower = x_(i) <= (*lower_)(i), at_upper = x_(i) >= (*upper_)(i);
+      const Scalar projected = at_lower && at_upper ? Scalar(0)
+                               : at_lower           ? std::min(d, Scalar(0))
+                               : at_upper           ? std::max(d, Scalar(0))
+                                                    : d;
+      if (!(std::abs(projected) <= options.stationarity_tolerance * scale))
+        return {Status::NumericalFailure,
+                "the projected gradient does not vanish (the objective overflows or the free "
+                "block is too ill-conditioned)"};
+    }
+    return {};
   }
 
   static Scalar objective(const HessianMatrix& H, const PrimalVector& g, const PrimalVector& x) {
