@@ -319,6 +319,36 @@ TEST_CASE("a QP step length that is not a number fails cleanly (fuzz finding)") 
   CHECK(mpc.plan().inputs.allFinite());
 }
 
+TEST_CASE("a state bound holds in its own units when the inputs are tiny (fuzz finding)") {
+  // B's second entry is −6.3e66, so the plan's inputs are about 1e-67 and move x₂ by order 1.
+  // The QP measures a row along its unit normal: missing x₂ ≤ 6.8e-282 by 3.3 is a miss of
+  // 5e-67 there, which an absolute tolerance of 1e-10 took for met. The plan must keep x₂ at
+  // or below its bound up to rounding of the order-1 states.
+  DynamicMpc::Problem p(2, 1, 5, 1);
+  p.A << 0, 1, 0, 0;
+  p.B << 0.25, -6.2774385622041925e+66;
+  p.Q << 32, 32, 32, 32;
+  p.R << -4;
+  p.Qf << 32, 16, 16, 16;
+  p.u_min << -2.4375;
+  p.x_min << -std::numeric_limits<double>::infinity(), -3.5;
+  p.x_max << std::numeric_limits<double>::infinity(), 6.7661608431844234e-282;
+  DynamicMpc mpc;
+  mpc.set_start(MpcStart::Cold);
+  REQUIRE(mpc.setup(p).ok());
+  REQUIRE(mpc.solve(Vector2d(-4, -4)).ok());
+  const auto& plan = mpc.plan();
+  for (Eigen::Index k = 1; k < plan.states.cols(); ++k) {
+    CHECK(plan.states(1, k) <= p.x_max(1) + 1e-12);
+    CHECK(plan.states(1, k) >= p.x_min(1) - 1e-12);
+  }
+  // The plan follows the model it was condensed from.
+  for (Eigen::Index k = 0; k + 1 < plan.states.cols(); ++k)
+    CHECK((p.A * plan.states.col(k) + p.B * plan.inputs.col(k) - plan.states.col(k + 1))
+              .cwiseAbs()
+              .maxCoeff() <= 1e-12);
+}
+
 TEST_CASE("polyhedral rows hold at every stage, as an independent condensation says") {
   // Regression: the condensed rows F x_k + G u_k of stages k >= 1 were written down a column of
   // C instead of along their row. Here the rows bind at later stages; the plan must match the

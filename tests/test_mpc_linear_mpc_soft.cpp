@@ -83,3 +83,26 @@ TEST_CASE("soft prices must be positive") {
   p.soft_linear_weight = 0;
   CHECK(soft.setup(p).status() == Status::InvalidInput);
 }
+
+TEST_CASE("inputs at their bounds hold them exactly beside huge slacks (fuzz finding)") {
+  // x₂ = 4.4e40 far outside its soft box |x₂| ≤ 0.25: the slacks are of that size, and the QP's
+  // point z = J v met the active input bounds only to its rounding (u₀ = 1.9e23 was reported
+  // against |u| ≤ 0.5). An input whose bound is active must equal it.
+  SoftMpc::Problem p;
+  p.A << 1, 0.125, 0, 1;
+  p.B << 0, 0.125;
+  p.Q.setIdentity();
+  p.R << 0.125;
+  p.Qf << -1.1875, 0, 0, 1;
+  p.u_min << -0.5;
+  p.u_max << 0.5;
+  p.x_min << -1, -0.25;
+  p.x_max << 1, 0.25;
+  SoftMpc mpc;
+  mpc.set_start(ctrl::MpcStart::Cold);
+  REQUIRE(mpc.setup(p).ok());
+  REQUIRE(mpc.solve(Vector2d(2, 4.3559149305939546e+40)).ok());
+  const auto& u = mpc.plan().inputs;
+  CHECK(u.maxCoeff() <= 0.5);
+  CHECK(u.minCoeff() >= -0.5);
+}

@@ -50,6 +50,11 @@ TEST_CASE("random QPs match cvxopt and satisfy KKT to 1e-9") {
     CHECK((solver.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
     CHECK(kkt(p, solver).worst() <= 1e-9);
     CHECK(solver.objective() == Approx(objective(p, p.z_ref)).epsilon(1e-9).margin(1e-9));
+    // A variable whose bound is active equals that bound exactly, not to rounding.
+    for (Eigen::Index j = 0; j < p.zl.size(); ++j) {
+      if (solver.w()(j) < 0) CHECK(solver.z()(j) == p.zl(j));
+      if (solver.w()(j) > 0) CHECK(solver.z()(j) == p.zu(j));
+    }
     // A warm re-solve of the same problem starts at the answer: no working-set change.
     REQUIRE(solver.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Warm).ok());
     CHECK(solver.iterations() == 0);
@@ -344,6 +349,29 @@ TEST_CASE("fuzz findings: tiny rows, overflowing multipliers, denormal Hessians"
   const VectorXd fixed = VectorXd::Constant(1, 7.25);
   REQUIRE(solver.solve(VectorXd::Zero(1), VectorXd(0), VectorXd(0), fixed, fixed).ok());
   CHECK(solver.z()(0) == 7.25);
+}
+
+TEST_CASE("a row is met relative to the size of its terms when z is tiny (fuzz finding)") {
+  // min ½z² − 1e-67 z s.t. 1e66 z ≤ 0: the unconstrained z = 1e-67 misses the row by 0.1 in
+  // its own units but by 1e-67 along its unit normal, below any absolute tolerance. Relative
+  // to its terms (1e-67 along the normal) it is missed outright, so the row is enforced: z = 0
+  // and, from z + g + 1e66 y = 0, y = 1e-133.
+  MatrixXd H = MatrixXd::Identity(1, 1), C = MatrixXd::Constant(1, 1, 1e66);
+  VectorXd g = VectorXd::Constant(1, -1e-67), l = VectorXd::Constant(1, -inf);
+  VectorXd u = VectorXd::Zero(1), zl = VectorXd::Constant(1, -inf);
+  VectorXd zu = VectorXd::Constant(1, inf);
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(solver.solve(g, l, u, zl, zu, QpStart::Cold).ok());
+  CHECK(std::abs(solver.z()(0)) <= 1e-80);
+  CHECK(solver.y()(0) == Approx(1e-133).epsilon(1e-12));
+  // The same with the bound on z itself: z ≤ 0 against g = −1e-67.
+  MatrixXd none(0, 1);
+  VectorXd empty(0), upper = VectorXd::Zero(1);
+  REQUIRE(solver.setup(H, none).ok());
+  REQUIRE(solver.solve(g, empty, empty, zl, upper, QpStart::Cold).ok());
+  CHECK(solver.z()(0) == 0.0);
+  CHECK(solver.w()(0) == Approx(1e-67).epsilon(1e-12));
 }
 
 TEST_CASE("the iteration cap and the time budget stop a solve") {

@@ -46,8 +46,10 @@ template <typename Scalar>
 struct QpOptions {
   /// Cap on the working-set changes of one solve (status `MaxIterations` when reached).
   Index max_iterations = 1000;
-  /// A constraint counts as violated when it misses its bound by more than
-  /// primal_tolerance · max(1, |bound|) (distance measured along the unit row normal).
+  /// A constraint counts as violated when it misses its bound by more than primal_tolerance ·
+  /// max(|bound|, min(1, terms)), distances and bounds measured along the unit row normal, and
+  /// terms = Σ_j |c_ij z_j| / ‖c_i‖ the size of the terms of its value (|z_j| for a bound on
+  /// z): absolute for values of 1 or more, relative below.
   Scalar primal_tolerance = Scalar(1e-10);
   /// Wall-clock budget of one solve in seconds; 0 means none (status `TimeLimit` when spent).
   Scalar time_limit = Scalar(0);
@@ -159,7 +161,9 @@ class DenseQpSolver {
 
   /// The working set at the end of the last solve.
   const WorkingSet& working_set() const { return state_; }
-  /// Solution of the last solve (the last iterate when it did not succeed).
+  /// Solution of the last solve (the last iterate when it did not succeed). After `Ok`, a
+  /// variable whose bound is in the working set equals that bound exactly: an actuator limit
+  /// holds as written even when the rest of z is many orders of magnitude larger.
   const PrimalVector& z() const { return z_; }
   /// Multipliers of the rows of C (sign convention in the file comment).
   const ConstraintVector& y() const { return y_; }
@@ -329,11 +333,11 @@ class DenseQpSolver {
         // Divisions only for a bound that is missed at all (the rare case).
         if (value < lo) {
           const Scalar below = (lo - value) / scale;
-          if (below > tolerance(lo / scale) && below > p_violation)
+          if (below > p_violation && missed(id, below, lo / scale, scale))
             p_violation = below, p = id, p_side = -1;
         } else if (value > hi) {
           const Scalar above = (value - hi) / scale;
-          if (above > tolerance(hi / scale) && above > p_violation)
+          if (above > p_violation && missed(id, above, hi / scale, scale))
             p_violation = above, p = id, p_side = 1;
         }
       };
@@ -343,16 +347,9 @@ class DenseQpSolver {
         if (state_(m + j) == 0) scan(m + j, z_(j), zl(j), zu(j), Scalar(1));
       if (p < 0) {
         if (polished) break;
-        // Recompute the point from the factorization, then re-check, unless it moved no more
-        // than the rounding of the scan's own C z (n ε ‖z‖ along any unit normal): then the
-        // scan's verdict stands.
-        vec(step_) = vec(z_);  // the point the scan accepted
-        compute_point();
+        compute_point();  // recompute the point from the factorization, then re-check
         clamp_multipliers();
         polished = true;
-        if ((vec(z_) - vec(step_)).norm() <=
-            Scalar(n) * std::numeric_limits<Scalar>::epsilon() * vec(z_).norm())
-          break;
         continue;
       }
       polished = false;
@@ -425,9 +422,24 @@ class DenseQpSolver {
     const Scalar e = options_.dependence_tolerance;
     return e * e;
   }
-  Scalar tolerance(Scalar b) const {
-    const Scalar a = std::abs(b);
-    return options_.primal_tolerance * (a > Scalar(1) && std::isfinite(a) ? a : Scalar(1));
+  // Whether constraint id, missed by `miss` along its unit normal (bound b and norm `scale` in
+  // the same units), counts as violated: by more than primal_tolerance · max(|b|, min(1, t)),
+  // t = Σ_j |c_ij z_j| / ‖c_i‖ the size of the terms of its value (|z_j| for a bound). The
+  // terms keep the test meaningful where z is tiny (a row of norm 1e66 on inputs of 1e-67 is
+  // missed by 3 in its own units, 5e-67 along its normal); above 1 the test is absolute.
+  bool missed(Index id, Scalar miss, Scalar b, Scalar scale) const {
+    const Scalar tol = options_.primal_tolerance, a = std::abs(b);
+    if (a >= Scalar(1) && std::isfinite(a)) return miss > tol * a;
+    if (miss > tol) return true;  // missed beyond the largest allowance (terms of 1 or more)
+    Scalar terms = Scalar(0);
+    if (id < m_) {
+      for (Index j = 0; j < n_; ++j)
+        terms += std::abs(c_(id, j) * z_(j));
+      terms /= scale;
+    } else {
+      terms = std::abs(z_(id - m_));
+    }
+    return miss > tol * std::max(a, std::min(Scalar(1), terms));
   }
   Scalar lower(Index id) const { return id < m_ ? (*l_)(id) : (*zl_)(id - m_); }
   Scalar upper(Index id) const { return id < m_ ? (*u_)(id) : (*zu_)(id - m_); }
@@ -600,6 +612,9 @@ class DenseQpSolver {
   // and Cᵀy + w = 0 up to √ε of the size of its largest column of terms. Data near the overflow
   // threshold can make the dual steps claim infeasibility of a feasible problem; then this fails.
   bool certificate_holds() const {
+    // An infinite weight (a dual step at the overflow threshold) proves nothing: ∞ − ∞ in
+    // Cᵀy + w would pass any relative test.
+    if (!all_finite(cvec(cert_y_), cvec(cert_w_))) return false;
     const auto support = [](Scalar lo, Scalar hi, Scalar weight) {
       if (weight == Scalar(0)) return Scalar(0);
       return weight > Scalar(0) ? hi * weight : lo * weight;
@@ -630,12 +645,18 @@ class DenseQpSolver {
     for (Index k = 0; k < q_; ++k) {
       const Index id = active_id_(k);
       const Scalar value = active_side_(k) * mult_(k);
-      if (id < m_)
+      if (id < m_) {
         y_(id) = value;
-      else
+      } else {
         w_(id - m_) = value;
+        // z = J v meets an active bound only to the rounding of the largest entry of z.
+        if (status == Status::Ok) z_(id - m_) = bound(id, active_side_(k));
+      }
     }
-    vec(v_).noalias() = mat(upper_).template triangularView<Eigen::Upper>() * vec(z_);
+    // An optimal z is J v from the last compute_point, and JᵀHJ = I makes ½zᵀHz = ½‖v‖²;
+    // any other iterate is measured as ½‖Lᵀz‖².
+    if (status != Status::Ok)
+      vec(v_).noalias() = mat(upper_).template triangularView<Eigen::Upper>() * vec(z_);
     objective_ = Scalar(0.5) * vec(v_).squaredNorm() + cvec(*g_).dot(vec(z_));
     target_ = state_;
     if (status == Status::Ok && !all_finite(vec(z_), vec(y_), vec(w_), objective_))
