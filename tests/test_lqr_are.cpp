@@ -239,6 +239,14 @@ TEST_CASE("an uncontrollable mode at exactly 1 is never reported solved (fuzz fi
                              mat(3, 1, {-4.9375, -4.9375, 0.703125}));
   CHECK_FALSE(r3.ok());
   CHECK((r3.status() == Status::NotStabilizable || r3.status() == Status::NumericalFailure));
+  // A cross term that cancels A in the reduced closed loop: BR⁻¹Sᵀ has entries of 960 next to
+  // A's 1, so Ā − BK̄ rounded the closed-loop eigenvalue 1 − 2e-98 of this (indefinite joint
+  // weight, Q up to 1e194) problem to 1 − 1e-13, inside the margin. A − BK with the gain the
+  // user applies keeps it at 1 and is certified as well.
+  const MatrixXd Qc = mat(
+      2, 2, {17.41015625, 1.6487149933514523e+97, 1.6487149933514523e+97, 1.9276311609453768e+194});
+  const MatrixXd Ac = mat(2, 2, {1, 0.25, 0, 1}), Bc = col(0, -3.75), Sc = col(-4, -4);
+  CHECK(ctrl::dare(Ac, Bc, Qc, scalar(0.015625), Sc).status() == Status::NumericalFailure);
   // A genuine closed loop near the boundary is still solved: an integrator with a small state
   // weight has rho(A - BK) = 1 - O(sqrt(q)), here about 1 - 1e-4.
   const auto slow = ctrl::dare(scalar(1), scalar(1), scalar(1e-8), scalar(1));

@@ -211,11 +211,40 @@ class AreSolver {
       terms = refine_care(d_, P, residual, closed, terms, max_steps_, options_.tolerance);
       stable = hurwitz_by_cayley(closed);
     }
+    if (stable && S_ != nullptr) stable = stable_with_cross_term(P);
     if (!stable)
       return Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P);
     if (!(norm1(residual) <= options_.residual_tolerance * terms))
       return Out(Status::NumericalFailure, "the residual of the solution is too large", P);
     return Out(P);
+  }
+
+  // With a cross term the closed loop above is Ā − BK̄ with Ā = A − BR⁻¹Sᵀ, which cancels when
+  // BR⁻¹Sᵀ is large next to A and can round an eigenvalue of 1 − 1e-98 to 1 − 1e-13, inside
+  // the margin. The gain the user applies, K = (R + BᵀPB)⁻¹(BᵀPA + Sᵀ) (eq. 3.26) or
+  // K = R⁻¹(BᵀP + Sᵀ), gives the same matrix A − BK without that cancellation; it must be
+  // certified too.
+  bool stable_with_cross_term(const Square& P) const {
+    Matrix<Scalar, Nx, Nu> PB(n_, B_.cols());
+    multiply(PB, P, B_);
+    SquareMatrix<Scalar, Nu> lhs = R_;
+    Matrix<Scalar, Nu, Nx> K(B_.cols(), n_);
+    if constexpr (continuous) {
+      K = PB.transpose();
+    } else {
+      multiply<true>(lhs, B_.transpose(), PB);
+      multiply(K, PB.transpose(), A_);
+    }
+    K += S_->transpose();
+    if (!cholesky_in_place(lhs)) return false;
+    cholesky_solve_in_place(lhs, K);
+    Square closed(n_, n_);
+    multiply(closed, B_, K);
+    closed = A_ - closed;
+    if constexpr (continuous)
+      return hurwitz_by_cayley(closed);
+    else
+      return certified_schur_stable(closed, options_.stability_margin);
   }
 
   // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
