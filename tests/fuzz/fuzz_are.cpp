@@ -41,6 +41,10 @@ double max_abs(const MatrixXd& a) {
   return a.cwiseAbs().maxCoeff();
 }
 
+double norm1(const MatrixXd& a) {
+  return a.cwiseAbs().colwise().sum().maxCoeff();
+}
+
 // lhs⁻¹ rhs by partial-pivoting LU; false when a pivot is zero or not finite.
 bool solve(MatrixXd lhs, MatrixXd rhs, MatrixXd& x) {
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> pivots(lhs.rows());
@@ -110,18 +114,21 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
       ctrl_fuzz::wrong_success(kTarget, "the gain system is singular");
     const MatrixXd FK = mul(mul(AtP, B) + S, K);
     residual = AtPA - P - FK + Q;
-    terms = max_abs(AtPA) + p_scale + max_abs(Q) + max_abs(FK);
+    terms = norm1(AtPA) + norm1(P) + norm1(Q) + norm1(FK);
   } else {
     const MatrixXd PA = mul(P, A);
     if (!solve(gain_lhs, BtP + St, K))
       ctrl_fuzz::wrong_success(kTarget, "the gain system is singular");
-    const MatrixXd FK = mul(mul(P, B) + S, K);
-    residual = mul(At, P) + PA - FK + Q;
-    terms = 2 * max_abs(PA) + max_abs(Q) + max_abs(FK);
+    const MatrixXd FK = mul(mul(P, B) + S, K), AtP = mul(At, P);
+    residual = AtP + PA - FK + Q;
+    terms = norm1(AtP) + norm1(PA) + norm1(Q) + norm1(FK);
   }
   if (!K.allFinite() || !residual.allFinite())
     ctrl_fuzz::wrong_success(kTarget, "the gain or the residual is not finite");
-  if (max_abs(residual) > 1e-6 * std::max(terms, 1e-300))
+  // The documented contract (AreOptions::residual_tolerance): ‖residual‖₁ at most ε^⅓ of the
+  // sum of its terms' 1-norms. Ill-conditioned data reach only that: a CARE whose closed loop
+  // spans −7e6 to −6e-4 leaves 1e-6 here, and scipy's Schur method 1.7e-5.
+  if (norm1(residual) > ctrl::AreOptions<double>().residual_tolerance * std::max(terms, 1e-300))
     ctrl_fuzz::wrong_success(kTarget, "the Riccati residual is large");
   closed = A - mul(B, K);
   const auto eig = ctrl::eigenvalues(closed);

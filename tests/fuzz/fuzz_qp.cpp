@@ -25,15 +25,16 @@ VectorXd bounds(ctrl_fuzz::FuzzInput& in, Eigen::Index n, double infinity) {
 }
 
 /// Distance by which a·z misses [lo, hi] along the unit normal of a (∞ for a zero row that
-/// misses), and the allowance that rounding explains.
-bool misses(double az, double norm, double lo, double hi) {
+/// misses), and the allowance that rounding explains: relative to the bound, and to the size
+/// of the terms Σ|a_j z_j| that cancel in a·z (z of 1e77 puts a·z within 1e61 of any bound).
+bool misses(double az, double norm, double lo, double hi, double terms = 0) {
   if (norm == 0) {  // a zero row: 0 must lie in [lo, hi] up to the same tolerance
     return lo > 1e-6 * std::max(1.0, std::abs(lo)) || hi < -1e-6 * std::max(1.0, std::abs(hi));
   }
   const double over = std::max(az - hi, lo - az) / norm;
   const double bound =
       std::max(std::abs(std::isfinite(hi) ? hi : 0), std::abs(std::isfinite(lo) ? lo : 0));
-  return over > 1e-6 * std::max(1.0, bound / norm);
+  return over > 1e-6 * std::max(1.0, bound / norm) + 1e-9 * terms / norm;
 }
 
 void check_kkt(const MatrixXd& H, const VectorXd& g, const MatrixXd& C, const VectorXd& l,
@@ -53,11 +54,12 @@ void check_kkt(const MatrixXd& H, const VectorXd& g, const MatrixXd& C, const Ve
   const double y_scale = 1e-9 * (1 + (y.size() ? y.cwiseAbs().maxCoeff() : 0.0));
   for (Eigen::Index i = 0; i < C.rows(); ++i) {
     const double norm = C.row(i).norm();
-    if (misses(Cz(i), norm, l(i), u(i)))
+    const double terms = C.row(i).cwiseAbs().dot(z.cwiseAbs());
+    if (misses(Cz(i), norm, l(i), u(i), terms))
       ctrl_fuzz::wrong_success(kTarget, "Ok but a row is violated");
-    if (y(i) > y_scale && misses(Cz(i), norm, u(i), u(i)))
+    if (y(i) > y_scale && misses(Cz(i), norm, u(i), u(i), terms))
       ctrl_fuzz::wrong_success(kTarget, "Ok with y_i > 0 off the upper bound");
-    if (y(i) < -y_scale && misses(Cz(i), norm, l(i), l(i)))
+    if (y(i) < -y_scale && misses(Cz(i), norm, l(i), l(i), terms))
       ctrl_fuzz::wrong_success(kTarget, "Ok with y_i < 0 off the lower bound");
   }
   const double w_scale = 1e-9 * (1 + w.cwiseAbs().maxCoeff());

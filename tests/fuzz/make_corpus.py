@@ -158,6 +158,31 @@ CORPUS = {
             True, True, False, [[1, 0, 0], [0, 1, 0], [0, 0, 1]], [[7.1875], [6.0625], [7.3125]],
             [[7.1875, 0, 0], [0, 4.1875, 0], [0, 0, 6.875]], [[16]],
             [[-4.9375], [-4.9375], [0.703125]]),
+        # Finding of the campaign: BR^-1S^T = 960 next to A = 1 cancels in the reduced closed
+        # loop, which rounded an eigenvalue of 1 - 2e-98 to 1 - 1e-13 and passed the margin.
+        'dlqr_cross_cancelling': are(
+            True, True, True, [[1, 0.25], [0, 1]], [[0], [-3.75]],
+            [[17.41015625, 1.6487149933514523e+97], [1.6487149933514523e+97,
+                                                    1.9276311609453768e+194]],
+            [[0.015625]], [[-4], [-4]]),
+        # Finding of the campaign (of the oracle): an ill-conditioned CARE (Q - SR^-1S^T
+        # indefinite by -92 next to 1e16, closed-loop poles from -7e6 to -6e-4) solved to a
+        # residual of 1e-6 of its terms, within the documented eps^(1/3), beyond the oracle's
+        # former 1e-6; scipy leaves 1.7e-5.
+        'care_cross_ill_conditioned': are(
+            False, True, False,
+            [[-1.710300303841567e-77, -2.625, 2.875, 2, -4],
+             [-1.1662823427140335e-296, -2.625, -4, -1, -1], [-1, -2.625, 0.75, -2.5625, -1],
+             [-2.625, -1, -4, -4, -1], [-2.625, -1, -1, -4, -1]],
+            [[-1, -1]] * 5,
+            [[4.001, -6.8100000000000005, -100000007.81, 9.625, -13.935],
+             [-6.8100000000000005, 100.23710000000001, 980999982.3800001, 27.83125, -23.745],
+             [-100000007.81, 980999982.3800001, 1.0000000000000194e+16, 187499988.493125,
+              188.34720000000002],
+             [9.625, 27.83125, 187499988.493125, 52.02053125, -34.475625],
+             [-13.935, -23.745, 188.34720000000002, -34.475625, 200.98101250000002]],
+            [[193.47220000000002, 192.47220000000002], [192.47220000000002, 193.47220000000002]],
+            [[9.81, -3.875], [9.81, 9.81], [9.81, -4], [9.81, 9.81], [-4, -4]]),
         'dare_nan': are(True, False, False, [[math.nan]], [[1]], [[1]], [[1]]),
         'care_denormal_r': are(False, False, False, [[1]], [[1]], [[1]], [[5e-324]]),
     },
@@ -202,6 +227,15 @@ CORPUS = {
         # and reported x = 0 as optimal against a huge gradient toward the bound x <= 1.
         'box_huge_gradient_near_bound': qp([[0.375]], [-3.12995e105], box_lo=[None],
                                            box_hi=[1]),
+        # Finding of the campaign: a tiny H puts the minimizer where the objective overflows;
+        # the box QP's line search stopped short with gradient -1.6 and reported Ok.
+        'box_objective_overflow': qp([[3.3572440233501396e-308]], [-4], box_lo=[-1.75],
+                                     box_hi=[None]),
+        # Finding of the campaign (of the oracle): with z near 1e77 the active row's C z
+        # cancels to 2.6e61 against l = -3.9; complementarity holds to the rounding of its terms.
+        'row_active_under_cancellation': qp(
+            [[1, 0, 0], [0, 2, 0], [0, 0, 3]], [2.3160184721593688e+77, -4, -4],
+            C=[[1, -1.6875, 1]], l=[-3.9375], u=[None], zu=[None, -4, -4]),
         'overflow_false_infeasibility': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0],
                                            zl=[-0.3125], zu=[BIG]),
     },
@@ -223,6 +257,20 @@ CORPUS = {
             [[0, 2.1875], [0, 2.1875]], [[-5.5], [2.2250738585072014e-308]], [[1, 0], [0, 1]],
             [[-1]], [[1, 0], [0, 1]], poly=([[-6.25e-10, -6.25e-10]], [[0.3125]], -0.3125),
             terminal_radius=0, steps=((0, (0, 0)),) * 4),
+        # Finding of the campaign: B's second entry is -6.3e66, so inputs of 1e-67 move x_2 by
+        # 3 while missing x_2 <= 6.8e-282 by only 5e-67 along the row's unit normal; the QP's
+        # absolute tolerance took that for met and the plan left the state box.
+        'state_box_tiny_inputs': mpc(
+            [[0, 1], [0, 0]], [[0.25], [-6.2774385622041925e+66]], [[32, 32], [32, 32]], [[-4]],
+            [[32, 16], [16, 16]], u_box=(-2.4375, None),
+            x_box=((None, None), (-3.5, 6.7661608431844234e-282)),
+            steps=((2, (-4, 0)), (0, (0, 0)), (0, (-4, -4)), (0, (-4, -4)))),
+        # Finding of the campaign: the soft slacks of x_2 = 4.4e40 dwarf the inputs, and z = J v
+        # met the active input bounds |u| <= 0.5 only to its rounding (u_0 = 1.9e23).
+        'soft_inputs_at_bounds_under_huge_slacks': mpc(
+            [[1, 0.125], [0, 1]], [[0], [0.125]], [[1, 0], [0, 1]], [[0.125]],
+            [[-1.1875, 0], [0, 1]], u_box=(-0.5, 0.5), x_box=((-1, 1), (-0.25, 0.25)),
+            steps=((0, (2, 4.3559149305939546e+40)),) + ((0, (-4, -4)),) * 3, soft=True),
         # Finding of the second run: the condensed rows of stages k >= 1 were written down a
         # column of C, so plans violated F x_k + G u_k <= h.
         'polyhedral_rows_later_stages': mpc(
