@@ -263,6 +263,24 @@ TEST_CASE("an uncontrollable mode at exactly 1 is never reported solved (fuzz fi
         Status::InvalidInput);
 }
 
+TEST_CASE("a CARE pole that the reduced closed loop puts left of 0 is checked in A - BK (fuzz)",
+          "[are]") {
+  // (A, B) is nearly uncontrollable at 0 (σ_min[A, B] / σ_max = 1.4e-8). The P the solver
+  // reached had a small residual and its reduced closed loop passed the certificate, but
+  // A − BK with K = R⁻¹BᵀP has a pole at +3.7e-4 (60-digit arithmetic); scipy's Schur solution
+  // has one at +3.3e-4, with a relative residual of 0.04. Certified in A − BK, no P is stable.
+  const MatrixXd A = mat(4, 4,
+                         {-4, -4, 1e4, 1e4, -4, -4, 1e4, 1e4, -4, -2.7439921770593628e-225, 1e4,
+                          1e4, -4, 1e4, -4.6397771948285101e-224, 1e4});
+  const MatrixXd B = mat(4, 2, {-1.25, 1e4, -4, 1e4, 1e4, 1e4, 1e4, 1e4});
+  MatrixXd Q = MatrixXd::Constant(4, 4, 4e8);
+  Q.row(3).setConstant(99961875), Q.col(3).setConstant(99961875);
+  Q(3, 3) = 100000016.06640625;
+  const MatrixXd R = mat(2, 2, {27.28125, 26.28125, 26.28125, 27.28125});
+  const auto r = ctrl::care(A, B, Q, R);
+  CHECK(r.status() == Status::NumericalFailure);
+}
+
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;

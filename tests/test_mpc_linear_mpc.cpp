@@ -349,6 +349,36 @@ TEST_CASE("a state bound holds in its own units when the inputs are tiny (fuzz f
               .maxCoeff() <= 1e-12);
 }
 
+TEST_CASE("an active row holds beside inputs of 1e40 (fuzz finding)") {
+  // Qf₁₁ = 5.4e113 drives u₀ … u₃ to 1e40 through B₂ = 1.8e-77, while the last stage's row
+  // x₁ + x₂ + u₄ ≤ 1 binds at u₄ = −92. The QP's point z = J v carries the rounding of its
+  // largest entry into every entry: u₄ came out as 3.5e24 with the row in the working set. An
+  // active row must hold to the rounding of its own terms.
+  DynamicMpc::Problem p(2, 1, 5, 1);
+  p.A << 0, 2.1875, 0, 2.1875;
+  p.B << 1.0420702321372507e-202, 1.7610745802320821e-77;
+  p.Q << 1, 0, 0, 0;
+  p.R << 1;
+  p.Qf << 5.4310538725850741e+113, 1.4375, 1.4375, 1.4375;
+  p.F << 1.4375, 1.4375;
+  p.G << 1.4375;
+  p.h << 1.4375;
+  DynamicMpc mpc;
+  mpc.set_start(MpcStart::Cold);
+  REQUIRE(mpc.setup(p).ok());
+  REQUIRE(mpc.solve(Vector2d(-1, 2.0289416165753158)).ok());
+  const auto& plan = mpc.plan();
+  CHECK(plan.inputs.leftCols(4).cwiseAbs().minCoeff() > 1e39);
+  for (Eigen::Index k = 0; k < 5; ++k) {
+    const double row = (p.F * plan.states.col(k) + p.G * plan.inputs.col(k))(0);
+    CHECK(row <= p.h(0) + 1e-12 * (1 + plan.states.col(k).cwiseAbs().sum()));
+  }
+  // The row binds at the last stage (u₄ = 1 − x₁ − x₂ there, x₄ of order 100).
+  const double last = (p.F * plan.states.col(4) + p.G * plan.inputs.col(4))(0);
+  CHECK(last == Approx(p.h(0)).margin(1e-10));
+  CHECK(plan.inputs(0, 4) < -90);
+}
+
 TEST_CASE("polyhedral rows hold at every stage, as an independent condensation says") {
   // Regression: the condensed rows F x_k + G u_k of stages k >= 1 were written down a column of
   // C instead of along their row. Here the rows bind at later stages; the plan must match the

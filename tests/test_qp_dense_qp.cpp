@@ -374,6 +374,31 @@ TEST_CASE("a row is met relative to the size of its terms when z is tiny (fuzz f
   CHECK(solver.w()(0) == Approx(1e-67).epsilon(1e-12));
 }
 
+TEST_CASE("a row of norm 6e78 leaves the working set when its multiplier turns (fuzz finding)") {
+  // The row's multiplier and its entry in the dual direction are of order 1e-78, below the
+  // absolute ratio-test threshold: the row never blocked a step, its multiplier went negative
+  // and was clamped to 0, and Ok came with Hz + g + Cᵀy + w = 1.16 in the row's variable. The
+  // ratio test measures entries per unit normal; at the optimum the row is inactive.
+  MatrixXd H(3, 3);
+  H << 33.009999999999998, 0.25, -11.9375, 0.25, 0.01390625, 0, -11.9375, 0, 19.513906250000002;
+  MatrixXd C(1, 3);
+  C << 0, 0, 6.0866609252811252e+78;
+  const VectorXd g = VectorXd::Ones(3), l = VectorXd::Constant(1, -7.8804012686356134e+115);
+  const VectorXd u = VectorXd::Constant(1, -1), zu = VectorXd::Constant(3, inf);
+  VectorXd zl(3);
+  zl << -1, -2.25, -inf;
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(solver.solve(g, l, u, zl, zu, QpStart::Cold).ok());
+  const auto kkt =
+      ctrl_test::kkt_residuals(H, g, C, l, u, zl, zu, solver.z(), solver.y(), solver.w());
+  CHECK(kkt.stationarity <= 1e-12);
+  CHECK(kkt.primal <= 1e-12);
+  CHECK(kkt.complementarity <= 1e-12);
+  CHECK(kkt.dual_sign <= 1e-12);
+  CHECK(solver.y()(0) == 0.0);  // the row is inactive: Cz = -4.6e77 is inside [-7.9e115, -1]
+}
+
 TEST_CASE("the iteration cap and the time budget stop a solve") {
   const Problem p = load_problems().at(10);
   Solver solver;

@@ -211,7 +211,7 @@ class AreSolver {
       terms = refine_care(d_, P, residual, closed, terms, max_steps_, options_.tolerance);
       stable = hurwitz_by_cayley(closed);
     }
-    if (stable && S_ != nullptr) stable = stable_with_cross_term(P);
+    if (stable) stable = stable_with_user_gain(P);
     if (!stable)
       return Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P);
     if (!(norm1(residual) <= options_.residual_tolerance * terms))
@@ -219,12 +219,13 @@ class AreSolver {
     return Out(P);
   }
 
-  // With a cross term the closed loop above is Ā − BK̄ with Ā = A − BR⁻¹Sᵀ, which cancels when
-  // BR⁻¹Sᵀ is large next to A and can round an eigenvalue of 1 − 1e-98 to 1 − 1e-13, inside
-  // the margin. The gain the user applies, K = (R + BᵀPB)⁻¹(BᵀPA + Sᵀ) (eq. 3.26) or
-  // K = R⁻¹(BᵀP + Sᵀ), gives the same matrix A − BK without that cancellation; it must be
-  // certified too.
-  bool stable_with_cross_term(const Square& P) const {
+  // The closed loop above comes from the reduced data of the iteration: with a cross term it is
+  // Ā − BK̄ with Ā = A − BR⁻¹Sᵀ, which cancels when BR⁻¹Sᵀ is large next to A (an eigenvalue of
+  // 1 − 1e-98 rounded to 1 − 1e-13, inside the margin), and the CARE's reduced closed loop of a
+  // pair nearly uncontrollable at 0 certified a pole that is +3.7e-4 in A − BK. The gain the
+  // user applies, K = (R + BᵀPB)⁻¹(BᵀPA + Sᵀ) (eq. 3.26) or K = R⁻¹(BᵀP + Sᵀ), gives A − BK
+  // itself; it must be certified too.
+  bool stable_with_user_gain(const Square& P) const {
     Matrix<Scalar, Nx, Nu> PB(n_, B_.cols());
     multiply(PB, P, B_);
     SquareMatrix<Scalar, Nu> lhs = R_;
@@ -235,7 +236,7 @@ class AreSolver {
       multiply<true>(lhs, B_.transpose(), PB);
       multiply(K, PB.transpose(), A_);
     }
-    K += S_->transpose();
+    if (S_ != nullptr) K += S_->transpose();
     if (!cholesky_in_place(lhs)) return false;
     cholesky_solve_in_place(lhs, K);
     Square closed(n_, n_);

@@ -59,7 +59,8 @@ struct QpOptions {
   /// infeasibility when it is not.
   Scalar dependence_tolerance = Scalar(1e4) * std::numeric_limits<Scalar>::epsilon();
   /// The ratio test of a dual step only considers active inequalities whose entry r_k of the
-  /// dual direction exceeds ratio_tolerance · (1 + max_k |r_k|); smaller entries are rounding.
+  /// dual direction exceeds ratio_tolerance · (1 + max_k |r_k|), entries measured per unit
+  /// normal (r_k ‖n_k‖); smaller entries are rounding.
   Scalar ratio_tolerance = Scalar(1e3) * std::numeric_limits<Scalar>::epsilon();
 };
 
@@ -124,8 +125,11 @@ class DenseQpSolver {
   /// `InvalidInput` (setup missing, a wrong size, NaN, a bound pair that fails
   /// `detail::valid_bound_pair`: l > u, a lower bound of +∞ or an upper bound of −∞),
   /// `NumericalFailure` (z, y, w or the objective is not finite, a step length is not a
-  /// number, or infeasibility was detected but its certificate fails the independent check,
-  /// which data near the overflow threshold can cause). The arguments are never modified.
+  /// number, an active row still misses its bound after refinement, or infeasibility was
+  /// detected but its certificate fails the independent check, which data near the overflow
+  /// threshold can cause). After `Ok` every active row meets its bound to primal_tolerance ·
+  /// max(|bound|, 1) along its normal, whatever the scale of the rest of z. The arguments are
+  /// never modified.
   template <class DG, class DL, class DU, class DZL, class DZU>
   Outcome solve(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DL>& l,
                 const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DZL>& zl,
@@ -320,7 +324,7 @@ class DenseQpSolver {
     clamp_multipliers();
 
     const Scalar inf = std::numeric_limits<Scalar>::infinity();
-    bool polished = true;
+    bool polished = true, refined = false;
     for (;;) {
       // The most violated constraint, measured along its unit normal.
       Index p = -1;
@@ -346,13 +350,23 @@ class DenseQpSolver {
       for (Index j = 0; j < n; ++j)
         if (state_(m + j) == 0) scan(m + j, z_(j), zl(j), zu(j), Scalar(1));
       if (p < 0) {
-        if (polished) break;
-        compute_point();  // recompute the point from the factorization, then re-check
-        clamp_multipliers();
-        polished = true;
+        if (!polished) {
+          compute_point();  // recompute the point from the factorization, then re-check
+          clamp_multipliers();
+          polished = true;
+          continue;
+        }
+        if (refined) {
+          if (active_rows_met()) break;
+          return finish(Status::NumericalFailure,
+                        "an active constraint is not met to the rounding of its own terms");
+        }
+        if (active_rows_met()) break;
+        refine_active_set();  // then re-check every constraint once more
+        refined = true;
         continue;
       }
-      polished = false;
+      polished = false, refined = false;
       // s = n_pᵀz − b_p < 0 is the signed slack of the chosen side.
       Scalar slack = p_side * (bound(p, p_side) - (p < m ? cz_(p) : z_(p - m)));
       Scalar mult_p = Scalar(0);
@@ -375,11 +389,14 @@ class DenseQpSolver {
         upper_solve_in_place(r_);
         Scalar t1 = inf;
         Index leave = -1;
-        const Scalar r_tol =
-            options_.ratio_tolerance *
-            (Scalar(1) + (q_ > 0 ? vec(r_).head(q_).cwiseAbs().maxCoeff() : Scalar(0)));
+        // In units of the unit normals: a row of norm 1e78 has multipliers and a dual direction
+        // of order 1e-78, which an absolute threshold would take for rounding.
+        Scalar r_max = Scalar(0);
+        for (Index k = 0; k < q_; ++k)
+          r_max = std::max(r_max, std::abs(r_(k)) * normal_norm(k));
+        const Scalar r_tol = options_.ratio_tolerance * (Scalar(1) + r_max);
         for (Index k = 0; k < q_; ++k) {
-          if (is_equality(active_id_(k)) || !(r_(k) > r_tol)) continue;
+          if (is_equality(active_id_(k)) || !(r_(k) * normal_norm(k) > r_tol)) continue;
           const Scalar t = mult_(k) / r_(k);
           if (t < t1) t1 = t, leave = k;
         }
@@ -416,6 +433,47 @@ class DenseQpSolver {
       }
     }
     return finish(Status::Ok, "");
+  }
+
+  // Whether every active row of C holds as an equality to primal_tolerance · max(|b|, 1) along
+  // its unit normal (cz_ is C z). Not relative to the row's terms as in `missed`: a row whose
+  // variables are all near 0 at a bound of 0 is met to the rounding of the largest entry of z,
+  // never to that of its own terms.
+  bool active_rows_met() const {
+    for (Index k = 0; k < q_; ++k) {
+      const Index id = active_id_(k);
+      if (id >= m_) continue;  // bounds on z are set exactly in `finish`
+      const Scalar b = bound(id, active_side_(k)), scale = row_norm_(id);
+      const Scalar miss = std::abs(b - cz_(id)) / scale;
+      if (miss > options_.primal_tolerance * std::max(Scalar(1), std::abs(b) / scale)) return false;
+    }
+    return true;
+  }
+
+  // z = J v meets the active constraints only to the rounding of its largest entry: an input of
+  // 100 beside inputs of 1e40 missed its row by 5e24. Newton steps z += J₁R⁻ᵀ(b − Nᵀz) on the
+  // active set (Nᵀ J₁ = Rᵀ) restore each to the rounding of its own terms; the multipliers
+  // keep the accuracy of the data's scale.
+  void refine_active_set() {
+    for (int step = 0; step < 3; ++step) {
+      for (Index i = 0; i < q_; ++i) {  // forward substitution Rᵀ r = b − Nᵀz
+        const Index id = active_id_(i);
+        const int side = active_side_(i);
+        Scalar s = side * ((id < m_ ? cz_(id) : z_(id - m_)) - bound(id, side));
+        for (Index k = 0; k < i; ++k)
+          s -= r_mat_(k, i) * r_(k);
+        r_(i) = s * inverse_diagonal_(i);
+      }
+      vec(z_).noalias() += mat(j_).leftCols(q_) * vec(r_).head(q_);
+      vec(cz_).noalias() = mat(c_) * vec(z_);
+      if (active_rows_met()) return;
+    }
+  }
+
+  // ‖n‖ of the k-th active constraint's normal: the row's norm, 1 for a bound on z.
+  Scalar normal_norm(Index k) const {
+    const Index id = active_id_(k);
+    return id < m_ ? row_norm_(id) : Scalar(1);
   }
 
   Scalar dependence_tol2() const {
