@@ -16,6 +16,7 @@
 #include "ctrl/lqr/are.hpp"
 #include "ctrl/lqr/lqr.hpp"
 #include "fuzz_input.hpp"
+#include "fuzz_stats.hpp"
 
 namespace {
 
@@ -58,16 +59,23 @@ bool solve(MatrixXd lhs, MatrixXd rhs, MatrixXd& x) {
 /// wᵀB = 0: an uncontrollable unstable mode, so no stabilizing solution exists. The left
 /// eigenspace is the numerical null space of (A − λI)ᵀ relative to ‖A − λI‖, and wᵀB is judged
 /// against ‖B‖ alone (B may be tiny next to A). Complex λ = a + ib use the real embedding
-/// [[A − aI, bI], [−bI, A − aI]].
+/// [[A − aI, bI], [−bI, A − aI]], whose null space has twice the dimension of λ's eigenspace:
+/// the null space taken is at most twice the number of eigenvalues clustered at λ, since one
+/// large entry of A puts unrelated singular values below the relative threshold (a 2.5e12 next
+/// to entries of 1 counted eight for a simple λ).
 bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete) {
   const Eigen::Index n = A.rows(), m = B.cols();
   const auto eig = ctrl::eigenvalues(A);
   if (!eig.ok()) return false;
+  const auto& lambdas = eig.value();
   const double b_norm = B.norm();
   for (Eigen::Index i = 0; i < n; ++i) {
-    const std::complex<double> lambda = eig.value()(i);
+    const std::complex<double> lambda = lambdas(i);
     const bool unstable = discrete ? std::abs(lambda) >= 1.0 - 1e-12 : lambda.real() >= -1e-12;
     if (!unstable) continue;
+    Eigen::Index cluster = 0;
+    for (Eigen::Index j = 0; j < n; ++j)
+      cluster += std::abs(lambdas(j) - lambda) <= 1e-6 * std::max(1.0, std::abs(lambda));
     const double a = lambda.real(), b = lambda.imag();
     const MatrixXd I = MatrixXd::Identity(n, n);
     MatrixXd M = MatrixXd::Zero(2 * n, 2 * n);
@@ -81,7 +89,7 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete)
     const Svd svd(M.transpose(), Eigen::ComputeFullV);
     const Eigen::VectorXd& sigma = svd.singularValues();
     Eigen::Index k = 0;  // dimension of the numerical left null space
-    while (k < 2 * n && sigma(2 * n - 1 - k) <= 1e-10 * std::max(sigma(0), 1e-300))
+    while (k < 2 * cluster && sigma(2 * n - 1 - k) <= 1e-10 * std::max(sigma(0), 1e-300))
       ++k;
     if (k == 0) continue;
     if (k > 2 * m) return true;
@@ -128,8 +136,10 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   // The documented contract (AreOptions::residual_tolerance): ‖residual‖₁ at most ε^⅓ of the
   // sum of its terms' 1-norms. Ill-conditioned data reach only that: a CARE whose closed loop
   // spans −7e6 to −6e-4 leaves 1e-6 here, and scipy's Schur method 1.7e-5.
-  if (norm1(residual) > ctrl::AreOptions<double>().residual_tolerance * std::max(terms, 1e-300))
+  const double relative = norm1(residual) / std::max(terms, 1e-300);
+  if (relative > ctrl::AreOptions<double>().residual_tolerance)
     ctrl_fuzz::wrong_success(kTarget, "the Riccati residual is large");
+  ctrl_fuzz::Stats::get().measure("are: |residual|_1 / terms", relative);
   closed = A - mul(B, K);
   const auto eig = ctrl::eigenvalues(closed);
   if (eig.ok()) {
@@ -162,11 +172,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (through_lqr) {
     const auto r = discrete ? (cross ? ctrl::dlqr(A, B, Q, R, S) : ctrl::dlqr(A, B, Q, R))
                             : (cross ? ctrl::lqr(A, B, Q, R, S) : ctrl::lqr(A, B, Q, R));
+    ctrl_fuzz::Stats::get().outcome(discrete ? "dlqr" : "lqr", ctrl::to_string(r.status()));
     ok = r.ok();
     if (ok) P = r.value().P;
   } else {
     const auto r = discrete ? (cross ? ctrl::dare(A, B, Q, R, S) : ctrl::dare(A, B, Q, R))
                             : (cross ? ctrl::care(A, B, Q, R, S) : ctrl::care(A, B, Q, R));
+    ctrl_fuzz::Stats::get().outcome(discrete ? "dare" : "care", ctrl::to_string(r.status()));
     ok = r.ok();
     if (ok) P = r.value();
   }

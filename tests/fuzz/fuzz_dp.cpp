@@ -10,6 +10,7 @@
 #include "ctrl/dp/policy_iteration.hpp"
 #include "ctrl/dp/value_iteration.hpp"
 #include "fuzz_input.hpp"
+#include "fuzz_stats.hpp"
 
 namespace {
 
@@ -62,6 +63,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const Eigen::Index horizon = in.integer(0, 20);
 
   const auto finite_horizon = ctrl::backward_induction(mdp, horizon);
+  ctrl_fuzz::Stats::get().outcome("backward_induction", ctrl::to_string(finite_horizon.status()));
   if (finite_horizon.ok()) {
     const auto& V = finite_horizon.value().cost_to_go;
     if (!V.allFinite())
@@ -69,12 +71,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (Eigen::Index t = 0; t < horizon; ++t) {
       const auto [gap, scale] = bellman_gap(mdp, V.col(t + 1), V.col(t));
       if (gap > 1e-12 * scale) ctrl_fuzz::wrong_success(kTarget, "backward induction: Bellman gap");
+      ctrl_fuzz::Stats::get().measure("backward induction: Bellman gap / scale", gap / scale);
     }
   }
 
   ctrl::DpOptions<double> options;
   options.max_iterations = 2000;
   const auto vi = ctrl::value_iteration(mdp, options);
+  ctrl_fuzz::Stats::get().outcome("value_iteration", ctrl::to_string(vi.status()));
   if (vi.ok()) {
     const Values& V = vi.value().value;
     if (!V.allFinite())
@@ -84,6 +88,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       ctrl_fuzz::wrong_success(kTarget, "value iteration: Bellman residual above the tolerance");
   }
   const auto pi = ctrl::policy_iteration(mdp, options);
+  ctrl_fuzz::Stats::get().outcome("policy_iteration", ctrl::to_string(pi.status()));
   if (pi.ok()) {
     const Values& V = pi.value().value;
     if (!V.allFinite())
@@ -92,6 +97,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (gap > 1e-6 * scale)
       ctrl_fuzz::wrong_success(kTarget,
                                "policy iteration: values do not satisfy the Bellman equation");
+    ctrl_fuzz::Stats::get().measure("policy iteration: Bellman gap / scale", gap / scale);
   }
   return 0;
 }

@@ -11,6 +11,7 @@
 #include "ctrl/model/discretize.hpp"
 #include "ctrl/models/pendulum.hpp"
 #include "fuzz_input.hpp"
+#include "fuzz_stats.hpp"
 
 namespace {
 
@@ -51,6 +52,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   Solver::Inputs guess(kHorizon, Input::Constant(in.scalar()));
   const auto result = solver.solve(f, cost, x0, guess);
+  ctrl_fuzz::Stats::get().outcome(bounded ? "Ilqr, bounded" : "Ilqr",
+                                  ctrl::to_string(result.status()));
   if (result.status() == ctrl::Status::InvalidInput) return 0;
 
   double scale = 1;
@@ -75,5 +78,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   scale += std::abs(cost.terminal(x));
   if (!std::isfinite(J) || std::abs(J - result.value().cost) > 1e-9 * scale)
     ctrl_fuzz::wrong_success(kTarget, "the reported cost is not the cost of the trajectory");
+  ctrl_fuzz::Stats::get().measure("Ilqr: |cost - reported| / scale",
+                                  std::abs(J - result.value().cost) / scale);
   return 0;
 }

@@ -8,6 +8,7 @@
 #include "ctrl/model/simulate.hpp"
 #include "ctrl/models/cartpole.hpp"
 #include "fuzz_input.hpp"
+#include "fuzz_stats.hpp"
 
 namespace {
 
@@ -43,6 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                                 (exact.B - approx.B).cwiseAbs().maxCoeff());
     if (gap > 1e-4 * scale)
       ctrl_fuzz::wrong_success(kTarget, "AutoDiff and central differences disagree");
+    ctrl_fuzz::Stats::get().measure("linearize: |AutoDiff - central| / scale", gap / scale);
   }
 
   ctrl::Matrix<double, 1, 4> K;
@@ -56,6 +58,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const double samples = t_final / dt;
   if (samples > 500 && samples <= 1e7) return 0;
   const auto run = ctrl::simulate(model, policy, x, t_final, dt, substeps);
+  ctrl_fuzz::Stats::get().outcome("simulate", ctrl::to_string(run.status()));
   if (samples > 1e7 && run.ok()) ctrl_fuzz::wrong_success(kTarget, "Ok beyond the sample cap");
   if (run.ok()) {
     const auto& traj = run.value();

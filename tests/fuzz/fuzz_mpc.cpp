@@ -8,6 +8,7 @@
 
 #include "ctrl/mpc/linear_mpc.hpp"
 #include "fuzz_input.hpp"
+#include "fuzz_stats.hpp"
 
 namespace {
 
@@ -70,6 +71,8 @@ void check_plan(const typename Mpc::Problem& p, const typename Mpc::StateVector&
   scale += 0.5 * std::abs(xN.dot(p.Qf * xN));
   if (std::abs(cost - plan.cost) > 1e-8 * scale)
     ctrl_fuzz::wrong_success(kTarget, "the reported cost is not the cost of the plan");
+  ctrl_fuzz::Stats::get().measure("LinearMpc: |cost - reported| / scale",
+                                  std::abs(cost - plan.cost) / scale);
 }
 
 template <bool Soft>
@@ -101,6 +104,8 @@ void run(ctrl_fuzz::FuzzInput& in) {
     const double x1 = in.scalar(), x2 = in.scalar();  // in order (argument order is unspecified)
     const typename Mpc::StateVector x(x1, x2);
     const ctrl::Outcome out = mpc.solve(x);
+    ctrl_fuzz::Stats::get().outcome(Soft ? "soft LinearMpc step" : "LinearMpc step",
+                                    ctrl::to_string(out.status()));
     if (out.ok()) check_plan<Mpc>(p, x, mpc.plan(), Soft);
     if (!mpc.plan().inputs.allFinite() && x.allFinite())
       ctrl_fuzz::wrong_success(kTarget, "a fall-back plan with a non-finite input");

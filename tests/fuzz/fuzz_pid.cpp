@@ -6,6 +6,7 @@
 
 #include "ctrl/pid/pid.hpp"
 #include "fuzz_input.hpp"
+#include "fuzz_stats.hpp"
 
 namespace {
 
@@ -58,6 +59,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const double r = in.scalar(), y = in.scalar(), dt = in.scalar(), ff = in.scalar();
     const auto u = pid.update(r, y, dt, ff);
+    ctrl_fuzz::Stats::get().outcome("Pid::update", ctrl::to_string(u.status()));
     if (!u.ok()) continue;
     const auto& p = pid.params();
     const double value = u.value();

@@ -9,6 +9,7 @@
 #include "ctrl/qp/box_qp.hpp"
 #include "ctrl/qp/dense_qp.hpp"
 #include "fuzz_input.hpp"
+#include "fuzz_stats.hpp"
 
 namespace {
 
@@ -50,10 +51,12 @@ void check_kkt(const MatrixXd& H, const VectorXd& g, const MatrixXd& C, const Ve
                        w.cwiseAbs().maxCoeff();
   if (!(residual.cwiseAbs().maxCoeff() <= 1e-6 * scale))
     ctrl_fuzz::wrong_success(kTarget, "Ok but Hz + g + C'y + w is not zero");
+  ctrl_fuzz::Stats::get().measure("dense QP: |Hz + g + C'y + w| / scale",
+                                  residual.cwiseAbs().maxCoeff() / scale);
   const VectorXd Cz = C * z;
   const double y_scale = 1e-9 * (1 + (y.size() ? y.cwiseAbs().maxCoeff() : 0.0));
   for (Eigen::Index i = 0; i < C.rows(); ++i) {
-    const double norm = C.row(i).norm();
+    const double norm = C.row(i).stableNorm();  // a row of 7.7e-304 squares to 0
     const double terms = C.row(i).cwiseAbs().dot(z.cwiseAbs());
     if (misses(Cz(i), norm, l(i), u(i), terms))
       ctrl_fuzz::wrong_success(kTarget, "Ok but a row is violated");
@@ -123,6 +126,8 @@ void check_box(const MatrixXd& H, const VectorXd& g, const VectorXd& lo, const V
                                                   : d;
     if (!(std::abs(projected) <= 1e-4 * scale))
       ctrl_fuzz::wrong_success(kTarget, "box QP: Ok with a large projected gradient");
+    ctrl_fuzz::Stats::get().measure("box QP: |projected gradient| / scale",
+                                    std::abs(projected) / scale);
   }
 }
 
@@ -143,11 +148,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const VectorXd zl = bounds(in, n, -inf), zu = bounds(in, n, inf);
     const auto start = round == 0 ? ctrl::QpStart::Cold : ctrl::QpStart::Warm;
     const ctrl::Outcome out = qp.solve(g, l, u, zl, zu, start);
+    ctrl_fuzz::Stats::get().outcome(round == 0 ? "dense QP, cold" : "dense QP, warm",
+                                    ctrl::to_string(out.status()));
     if (out.ok()) check_kkt(H, g, C, l, u, zl, zu, qp);
     if (out.status() == ctrl::Status::Infeasible) check_certificate(C, l, u, zl, zu, qp);
     if (round == 0) {
       const VectorXd lo = bounds(in, n, -inf), hi = bounds(in, n, inf);
       const auto box = ctrl::solve_box_qp(H, g, lo, hi, VectorXd::Zero(n));
+      ctrl_fuzz::Stats::get().outcome("box QP", ctrl::to_string(box.status()));
       if (box.ok()) check_box(H, g, lo, hi, box.value());
     }
   }

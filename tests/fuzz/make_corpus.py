@@ -183,6 +183,28 @@ CORPUS = {
              [-13.935, -23.745, 188.34720000000002, -34.475625, 200.98101250000002]],
             [[193.47220000000002, 192.47220000000002], [192.47220000000002, 193.47220000000002]],
             [[9.81, -3.875], [9.81, 9.81], [9.81, -4], [9.81, 9.81], [-4, -4]]),
+        # Finding of the campaign (of the oracle): one entry of 2.5e12 in A put eight singular
+        # values of the PBH matrix below its relative threshold for a simple eigenvalue, and the
+        # oracle called a controllable pair unstabilizable (scipy agrees with the solution).
+        'care_cross_badly_scaled_controllable': are(
+            False, True, False,
+            [[-1.710300303841567e-77, 1, 2.3125, -1.25, -1],
+             [-3.9375, -3.9375, -1.1662823427140335e-296, -4, 0.375],
+             [-3.9375, 3, -1, -2.625, 0.375], [-4, 2543968080908.5391, -2.625, -2.625, 0.375],
+             [0.125, 1, -2.625, -2.625, 0.375]],
+            [[0.375, 0.375]] * 5,
+            [[0.704125 if i == j else 0.703125 for j in range(5)] for i in range(5)],
+            [[1.28125, 0.28125], [0.28125, 1.28125]], [[0.375, 0.375]] * 5),
+        # Finding of the campaign: a pair nearly uncontrollable at 0; the CARE's reduced closed
+        # loop passed the certificate while A - BK with the user's gain has a pole at +3.7e-4.
+        'care_pole_right_of_zero_in_user_gain': are(
+            False, False, False,
+            [[-4, -4, 1e4, 1e4], [-4, -4, 1e4, 1e4], [-4, -2.7439921770593628e-225, 1e4, 1e4],
+             [-4, 1e4, -4.6397771948285101e-224, 1e4]],
+            [[-1.25, 1e4], [-4, 1e4], [1e4, 1e4], [1e4, 1e4]],
+            [[4e8, 4e8, 4e8, 99961875], [4e8, 4e8, 4e8, 99961875], [4e8, 4e8, 4e8, 99961875],
+             [99961875, 99961875, 99961875, 100000016.06640625]],
+            [[27.28125, 26.28125], [26.28125, 27.28125]]),
         'dare_nan': are(True, False, False, [[math.nan]], [[1]], [[1]], [[1]]),
         'care_denormal_r': are(False, False, False, [[1]], [[1]], [[1]], [[5e-324]]),
     },
@@ -236,6 +258,16 @@ CORPUS = {
         'row_active_under_cancellation': qp(
             [[1, 0, 0], [0, 2, 0], [0, 0, 3]], [2.3160184721593688e+77, -4, -4],
             C=[[1, -1.6875, 1]], l=[-3.9375], u=[None], zu=[None, -4, -4]),
+        # Finding of the campaign (of the oracle): a row of norm 7.7e-304 squared to 0 in the
+        # oracle's norm, which then judged it a zero row that misses [-4, -1.75].
+        'row_norm_underflow': qp([[7.7468241807252183e-304]], [-4], C=[[7.7486111115770921e-304]],
+                                 l=[-4], u=[-1.75], zu=[-3.9375]),
+        # Finding of the campaign: a row of norm 6e78 has multipliers of 1e-78, below the ratio
+        # test's absolute threshold; its multiplier went negative and was clamped to 0.
+        'huge_row_ratio_test': qp(
+            [[33.009999999999998, 0.25, -11.9375], [0.25, 0.01390625, 0],
+             [-11.9375, 0, 19.513906250000002]], [1, 1, 1], C=[[0, 0, 6.0866609252811252e+78]],
+            l=[-7.8804012686356134e+115], u=[-1], zl=[-1, -2.25, None]),
         'overflow_false_infeasibility': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0],
                                            zl=[-0.3125], zu=[BIG]),
     },
@@ -271,6 +303,15 @@ CORPUS = {
             [[1, 0.125], [0, 1]], [[0], [0.125]], [[1, 0], [0, 1]], [[0.125]],
             [[-1.1875, 0], [0, 1]], u_box=(-0.5, 0.5), x_box=((-1, 1), (-0.25, 0.25)),
             steps=((0, (2, 4.3559149305939546e+40)),) + ((0, (-4, -4)),) * 3, soft=True),
+        # Finding of the campaign: Qf_11 = 5.4e113 drives the first inputs to 1e40 while the
+        # last stage's row binds at u_4 = -92; z = J v put the rounding of 1e40 into u_4, which
+        # came out as 3.5e24 with the row in the working set.
+        'active_row_beside_huge_inputs': mpc(
+            [[0, 2.1875], [0, 2.1875]], [[1.0420702321372507e-202], [1.7610745802320821e-77]],
+            [[1, 0], [0, -1.5852630103178479e-154]], [[1]],
+            [[5.4310538725850741e+113, 1.4375], [1.4375, 1.4375]],
+            poly=([[1.4375, 1.4375]], [[1.4375]], 1.4375),
+            steps=((0, (-1, 2.0289416165753158)),) + ((0, (0, 0)),) * 3),
         # Finding of the second run: the condensed rows of stages k >= 1 were written down a
         # column of C, so plans violated F x_k + G u_k <= h.
         'polyhedral_rows_later_stages': mpc(

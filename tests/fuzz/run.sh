@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
-# Runs every fuzz target of build/fuzz for a fixed time each, starting from its seed corpus
-# (copied, so the repository's corpus only changes by hand). A crash, a sanitizer report, a
-# wrong success or an input slower than one second fails the run and leaves the input in
-# build/fuzz/findings/<target>/.
+# Runs the fuzz targets of build/fuzz from their seed corpora (copied, so the repository's corpus
+# only changes by hand). A crash, a sanitizer report, a wrong success or an input slower than one
+# second fails the run and leaves the input in build/fuzz/findings/<target>/.
 #
-#   tests/fuzz/run.sh [seconds per target, default 30]
-#   tests/fuzz/run.sh --replay    every seed once, under the sanitizers (what CI runs)
+#   tests/fuzz/run.sh [seconds per target, default 30]   exploratory: new inputs every run
+#   tests/fuzz/run.sh --ci        a fixed number of inputs per target from a fixed random seed,
+#                                 about 30 s each here: the same inputs on every run (what CI runs)
+#   tests/fuzz/run.sh --replay    every seed once, under the sanitizers
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-seconds=${1:-30}
-if [ "$seconds" = "--replay" ]; then
+build=build/fuzz/tests/fuzz
+mode=${1:-30}
+if [ "$mode" = "--replay" ]; then
   status=0
-  for binary in build/fuzz/tests/fuzz/fuzz_*; do
+  for binary in "$build"/fuzz_*; do
     [ -x "$binary" ] || continue
     name=$(basename "$binary")
     if "$binary" -runs=0 "tests/fuzz/corpus/${name#fuzz_}" >"build/fuzz/$name.replay.txt" 2>&1; then
@@ -23,23 +25,35 @@ if [ "$seconds" = "--replay" ]; then
   done
   exit $status
 fi
-build=build/fuzz/tests/fuzz
+
+# Inputs per target in --ci mode: about 30 s of each target on this project's 2-core CI machine
+# (the solvers' targets run 300 to 4,000 inputs a second under the sanitizers, PID 100,000).
+declare -A ci_runs=([fuzz_are]=40000 [fuzz_dp]=60000 [fuzz_ilqr]=6000 [fuzz_model]=200000
+  [fuzz_mpc]=30000 [fuzz_pid]=1000000 [fuzz_qp]=40000)
 status=0
 for binary in "$build"/fuzz_*; do
   [ -x "$binary" ] || continue
   name=$(basename "$binary")
-  corpus=build/fuzz/corpus/${name#fuzz_}
   findings=build/fuzz/findings/$name
-  mkdir -p "$corpus" "$findings"
+  mkdir -p "$findings"
+  if [ "$mode" = "--ci" ]; then
+    corpus=$(mktemp -d)  # a fresh copy: the same start on every run
+    budget=(-seed=1 "-runs=${ci_runs[$name]:-10000}")
+  else
+    corpus=build/fuzz/corpus/${name#fuzz_}  # grows from run to run
+    mkdir -p "$corpus"
+    budget=("-max_total_time=$mode")
+  fi
   cp -n "tests/fuzz/corpus/${name#fuzz_}"/* "$corpus"/ 2>/dev/null || true
-  if "$binary" "$corpus" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=2048 \
+  if "$binary" "$corpus" "${budget[@]}" -timeout=1 -rss_limit_mb=2048 \
       -artifact_prefix="$findings/" -print_final_stats=1 >"$findings/log.txt" 2>&1; then
-    echo "$name: $(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' "$findings/log.txt" \
-      | grep -o '[0-9]*$') runs, no finding"
+    runs=$(grep -m1 -o 'Done [0-9]* runs in [0-9]*' "$findings/log.txt" || echo 'Done ? runs in ?')
+    echo "$name: $(echo "$runs" | cut -d' ' -f2) runs in $(echo "$runs" | cut -d' ' -f5) s, no finding"
   else
     echo "$name: FINDING, see $findings/log.txt"
     grep -m3 -E 'wrong success|ERROR|runtime error' "$findings/log.txt" || true
     status=1
   fi
+  if [ "$mode" = "--ci" ]; then rm -rf "$corpus"; fi
 done
 exit $status
