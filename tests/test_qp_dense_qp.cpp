@@ -399,6 +399,45 @@ TEST_CASE("a row of norm 6e78 leaves the working set when its multiplier turns (
   CHECK(solver.y()(0) == 0.0);  // the row is inactive: Cz = -4.6e77 is inside [-7.9e115, -1]
 }
 
+TEST_CASE("a minimizer beyond the overflow threshold is a NumericalFailure (fuzz finding)") {
+  // g₃ = DBL_MAX drives z₃ toward −4.5e307, where the objective and the multipliers overflow.
+  // The polish recomputed the multipliers as −inf and −DBL_MAX, and clamping them to 0 gave Ok
+  // at z₃ = −0.375 with a stationarity residual of DBL_MAX.
+  const double big = std::numeric_limits<double>::max();
+  const MatrixXd H = Eigen::Vector3d(1, 2, 3).asDiagonal();
+  MatrixXd C(4, 3);
+  C << 1, -4, -4, 1, -4, -4, 1, -4, -4, 0.3125, -4, -4;
+  VectorXd g(3), l(4), u(4), zl(3), zu(3);
+  g << -0.3125, -4, big;
+  l << -inf, -inf, -inf, 0.375;
+  u << inf, big, inf, inf;
+  zl << -4.9092972309216576e+252, 3.1499926577930409e-303, -inf;
+  zu << inf, inf, -0.375;
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  CHECK(solver.solve(g, l, u, zl, zu, QpStart::Cold).status() == Status::NumericalFailure);
+}
+
+TEST_CASE("an equality row holds after the active bounds are set exactly (fuzz finding)") {
+  // z₃ sits at its bound 2.3e77, whose rounding reaches z₁ and z₂ through H; z₁ + z₂ = 0 held
+  // only with z₁ = −2.6e61 off its active bound 1, and setting z₁ = 1 exactly broke the row by
+  // 2.6e61. The rows are refined with the bounds set, so z = (1, −1, 2.3e77).
+  MatrixXd H(3, 3);
+  H << 1, 0.25, 0, 0.25, 2, -2, 0, -2, 3.0625;
+  MatrixXd C(1, 3);
+  C << 1, 1, 0;
+  VectorXd g(3), zl(3);
+  g << -1.9375, 0, 0;
+  zl << 1, -inf, 2.3160184721593688e+77;
+  const VectorXd zero = VectorXd::Zero(1), zu = VectorXd::Constant(3, inf);
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(solver.solve(g, zero, zero, zl, zu, QpStart::Cold).ok());
+  CHECK(solver.z()(0) == 1.0);
+  CHECK(solver.z()(1) == Approx(-1).epsilon(1e-12));
+  CHECK(solver.z()(2) == 2.3160184721593688e+77);
+}
+
 TEST_CASE("the iteration cap and the time budget stop a solve") {
   const Problem p = load_problems().at(10);
   Solver solver;

@@ -310,17 +310,7 @@ class DenseQpSolver {
       if (q_ > before) compute_point(), values_current = false;
     }
     // Make the start dual feasible: drop inequalities with negative multipliers.
-    for (;;) {
-      Index worst = -1;
-      Scalar worst_mult = Scalar(0);
-      for (Index k = 0; k < q_; ++k)
-        if (!is_equality(active_id_(k)) && mult_(k) < worst_mult) worst_mult = mult_(k), worst = k;
-      if (worst < 0) break;
-      drop(worst);
-      ++iterations_;
-      compute_point();
-      values_current = false;
-    }
+    if (drop_negative_multipliers(Scalar(0)) != 0) values_current = false;
     clamp_multipliers();
 
     const Scalar inf = std::numeric_limits<Scalar>::infinity();
@@ -352,16 +342,29 @@ class DenseQpSolver {
       if (p < 0) {
         if (!polished) {
           compute_point();  // recompute the point from the factorization, then re-check
+          // Rounding leaves recomputed multipliers slightly negative (clamped to 0); one that is
+          // negative beyond √ε of the largest marks a point that is not optimal (data near the
+          // overflow threshold): it leaves the working set and the iteration goes on.
+          if (!all_finite(vec(mult_).head(q_)))
+            return finish(Status::NumericalFailure, "a multiplier is not finite");
+          const Index dropped =
+              drop_negative_multipliers(std::sqrt(std::numeric_limits<Scalar>::epsilon()));
           clamp_multipliers();
-          polished = true;
+          polished = dropped == 0;
           continue;
         }
-        if (refined) {
-          if (active_rows_met()) break;
+        // `finish` sets active bounds exactly, which moves every row through those variables:
+        // beyond the primal tolerance (z = J v far from a bound by the rounding of a huge entry
+        // of z), the rows are scanned again at the exact bounds.
+        const Scalar gap = active_bound_gap();
+        if (std::sqrt(Scalar(n)) * gap > options_.primal_tolerance) {
+          snap_active_bounds();
+          continue;
+        }
+        if (active_rows_met(gap)) break;
+        if (refined)
           return finish(Status::NumericalFailure,
                         "an active constraint is not met to the rounding of its own terms");
-        }
-        if (active_rows_met()) break;
         refine_active_set();  // then re-check every constraint once more
         refined = true;
         continue;
@@ -391,12 +394,12 @@ class DenseQpSolver {
         Index leave = -1;
         // In units of the unit normals: a row of norm 1e78 has multipliers and a dual direction
         // of order 1e-78, which an absolute threshold would take for rounding.
-        Scalar r_max = Scalar(0);
-        for (Index k = 0; k < q_; ++k)
-          r_max = std::max(r_max, std::abs(r_(k)) * normal_norm(k));
+        const Scalar r_max =
+            q_ > 0 ? vec(r_).head(q_).cwiseProduct(vec(active_norm_).head(q_)).cwiseAbs().maxCoeff()
+                   : Scalar(0);
         const Scalar r_tol = options_.ratio_tolerance * (Scalar(1) + r_max);
         for (Index k = 0; k < q_; ++k) {
-          if (is_equality(active_id_(k)) || !(r_(k) * normal_norm(k) > r_tol)) continue;
+          if (!(r_(k) * active_norm_(k) > r_tol) || is_equality(active_id_(k))) continue;
           const Scalar t = mult_(k) / r_(k);
           if (t < t1) t1 = t, leave = k;
         }
@@ -435,27 +438,51 @@ class DenseQpSolver {
     return finish(Status::Ok, "");
   }
 
-  // Whether every active row of C holds as an equality to primal_tolerance · max(|b|, 1) along
-  // its unit normal (cz_ is C z). Not relative to the row's terms as in `missed`: a row whose
-  // variables are all near 0 at a bound of 0 is met to the rounding of the largest entry of z,
-  // never to that of its own terms.
-  bool active_rows_met() const {
+  // The largest distance |z_j − b_j| of a variable from its active bound.
+  Scalar active_bound_gap() const {
+    Scalar gap = Scalar(0);
     for (Index k = 0; k < q_; ++k) {
       const Index id = active_id_(k);
-      if (id >= m_) continue;  // bounds on z are set exactly in `finish`
-      const Scalar b = bound(id, active_side_(k)), scale = row_norm_(id);
-      const Scalar miss = std::abs(b - cz_(id)) / scale;
-      if (miss > options_.primal_tolerance * std::max(Scalar(1), std::abs(b) / scale)) return false;
+      if (id >= m_) gap = std::max(gap, std::abs(z_(id - m_) - bound(id, active_side_(k))));
+    }
+    return gap;
+  }
+
+  // Whether every active row of C holds as an equality to primal_tolerance · max(|b|, 1) along
+  // its unit normal (cz_ is C z), also after the active bounds move z by up to `gap` (which
+  // moves c·z by at most √n ‖c‖ gap). Not relative to the row's terms as in `missed`: a row
+  // whose variables are all near 0 at a bound of 0 is met to the rounding of the largest entry
+  // of z, never to that of its own terms.
+  bool active_rows_met(Scalar gap) const {
+    const Scalar moved = std::sqrt(Scalar(n_)) * gap;
+    for (Index k = 0; k < q_; ++k) {
+      const Index id = active_id_(k);
+      if (id >= m_) continue;
+      // |b − c·z| / ‖c‖ + √n gap > tol · max(1, |b| / ‖c‖), without the divisions
+      const Scalar b = bound(id, active_side_(k)), norm = row_norm_(id);
+      if (std::abs(b - cz_(id)) + moved * norm >
+          options_.primal_tolerance * std::max(norm, std::abs(b)))
+        return false;
     }
     return true;
   }
 
+  void snap_active_bounds() {
+    for (Index k = 0; k < q_; ++k) {
+      const Index id = active_id_(k);
+      if (id >= m_) z_(id - m_) = bound(id, active_side_(k));
+    }
+  }
+
   // z = J v meets the active constraints only to the rounding of its largest entry: an input of
   // 100 beside inputs of 1e40 missed its row by 5e24. Newton steps z += J₁R⁻ᵀ(b − Nᵀz) on the
-  // active set (Nᵀ J₁ = Rᵀ) restore each to the rounding of its own terms; the multipliers
-  // keep the accuracy of the data's scale.
+  // active set (Nᵀ J₁ = Rᵀ), each followed by setting the active bounds exactly, restore the
+  // rows to the rounding of their own terms; the multipliers keep the accuracy of the data's
+  // scale. Leaves cz_ = C z.
   void refine_active_set() {
-    for (int step = 0; step < 3; ++step) {
+    snap_active_bounds();
+    vec(cz_).noalias() = mat(c_) * vec(z_);
+    for (int step = 0; step < 3 && !active_rows_met(Scalar(0)); ++step) {
       for (Index i = 0; i < q_; ++i) {  // forward substitution Rᵀ r = b − Nᵀz
         const Index id = active_id_(i);
         const int side = active_side_(i);
@@ -465,15 +492,9 @@ class DenseQpSolver {
         r_(i) = s * inverse_diagonal_(i);
       }
       vec(z_).noalias() += mat(j_).leftCols(q_) * vec(r_).head(q_);
+      snap_active_bounds();
       vec(cz_).noalias() = mat(c_) * vec(z_);
-      if (active_rows_met()) return;
     }
-  }
-
-  // ‖n‖ of the k-th active constraint's normal: the row's norm, 1 for a bound on z.
-  Scalar normal_norm(Index k) const {
-    const Index id = active_id_(k);
-    return id < m_ ? row_norm_(id) : Scalar(1);
   }
 
   Scalar dependence_tol2() const {
@@ -510,7 +531,7 @@ class DenseQpSolver {
     c_.resize(m, n), row_norm_.resize(m), cz_.resize(m);
     active_id_.resize(n), active_side_.resize(n), mult_.resize(n);
     d_.resize(n), r_.resize(n), step_.resize(n), v_.resize(n), z_.resize(n);
-    inverse_diagonal_.resize(n);
+    inverse_diagonal_.resize(n), active_norm_.resize(n);
     y_.resize(m), w_.resize(n), cert_y_.resize(m), cert_w_.resize(n);
     state_.resize(n + m), target_.resize(n + m);
     z_.setZero(), y_.setZero(), w_.setZero(), cert_y_.setZero(), cert_w_.setZero();
@@ -553,6 +574,7 @@ class DenseQpSolver {
       r_mat_(i, q_) = d_(i);
     inverse_diagonal_(q_) = Scalar(1) / d_(q_);
     active_id_(q_) = id, active_side_(q_) = side, mult_(q_) = multiplier;
+    active_norm_(q_) = id < m_ ? row_norm_(id) : Scalar(1);
     state_(id) = side;
     ++q_;
   }
@@ -576,7 +598,7 @@ class DenseQpSolver {
       for (Index i = 0; i <= j + 1; ++i)
         r_mat_(i, j) = r_mat_(i, j + 1);
       active_id_(j) = active_id_(j + 1), active_side_(j) = active_side_(j + 1);
-      mult_(j) = mult_(j + 1);
+      mult_(j) = mult_(j + 1), active_norm_(j) = active_norm_(j + 1);
     }
     --q_;
     for (Index j = k; j < q_; ++j) {  // R is Hessenberg from column k on
@@ -641,6 +663,26 @@ class DenseQpSolver {
     for (Index i = q_; i < n_; ++i)
       v_(i) = -v_(i);
     vec(z_).noalias() = mat(j_) * vec(v_);
+  }
+
+  // Drops the inequality with the most negative multiplier, recomputes the point, and repeats
+  // while one is below −relative · max_k |mult_k|; returns how many were dropped.
+  Index drop_negative_multipliers(Scalar relative) {
+    Index dropped = 0;
+    for (;;) {
+      Scalar largest = Scalar(0);
+      if (relative > Scalar(0))
+        for (Index k = 0; k < q_; ++k)
+          largest = std::max(largest, std::abs(mult_(k)));
+      Index worst = -1;
+      Scalar worst_mult = -relative * largest;
+      for (Index k = 0; k < q_; ++k)
+        if (!is_equality(active_id_(k)) && mult_(k) < worst_mult) worst_mult = mult_(k), worst = k;
+      if (worst < 0) return dropped;
+      drop(worst);
+      ++iterations_, ++dropped;
+      compute_point();
+    }
   }
 
   void clamp_multipliers() {
@@ -732,6 +774,7 @@ class DenseQpSolver {
   StorageVector<int, Nz> active_side_;
   PrimalVector mult_, d_, r_, step_, v_, z_, w_, cert_w_;
   PrimalVector inverse_diagonal_;  // 1 / R(k, k) for k < q
+  PrimalVector active_norm_;       // ‖n_k‖ of the k-th active normal (row norm, 1 for a bound)
   ConstraintVector y_, cert_y_;
   WorkingSet state_, target_;
   Index q_ = 0;
