@@ -379,6 +379,29 @@ TEST_CASE("an active row holds beside inputs of 1e40 (fuzz finding)") {
   CHECK(plan.inputs(0, 4) < -90);
 }
 
+TEST_CASE("a plan whose predicted states break the terminal set fails (fuzz finding)") {
+  // A₂₁ = 2.2e6 and inputs of 1e83 make the condensed terminal row x₅ = 0 a sum of terms of
+  // 2e20, which the QP meets to their rounding: the predicted x₅ = (0.03, −16776) left the
+  // terminal set r = 0 under an Ok. The prediction is checked against the hard constraints.
+  DynamicMpc::Problem p(2, 1, 5, 1);
+  p.A << -0.3125, 2.1875, 2228223.9999999995, 2.1875;
+  p.B << 1.0420702321372507e-202, 1.7610745802320821e-77;
+  p.Q << 1, 0, 0, 0;
+  p.R << 1;
+  p.Qf << 5.4310538725850741e+113, 1.4375, 1.4375, 1.277607165028965e+111;
+  p.F << 1.103326592096629e-19, 0.25;
+  p.G << 0;
+  p.h << 0;
+  p.terminal_radius = 0;
+  DynamicMpc mpc;
+  mpc.set_start(MpcStart::Cold);
+  REQUIRE(mpc.setup(p).ok());
+  const ctrl::Outcome out = mpc.solve(Vector2d(-4, -4));
+  CHECK(out.status() == Status::NumericalFailure);
+  CHECK(mpc.plan().fallback);
+  CHECK(mpc.plan().inputs.allFinite());
+}
+
 TEST_CASE("polyhedral rows hold at every stage, as an independent condensation says") {
   // Regression: the condensed rows F x_k + G u_k of stages k >= 1 were written down a column of
   // C instead of along their row. Here the rows bind at later stages; the plan must match the

@@ -94,6 +94,8 @@ class LinearMpc {
         {dynamic_view(gx_), dynamic_view(offset_), dynamic_vector_view(g0_),
          dynamic_vector_view(l0_), dynamic_vector_view(u0_), dynamic_vector_view(zl_),
          dynamic_vector_view(zu_)});
+    row_scale_ = C.size() > 0 ? C.cwiseAbs().rowwise().sum().maxCoeff() : Scalar(0);
+    offset_scale_ = offset_.size() > 0 ? offset_.cwiseAbs().rowwise().sum().maxCoeff() : Scalar(0);
     const Outcome qp = qp_.setup(H, C);
     if (!qp.ok()) return qp;
     update_reference_terms();
@@ -125,10 +127,12 @@ class LinearMpc {
   /// One MPC step from the measured state x (any Eigen expression of Nx entries): solves the
   /// QP (warm-started as `start()` says) and updates `plan()`. Statuses: `Ok`; `Infeasible`,
   /// `MaxIterations`, `TimeLimit`, `NumericalFailure` from the QP; `NumericalFailure` also when
-  /// the predicted states or the cost overflow (x near the largest double); `InvalidInput` when
-  /// setup has not succeeded or x is not finite. On failure `plan()` is the fall-back
-  /// (`plan().fallback`): the previous plan shifted by one stage, re-predicted from x, or before
-  /// any plan (and after an overflow) the reference input u_ref,k clamped to the input box, so
+  /// the predicted states or the cost overflow (x near the largest double) or break a hard
+  /// state constraint beyond √ε of its scale (the condensed QP's rounding, which an unstable A
+  /// with huge inputs makes larger than the states); `InvalidInput` when setup has not
+  /// succeeded or x is not finite. On failure `plan()` is the fall-back (`plan().fallback`):
+  /// the previous plan shifted by one stage, re-predicted from x, or before any plan (and after
+  /// the last two failures) the reference input u_ref,k clamped to the input box, so
   /// `plan().u0()` is still usable.
   template <class DX>
   Outcome solve(const Eigen::MatrixBase<DX>& x) {
@@ -222,6 +226,19 @@ class LinearMpc {
       return fall_back(&x, Status::NumericalFailure, "the predicted states or the cost overflow",
                        qp_.iterations());
     }
+    // The QP's rows carry rounding of ε (‖C‖ ‖z‖ + ‖O‖ ‖x‖); only where that can exceed √ε of
+    // the states is the prediction checked against the hard constraints.
+    const Scalar x_size = x.cwiseAbs().maxCoeff();
+    if (row_scale_ * qp_.z().cwiseAbs().maxCoeff() + offset_scale_ * x_size >
+            (Scalar(1) + x_size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
+        !detail::plan_meets_state_constraints<Scalar>(
+            shape_of(problem_), data_of(problem_), const_view(plan_.states),
+            const_view(plan_.inputs), const_view(x_ref_))) {
+      has_plan_ = false;
+      return fall_back(&x, Status::NumericalFailure,
+                       "the predicted states break a hard constraint beyond the QP's rounding",
+                       qp_.iterations());
+    }
     plan_.iterations = qp_.iterations();
     plan_.fallback = false;
     has_plan_ = true;
@@ -285,6 +302,7 @@ class LinearMpc {
   Index nx_ = fixed(Nx), nu_ = fixed(Nu), horizon_ = fixed(N);
   StorageMatrix<Scalar, Nz, Nx> gx_;
   StorageMatrix<Scalar, Nc, Nx> offset_;
+  Scalar row_scale_ = Scalar(0), offset_scale_ = Scalar(0);  // largest row 1-norms of C and O
   typename Qp::PrimalVector g0_, g_, g_ref_, zl_, zu_;
   typename Qp::ConstraintVector l0_, u0_, l_, u_, shift_;
   typename Qp::WorkingSet ws_;

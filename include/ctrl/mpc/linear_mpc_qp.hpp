@@ -248,6 +248,43 @@ void linear_mpc_reference_terms(const LinearMpcShape& shape, const LinearMpcData
   clamp_stages(hold, u_ref, p.u_min, p.u_max);
 }
 
+/// Whether a plan's predicted states x_k = A x_{k−1} + B u_{k−1} meet the hard state
+/// constraints: the box of x_1 … x_N (unless soft), F x_k + G u_k ≤ h and the terminal box
+/// ‖x_N − x_ref,N‖∞ ≤ r_N, each to √ε of 1 + |bound| + its terms (the largest state for the
+/// boxes). The QP meets its condensed rows to the rounding of their terms, which an unstable A
+/// and huge inputs can make far larger than the states (terms of 2e20 met to 4e4 put x_N at
+/// −16776 against r_N = 0); the prediction shows it. O(N nx + N np (nx + nu)), no allocation.
+template <typename Scalar>
+bool plan_meets_state_constraints(const LinearMpcShape& shape, const LinearMpcData<Scalar>& p,
+                                  ConstMatrixMap<Scalar> states, ConstMatrixMap<Scalar> inputs,
+                                  ConstMatrixMap<Scalar> x_ref) {
+  using std::abs;
+  const Index nx = shape.nx, nu = shape.nu, N = shape.horizon;
+  const Scalar tol = std::sqrt(std::numeric_limits<Scalar>::epsilon());
+  const Scalar scale = Scalar(1) + states.cwiseAbs().maxCoeff();
+  const auto above = [&](Scalar value, Scalar bound, Scalar terms) {
+    return value - bound > tol * (terms + (std::isfinite(bound) ? abs(bound) : Scalar(0)));
+  };
+  for (Index k = 0; k < N; ++k) {
+    const auto x = states.col(k + 1);
+    if (!shape.soft)
+      for (Index i = 0; i < nx; ++i)
+        if (above(x(i), p.x_max(i), scale) || above(-x(i), -p.x_min(i), scale)) return false;
+    for (Index r = 0; r < shape.np; ++r) {
+      if (!std::isfinite(p.h(r))) continue;
+      Scalar value = Scalar(0), terms = Scalar(1);
+      for (Index i = 0; i < nx; ++i)
+        value += p.F(r, i) * states(i, k), terms += abs(p.F(r, i) * states(i, k));
+      for (Index j = 0; j < nu; ++j)
+        value += p.G(r, j) * inputs(j, k), terms += abs(p.G(r, j) * inputs(j, k));
+      if (above(value, p.h(r), terms)) return false;
+    }
+  }
+  for (Index i = 0; i < nx; ++i)
+    if (above(abs(states(i, N) - x_ref(i, N)), p.terminal_radius, scale)) return false;
+  return true;
+}
+
 /// Condenses the problem (eq. 3.55) into H, C and the views of `qp`. Allocates (it runs once,
 /// at setup).
 template <typename Scalar>
