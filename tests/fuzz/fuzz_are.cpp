@@ -62,8 +62,10 @@ bool solve(MatrixXd lhs, MatrixXd rhs, MatrixXd& x) {
 /// [[A − aI, bI], [−bI, A − aI]], whose null space has twice the dimension of λ's eigenspace:
 /// the null space taken is at most twice the number of eigenvalues clustered at λ, since one
 /// large entry of A puts unrelated singular values below the relative threshold (a 2.5e12 next
-/// to entries of 1 counted eight for a simple λ).
-bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete) {
+/// to entries of 1 counted eight for a simple λ). Only a λ that is also a pole of the closed
+/// loop A − BK the solution gives (`closed_poles`, empty when unknown) can be uncontrollable.
+bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
+                            const Eigen::VectorXcd& closed_poles) {
   const Eigen::Index n = A.rows(), m = B.cols();
   const auto eig = ctrl::eigenvalues(A);
   if (!eig.ok()) return false;
@@ -73,6 +75,11 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete)
     const std::complex<double> lambda = lambdas(i);
     const bool unstable = discrete ? std::abs(lambda) >= 1.0 - 1e-12 : lambda.real() >= -1e-12;
     if (!unstable) continue;
+    // An uncontrollable mode stays a pole under every feedback: where A − BK has no pole near
+    // λ, B moves it (an entry of 1.9e-130 is data, not rounding: K of 2e130 takes −4 to −0.25).
+    if (closed_poles.size() > 0 &&
+        (closed_poles.array() - lambda).abs().minCoeff() > 1e-6 * std::max(1.0, std::abs(lambda)))
+      continue;
     Eigen::Index cluster = 0;
     for (Eigen::Index j = 0; j < n; ++j)
       cluster += std::abs(lambdas(j) - lambda) <= 1e-6 * std::max(1.0, std::abs(lambda));
@@ -103,6 +110,25 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete)
   return false;
 }
 
+/// Whether A − BK with the gain of P is stable when formed and solved in long double. A
+/// nearly defective pole pair moves by the square root of the rounding of A − BK: a double
+/// integrator with Q/R = 1e-30 has ρ = 1 − 3e-9 (100 digits), which double places at or
+/// beyond 1 and long double (ε = 1e-19, a move of 3e-10) does not.
+bool stable_in_long_double(const MatrixXd& A, const MatrixXd& B, const MatrixXd& R,
+                           const MatrixXd& S, const MatrixXd& P, bool discrete) {
+  using MatrixXl = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  const MatrixXl Al = A.cast<long double>(), Bl = B.cast<long double>(), Pl = P.cast<long double>(),
+                 BtP = Bl.transpose() * Pl;
+  const MatrixXl lhs =
+      discrete ? MatrixXl(R.cast<long double>() + BtP * Bl) : R.cast<long double>();
+  const MatrixXl rhs = (discrete ? MatrixXl(BtP * Al) : BtP) + S.transpose().cast<long double>();
+  const MatrixXl K = lhs.partialPivLu().solve(rhs);
+  const Eigen::EigenSolver<MatrixXl> eig(Al - Bl * K, false);
+  if (eig.info() != Eigen::Success || !K.allFinite()) return false;
+  return discrete ? eig.eigenvalues().cwiseAbs().maxCoeff() < 1.0L
+                  : eig.eigenvalues().real().maxCoeff() < 0.0L;
+}
+
 void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                     const MatrixXd& S, const MatrixXd& P, bool discrete) {
   if (!P.allFinite()) ctrl_fuzz::wrong_success(kTarget, "P is not finite");
@@ -131,6 +157,26 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
     residual = AtP + PA - FK + Q;
     terms = norm1(AtP) + norm1(PA) + norm1(Q) + norm1(FK);
   }
+  // The same residual split as the solver checks it, in the reduced data Ā = A − BR⁻¹Sᵀ,
+  // Q̄ = Q − SR⁻¹Sᵀ: ĀᵀP + PĀ − PBR⁻¹BᵀP + Q̄, or ĀᵀPĀ − P − ĀᵀPB K̄ + Q̄ and ĀᵀP(Ā − BK̄) − P + Q̄
+  // with K̄ = (R + BᵀPB)⁻¹BᵀPĀ. Those terms are as legitimate a scale: they differ where S cancels
+  // part of A or Q (a CARE residual of 6.26e-6 of the first split's terms was within the
+  // 6.06e-6 contract in the second's).
+  MatrixXd RinvSt, Kbar;
+  if (solve(R, St, RinvSt)) {
+    const MatrixXd Abar = A - mul(B, RinvSt), Qbar = Q - mul(S, RinvSt);
+    const MatrixXd PAbar = mul(P, Abar);
+    if (!discrete) {
+      MatrixXd RinvBtP;
+      if (solve(R, BtP, RinvBtP))
+        terms = std::max(terms, 2 * norm1(PAbar) + norm1(mul(mul(P, B), RinvBtP)) + norm1(Qbar));
+    } else if (solve(gain_lhs, mul(BtP, Abar), Kbar)) {
+      const MatrixXd AbartPAbar = mul(tr(Abar), PAbar);
+      const MatrixXd feedback = mul(mul(tr(Abar), mul(P, B)), Kbar);
+      terms = std::max({terms, norm1(AbartPAbar) + norm1(feedback) + norm1(Qbar) + norm1(P),
+                        norm1(AbartPAbar - feedback) + norm1(Qbar) + norm1(P)});
+    }
+  }
   if (!K.allFinite() || !residual.allFinite())
     ctrl_fuzz::wrong_success(kTarget, "the gain or the residual is not finite");
   // The documented contract (AreOptions::residual_tolerance): ‖residual‖₁ at most ε^⅓ of the
@@ -142,13 +188,16 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   ctrl_fuzz::Stats::get().measure("are: |residual|_1 / terms", relative);
   closed = A - mul(B, K);
   const auto eig = ctrl::eigenvalues(closed);
+  Eigen::VectorXcd poles_found;
   if (eig.ok()) {
+    poles_found = eig.value();
     const auto& poles = eig.value();
     const bool stable =
         discrete ? poles.cwiseAbs().maxCoeff() < 1.0 : poles.real().maxCoeff() < 0.0;
-    if (!stable) ctrl_fuzz::wrong_success(kTarget, "the closed loop is not stable");
+    if (!stable && !stable_in_long_double(A, B, R, S, P, discrete))
+      ctrl_fuzz::wrong_success(kTarget, "the closed loop is not stable");
   }
-  if (clearly_unstabilizable(A, B, discrete))
+  if (clearly_unstabilizable(A, B, discrete, poles_found))
     ctrl_fuzz::wrong_success(kTarget, "solved a pair with an uncontrollable unstable mode");
 }
 

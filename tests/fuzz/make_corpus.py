@@ -205,6 +205,47 @@ CORPUS = {
             [[4e8, 4e8, 4e8, 99961875], [4e8, 4e8, 4e8, 99961875], [4e8, 4e8, 4e8, 99961875],
              [99961875, 99961875, 99961875, 100000016.06640625]],
             [[27.28125, 26.28125], [26.28125, 27.28125]]),
+        # Finding of the campaign (of the oracle): a CARE with a cross term and Q up to 1e16
+        # solved to 6.26e-6 of the residual's terms split as A'P + PA - FK + Q, within the
+        # 6.06e-6 contract in the reduced split the solver checks (scipy: 1.5e-3, unstable).
+        'care_cross_residual_split': are(
+            False, True, False,
+            [[-1.710300303841567e-77, -2.625, 2.875, 2, -4],
+             [-1.1662823427140335e-296, -2.625, -4, -1, -1], [-1, -2.625, 0.75, -2.5625, -1],
+             [-2.625, -1, -4, -4, -1], [-2.625, -1, -1, -4, -1]],
+            [[-1, -1]] * 5,
+            [[4.001, -6.8100000000000005, -100000007.81000002, 9.625, -13.935],
+             [-6.8100000000000005, 100.23710000000001, 980999982.3800001, 27.83125, -23.745],
+             [-100000007.81, 980999982.3878126, 9999355218034882.0, 187499988.493125,
+              188.34720000000002],
+             [9.625, 27.83125, 187499988.493125, 52.02053125, -2.9606127012556673e-111],
+             [-13.935, -23.745, 188.34720000000002, -34.475625, -3.3125]],
+            [[1.390625, -21.547265625], [-21.547265625, 1189.568719140625]],
+            [[-13.935, -1.0625], [-3.985470440057035e-128, 2.5], [-1.25, 0], [0.1875, 9.81],
+             [-2.25, 9.81]]),
+        # Finding of the campaign (of the oracle): B_2 = 1.9e-130 is tiny next to |B| = 4 but
+        # exact data; a gain of 2e130 moves the mode at -4 to -0.25 (checked in 400 digits),
+        # which the oracle's PBH test, relative to |B|, called uncontrollable.
+        'dare_tiny_input_entry': are(
+            True, False, False, [[0, -4], [1.3286110426434024e-314, -4]],
+            [[-4], [1.9160233948008766e-130]],
+            [[366.96291406249998, 704.740478515625], [704.740478515625, 1720.3980336914062]],
+            [[53.472656279802322]]),
+        # Finding of the campaign (of the oracle): dlqr with a cross term and an ill-conditioned
+        # R; the residual is 7.9e-6 of the terms of A'PA - P - FK + Q and within the contract in
+        # the reduced split the solver checks (scipy's residual is 5e-10 there, P agrees to 4e-5).
+        'dlqr_cross_ill_conditioned_r': are(
+            True, True, True, [[1, 0], [-3.5625, 0.25]],
+            [[1, 1000, 1000], [-7.3774315742254835e-200, 1000, 1000]],
+            [[1000003.0625, 998250], [998250, 2000000]],
+            [[3000001, -2000, 1000], [-2000, 11, 1], [1000, 1, 2.125]], [[-4, -4, -4]] * 2),
+        # Finding of the campaign (of the oracle): a double integrator with Q/R = 1e-30 has a
+        # nearly defective closed-loop pair at 1 - 3e-9 (100 digits), which double eigenvalues
+        # put at or beyond 1.
+        'dare_nearly_defective_poles_near_one': are(
+            True, False, False, [[1, 0.125], [0, 1]], [[0], [0.125]],
+            [[1, -3.7206620809969885e-103], [0, 6.9835074892995458e-251]],
+            [[7.9317814665607628e+29]]),
         'dare_nan': are(True, False, False, [[math.nan]], [[1]], [[1]], [[1]]),
         'care_denormal_r': are(False, False, False, [[1]], [[1]], [[1]], [[5e-324]]),
     },
@@ -268,6 +309,19 @@ CORPUS = {
             [[33.009999999999998, 0.25, -11.9375], [0.25, 0.01390625, 0],
              [-11.9375, 0, 19.513906250000002]], [1, 1, 1], C=[[0, 0, 6.0866609252811252e+78]],
             l=[-7.8804012686356134e+115], u=[-1], zl=[-1, -2.25, None]),
+        # Finding of the campaign: g_3 = DBL_MAX puts the minimizer beyond the overflow
+        # threshold; the polish clamped multipliers of -inf and -DBL_MAX to 0 and reported Ok.
+        'overflowing_minimizer_zero_multipliers': qp(
+            [[1, 0, 0], [0, 2, 0], [0, 0, 3]], [-0.3125, -4, 1.7976931348623157e+308],
+            C=[[1, -4, -4], [1, -4, -4], [1, -4, -4], [0.3125, -4, -4]],
+            l=[None, None, None, 0.375], u=[None, 1.7976931348623157e+308, None, None],
+            zl=[-4.9092972309216576e+252, 3.1499926577930409e-303, None],
+            zu=[None, None, -0.375]),
+        # Finding of the campaign: z_1 + z_2 = 0 held only with z_1 off its active bound by
+        # the rounding of z_3 = 2.3e77; setting z_1 to its bound broke the row by 2.6e61.
+        'equality_row_after_bound_snap': qp(
+            [[1, 0.25, 0], [0.25, 2, -2], [0, -2, 3.0625]], [-1.9375, 0, 0], C=[[1, 1, 0]],
+            l=[0], u=[0], zl=[1, None, 2.3160184721593688e+77]),
         'overflow_false_infeasibility': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0],
                                            zl=[-0.3125], zu=[BIG]),
     },
@@ -312,6 +366,16 @@ CORPUS = {
             [[5.4310538725850741e+113, 1.4375], [1.4375, 1.4375]],
             poly=([[1.4375, 1.4375]], [[1.4375]], 1.4375),
             steps=((0, (-1, 2.0289416165753158)),) + ((0, (0, 0)),) * 3),
+        # Finding of the campaign: A_21 = 2.2e6 and inputs of 1e83 make the condensed terminal
+        # row a sum of terms of 2e20, met to their rounding; the predicted x_5 = (0.03, -16776)
+        # left the terminal set r = 0 under an Ok.
+        'terminal_state_under_condensing_cancellation': mpc(
+            [[-0.3125, 2.1875], [2228223.9999999995, 2.1875]],
+            [[1.0420702321372507e-202], [1.7610745802320821e-77]],
+            [[1, 0], [0, -1.5852630103178479e-154]], [[1]],
+            [[5.4310538725850741e+113, 1.4375], [1.4375, 1.277607165028965e+111]],
+            poly=([[1.103326592096629e-19, 0.25]], [[0]], 0), terminal_radius=0,
+            steps=((1, (-4, -4)),) + ((0, (-4, -4)),) * 3),
         # Finding of the second run: the condensed rows of stages k >= 1 were written down a
         # column of C, so plans violated F x_k + G u_k <= h.
         'polyhedral_rows_later_stages': mpc(
