@@ -10,6 +10,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <vector>
 
 #include "ctrl/linalg/eigenvalues.hpp"
 #include "ctrl/linalg/lu.hpp"
@@ -110,23 +111,114 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
   return false;
 }
 
+/// A small long double matrix (row-major), with plain loops: no Eigen kernel is compiled for
+/// long double.
+struct LongMatrix {
+  Eigen::Index rows, cols;
+  std::vector<long double> v;
+  LongMatrix(Eigen::Index r, Eigen::Index c) : rows(r), cols(c), v(r * c, 0.0L) {}
+  explicit LongMatrix(const MatrixXd& a) : LongMatrix(a.rows(), a.cols()) {
+    for (Eigen::Index i = 0; i < rows; ++i)
+      for (Eigen::Index j = 0; j < cols; ++j)
+        (*this)(i, j) = a(i, j);
+  }
+  long double& operator()(Eigen::Index i, Eigen::Index j) { return v[i * cols + j]; }
+  long double operator()(Eigen::Index i, Eigen::Index j) const { return v[i * cols + j]; }
+  long double norm1() const {
+    long double best = 0;
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      long double sum = 0;
+      for (Eigen::Index i = 0; i < rows; ++i)
+        sum += std::fabs((*this)(i, j));
+      best = std::max(best, sum);
+    }
+    return best;
+  }
+};
+
+LongMatrix operator*(const LongMatrix& a, const LongMatrix& b) {
+  LongMatrix c(a.rows, b.cols);
+  for (Eigen::Index i = 0; i < a.rows; ++i)
+    for (Eigen::Index k = 0; k < a.cols; ++k)
+      for (Eigen::Index j = 0; j < b.cols; ++j)
+        c(i, j) += a(i, k) * b(k, j);
+  return c;
+}
+
+LongMatrix transposed(const LongMatrix& a) {
+  LongMatrix t(a.cols, a.rows);
+  for (Eigen::Index i = 0; i < a.rows; ++i)
+    for (Eigen::Index j = 0; j < a.cols; ++j)
+      t(j, i) = a(i, j);
+  return t;
+}
+
+/// a⁻¹b by Gaussian elimination with partial pivoting; false on a zero or non-finite pivot.
+bool solve_long(LongMatrix a, LongMatrix b, LongMatrix& x) {
+  const Eigen::Index n = a.rows;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::Index p = k;
+    for (Eigen::Index i = k + 1; i < n; ++i)
+      if (std::fabs(a(i, k)) > std::fabs(a(p, k))) p = i;
+    if (!(std::fabs(a(p, k)) > 0) || !std::isfinite(a(p, k))) return false;
+    for (Eigen::Index j = 0; j < n; ++j)
+      std::swap(a(k, j), a(p, j));
+    for (Eigen::Index j = 0; j < b.cols; ++j)
+      std::swap(b(k, j), b(p, j));
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      const long double f = a(i, k) / a(k, k);
+      for (Eigen::Index j = k; j < n; ++j)
+        a(i, j) -= f * a(k, j);
+      for (Eigen::Index j = 0; j < b.cols; ++j)
+        b(i, j) -= f * b(k, j);
+    }
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i)
+    for (Eigen::Index j = 0; j < b.cols; ++j) {
+      long double s = b(i, j);
+      for (Eigen::Index k = i + 1; k < n; ++k)
+        s -= a(i, k) * b(k, j);
+      b(i, j) = s / a(i, i);
+    }
+  x = b;
+  return true;
+}
+
 /// Whether A − BK with the gain of P is stable when formed and solved in long double. A
 /// nearly defective pole pair moves by the square root of the rounding of A − BK: a double
 /// integrator with Q/R = 1e-30 has ρ = 1 − 3e-9 (100 digits), which double places at or
-/// beyond 1 and long double (ε = 1e-19, a move of 3e-10) does not.
+/// beyond 1 and long double (ε = 1e-19, a move of 3e-10) does not. Stable means that some
+/// power M^(2^j), j ≤ 80, of M = A − BK (discrete) or of its Cayley transform
+/// (I − hM)⁻¹(I + hM), h = 1/‖M‖₁ (continuous), has a 1-norm below 1.
 bool stable_in_long_double(const MatrixXd& A, const MatrixXd& B, const MatrixXd& R,
                            const MatrixXd& S, const MatrixXd& P, bool discrete) {
-  using MatrixXl = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
-  const MatrixXl Al = A.cast<long double>(), Bl = B.cast<long double>(), Pl = P.cast<long double>(),
-                 BtP = Bl.transpose() * Pl;
-  const MatrixXl lhs =
-      discrete ? MatrixXl(R.cast<long double>() + BtP * Bl) : R.cast<long double>();
-  const MatrixXl rhs = (discrete ? MatrixXl(BtP * Al) : BtP) + S.transpose().cast<long double>();
-  const MatrixXl K = lhs.partialPivLu().solve(rhs);
-  const Eigen::EigenSolver<MatrixXl> eig(Al - Bl * K, false);
-  if (eig.info() != Eigen::Success || !K.allFinite()) return false;
-  return discrete ? eig.eigenvalues().cwiseAbs().maxCoeff() < 1.0L
-                  : eig.eigenvalues().real().maxCoeff() < 0.0L;
+  const LongMatrix Al(A), Bl(B), Rl(R), St(tr(S)), BtP = transposed(Bl) * LongMatrix(P);
+  LongMatrix lhs = BtP * Bl, rhs = discrete ? BtP * Al : BtP, K(0, 0);
+  for (std::size_t i = 0; i < lhs.v.size(); ++i)  // R + BᵀPB, or R
+    lhs.v[i] = (discrete ? lhs.v[i] : 0.0L) + Rl.v[i];
+  for (std::size_t i = 0; i < rhs.v.size(); ++i)  // BᵀPA + Sᵀ, or BᵀP + Sᵀ
+    rhs.v[i] += St.v[i];
+  if (!solve_long(lhs, rhs, K)) return false;
+  LongMatrix M = Bl * K;
+  for (std::size_t i = 0; i < M.v.size(); ++i)
+    M.v[i] = Al.v[i] - M.v[i];
+  if (!discrete) {
+    const long double h = 1.0L / std::max(M.norm1(), 1e-300L);
+    LongMatrix minus(M.rows, M.cols), plus(M.rows, M.cols);
+    for (Eigen::Index i = 0; i < M.rows; ++i)
+      for (Eigen::Index j = 0; j < M.cols; ++j) {
+        minus(i, j) = (i == j) - h * M(i, j);
+        plus(i, j) = (i == j) + h * M(i, j);
+      }
+    if (!solve_long(minus, plus, M)) return false;
+  }
+  for (int j = 0; j <= 80; ++j) {  // an overflow (∞ or NaN norm) ends it: not shown stable
+    const long double norm = M.norm1();
+    if (norm < 1.0L) return true;
+    if (!std::isfinite(norm)) return false;
+    M = M * M;
+  }
+  return false;
 }
 
 void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
