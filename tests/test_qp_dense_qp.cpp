@@ -438,6 +438,31 @@ TEST_CASE("an equality row holds after the active bounds are set exactly (fuzz f
   CHECK(solver.z()(2) == 2.3160184721593688e+77);
 }
 
+TEST_CASE("an infeasibility certificate whose sums overflow proves nothing (fuzz finding)") {
+  // Every bound is an equality and C has an entry of DBL_MAX: the problem is infeasible, but
+  // the certificate the dual steps built has weights up to 4.6e307, whose terms in Cᵀy overflow
+  // (and whose second column is 1.5e292 off zero). It was reported as Infeasible; a
+  // certificate is only a proof when its sums are finite.
+  const double big = std::numeric_limits<double>::max();
+  MatrixXd H(2, 2), C(3, 2);
+  H << 16, 1.25, 1.25, 16.09765625;
+  C << -4, -3.9375, big, -4, -3.9375, 2.3902831354581345e-310;
+  const VectorXd g = VectorXd::Constant(2, -4), l = VectorXd::Constant(3, -4);
+  const VectorXd zl = VectorXd::Constant(2, -4);
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  const ctrl::Outcome out = solver.solve(g, l, l, zl, zl, QpStart::Cold);
+  REQUIRE(out.status() != Status::Ok);
+  if (out.status() == Status::Infeasible) {
+    const auto [normal, sigma] =
+        ctrl_test::farkas(C, l, l, zl, zl, solver.certificate_y(), solver.certificate_w());
+    CHECK(normal <= 1e-8);  // false for NaN
+    CHECK(sigma < 0);
+  } else {
+    CHECK(out.status() == Status::NumericalFailure);
+  }
+}
+
 TEST_CASE("the iteration cap and the time budget stop a solve") {
   const Problem p = load_problems().at(10);
   Solver solver;

@@ -322,6 +322,12 @@ CORPUS = {
         'equality_row_after_bound_snap': qp(
             [[1, 0.25, 0], [0.25, 2, -2], [0, -2, 3.0625]], [-1.9375, 0, 0], C=[[1, 1, 0]],
             l=[0], u=[0], zl=[1, None, 2.3160184721593688e+77]),
+        # Finding of the campaign: an infeasible problem with C up to DBL_MAX; the certificate's
+        # terms in C'y overflowed and it was reported as Infeasible.
+        'infeasible_certificate_at_overflow': qp(
+            [[16, 1.25], [1.25, 16.09765625]], [-4, -4],
+            C=[[-4, -3.9375], [1.7976931348623157e+308, -4], [-3.9375, 2.3902831354581345e-310]],
+            l=[-4, -4, -4], u=[-4, -4, -4], zl=[-4, -4], zu=[-4, -4]),
         'overflow_false_infeasibility': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0],
                                            zl=[-0.3125], zu=[BIG]),
     },

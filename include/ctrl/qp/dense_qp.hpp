@@ -724,7 +724,8 @@ class DenseQpSolver {
       value += support(lower(i), upper(i), cert_y_(i));
     for (Index j = 0; j < n_; ++j)
       value += support(lower(m_ + j), upper(m_ + j), cert_w_(j));
-    if (!(value < Scalar(0))) return false;
+    // A sum that overflows (−∞ here, ∞ in a column's terms below) proves nothing either.
+    if (!(value < Scalar(0)) || !std::isfinite(value)) return false;
     // Cᵀy + w against the size of the certificate's largest column of terms.
     Scalar largest = Scalar(0), worst = Scalar(0);
     for (Index j = 0; j < n_; ++j) {
@@ -737,7 +738,8 @@ class DenseQpSolver {
       worst = std::max(worst, std::abs(normal));
     }
     const Scalar tol = std::sqrt(std::numeric_limits<Scalar>::epsilon());
-    return worst <= tol * largest + std::numeric_limits<Scalar>::min();
+    return largest < std::numeric_limits<Scalar>::infinity() &&
+           worst <= tol * largest + std::numeric_limits<Scalar>::min();
   }
 
   Outcome finish(Status status, const char* message) {
