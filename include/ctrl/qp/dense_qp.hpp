@@ -763,6 +763,15 @@ class DenseQpSolver {
     target_ = state_;
     if (status == Status::Ok && !all_finite(vec(z_), vec(y_), vec(w_), objective_))
       return {Status::NumericalFailure, "the solution or a multiplier is not finite"};
+    if (status == Status::Ok) {
+      // √n Σ_k |λ_k| ‖n_k‖ bounds Cᵀy + w; where it overflows (g of DBL_MAX balanced by
+      // multipliers of 4e307 on rows of 4), stationarity cannot be evaluated, let alone hold.
+      Scalar terms = Scalar(0);
+      for (Index k = 0; k < q_; ++k)
+        terms += std::abs(mult_(k)) * active_norm_(k);
+      if (!(std::sqrt(Scalar(n_)) * terms < std::numeric_limits<Scalar>::infinity()))
+        return {Status::NumericalFailure, "the multipliers' terms overflow"};
+    }
     return {status, message};
   }
 
