@@ -5,8 +5,8 @@
 #
 #   tests/fuzz/run.sh [seconds per target, default 30]   exploratory: new inputs every run
 #   tests/fuzz/run.sh --ci        a fixed number of inputs per target from a fixed random seed,
-#                                 about 30 s each here: the same inputs on every run (what CI runs)
-#   tests/fuzz/run.sh --replay    every seed once, under the sanitizers
+#                                 about 30 s each here: the same inputs on every run (for CI)
+#   tests/fuzz/run.sh --replay    every seed once, under the sanitizers (what CI runs)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=build/fuzz/tests/fuzz
@@ -27,7 +27,7 @@ if [ "$mode" = "--replay" ]; then
 fi
 
 # Inputs per target in --ci mode: about 30 s of each target on this project's 2-core CI machine
-# (the solvers' targets run 300 to 4,000 inputs a second under the sanitizers, PID 100,000).
+# (the solvers' targets run 300 to 13,000 inputs a second under the sanitizers, PID 80,000).
 declare -A ci_runs=([fuzz_are]=40000 [fuzz_dp]=60000 [fuzz_ilqr]=6000 [fuzz_model]=200000
   [fuzz_mpc]=30000 [fuzz_pid]=1000000 [fuzz_qp]=40000)
 status=0
