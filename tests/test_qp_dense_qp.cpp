@@ -399,6 +399,38 @@ TEST_CASE("a row of norm 6e78 leaves the working set when its multiplier turns (
   CHECK(solver.y()(0) == 0.0);  // the row is inactive: Cz = -4.6e77 is inside [-7.9e115, -1]
 }
 
+TEST_CASE("a multiplier is judged per unit normal when it turns negative (fuzz finding)") {
+  // Row 4 forces z₂ + z₃ ≲ −1.7e122 through coefficients of −1.7e-122, with a multiplier of
+  // 1.6e245. Row 1 entered the working set on the way and its multiplier turned to −4.5e121:
+  // next to 1.6e245 it looked like rounding and was clamped to 0, and Ok came with a
+  // stationarity residual of 1.8e122 against terms of 2.7e123. Per unit normal the two are
+  // forces of 4.7e123 and −1.8e122, so row 1 leaves. The optimum: only row 4 active, from its KKT
+  // system solved in exact rational arithmetic (multiplier 1.559994981004408e+245, every other
+  // row's slack positive).
+  const double a = -1.7132422564468183e-122;
+  MatrixXd H(3, 3), C(4, 3);
+  H << 31.654531250000002, 33, 12.2578125, 33, 47.513906249999998, 11.50390625, 12.2578125,
+      11.50390625, 16.295156250000002;
+  C << -4, a, a, -1.75, a, a, -1.7132422564468173e-122, a, a, a, a, a;
+  VectorXd g(3), l(4), zu(3);
+  g << a, 7.7485989433795977e-304, -3.9375;
+  l << 67.999878411181257, 0, 0, 2.9375;
+  zu << inf, std::numeric_limits<double>::max(), inf;
+  const VectorXd u = VectorXd::Constant(4, inf), zl = VectorXd::Constant(3, -inf);
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(solver.solve(g, l, u, zl, zu, QpStart::Cold).ok());
+  CHECK(solver.z()(0) == Approx(-2.389485565769404e+121).epsilon(1e-9));
+  CHECK(solver.z()(1) == Approx(-5.180794256140087e+120).epsilon(1e-9));
+  CHECK(solver.z()(2) == Approx(-1.4238288077243513e+122).epsilon(1e-9));
+  CHECK(solver.y()(0) == 0.0);
+  CHECK(-solver.y()(3) == Approx(1.559994981004408e+245).epsilon(1e-9));
+  const auto kkt =
+      ctrl_test::kkt_residuals(H, g, C, l, u, zl, zu, solver.z(), solver.y(), solver.w());
+  CHECK(kkt.stationarity <= 1e-12);
+  CHECK(kkt.primal <= 1e-12);
+}
+
 TEST_CASE("a minimizer beyond the overflow threshold is a NumericalFailure (fuzz finding)") {
   // g₃ = DBL_MAX drives z₃ toward −4.5e307, where the objective and the multipliers overflow.
   // The polish recomputed the multipliers as −inf and −DBL_MAX, and clamping them to 0 gave Ok

@@ -666,18 +666,23 @@ class DenseQpSolver {
   }
 
   // Drops the inequality with the most negative multiplier, recomputes the point, and repeats
-  // while one is below −relative · max_k |mult_k|; returns how many were dropped.
+  // while one is below −relative · max_k |mult_k| ‖n_k‖; returns how many were dropped.
+  // Multipliers are compared per unit normal, mult_k ‖n_k‖: a row of norm 3e-122 carries a
+  // multiplier of 1.6e245 for a force of 4.7e123, next to which the −4.5e121 of a row of norm 4
+  // (a force of −1.8e122, the sign of a row that must leave) is not rounding.
   Index drop_negative_multipliers(Scalar relative) {
     Index dropped = 0;
     for (;;) {
       Scalar largest = Scalar(0);
       if (relative > Scalar(0))
         for (Index k = 0; k < q_; ++k)
-          largest = std::max(largest, std::abs(mult_(k)));
+          largest = std::max(largest, std::abs(mult_(k)) * active_norm_(k));
       Index worst = -1;
-      Scalar worst_mult = -relative * largest;
-      for (Index k = 0; k < q_; ++k)
-        if (!is_equality(active_id_(k)) && mult_(k) < worst_mult) worst_mult = mult_(k), worst = k;
+      Scalar worst_force = -relative * largest;
+      for (Index k = 0; k < q_; ++k) {
+        const Scalar force = mult_(k) * active_norm_(k);
+        if (!is_equality(active_id_(k)) && force < worst_force) worst_force = force, worst = k;
+      }
       if (worst < 0) return dropped;
       drop(worst);
       ++iterations_, ++dropped;
