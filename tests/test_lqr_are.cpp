@@ -4,6 +4,7 @@
 // instantiation of each solver; fixed sizes, their allocation test and their agreement with
 // run-time sizes are in test_lqr_lqr.cpp.
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -279,6 +280,46 @@ TEST_CASE("a CARE pole that the reduced closed loop puts left of 0 is checked in
   const MatrixXd R = mat(2, 2, {27.28125, 26.28125, 26.28125, 27.28125});
   const auto r = ctrl::care(A, B, Q, R);
   CHECK(r.status() == Status::NumericalFailure);
+}
+
+TEST_CASE("a CARE whose PB cancels is refined on a residual that is not G's rounding (fuzz)",
+          "[are]") {
+  // B₁P₁₁ + B₃P₁₃ = −2.06 · 1.5e11 + 1000 · 3.1e8 cancels to 1e-6 of its terms. The residual
+  // ĀᵀP + PĀ − PGP + Q̄ computed from G = BR⁻¹Bᵀ carries G's rounding times ‖P‖²: it read
+  // 3.4e-6 of its terms where the exact value is 6.8e-5 (rational arithmetic), so the defect
+  // correction stopped there and the result was outside the ε^⅓ contract. Evaluated from
+  // Z = L⁻¹(BᵀP), it refines to 2e-10. Checked here in long double, as FR⁻¹Fᵀ with F = PB.
+  const MatrixXd A = mat(3, 3, {1, 1, 0, -6.2500000000000005e-17, -4, 0, 2.0312507231719921, 1, 1});
+  const MatrixXd B = mat(3, 1, {-2.0625, -7.3774315856518119e-200, 1000});
+  const MatrixXd Q = mat(3, 3,
+                         {3000000.0010000002, 1004187.5, 3812.5, 1004187.5, 1000011.73928125,
+                          2814.59375, 3812.5, 2814.59375, 8.4111562499999994});
+  const auto r = ctrl::care(A, B, Q, scalar(0.5));
+  REQUIRE(r.ok());
+  const MatrixXd& P = r.value();
+  long double F[3], PA[3][3];
+  for (int i = 0; i < 3; ++i) {
+    F[i] = 0;
+    for (int k = 0; k < 3; ++k)
+      F[i] += static_cast<long double>(P(i, k)) * B(k, 0);
+    for (int j = 0; j < 3; ++j) {
+      PA[i][j] = 0;
+      for (int k = 0; k < 3; ++k)
+        PA[i][j] += static_cast<long double>(P(i, k)) * A(k, j);
+    }
+  }
+  long double residual = 0, terms = 0;  // 1-norms: the largest column sums
+  for (int j = 0; j < 3; ++j) {
+    long double column = 0, column_terms = 0;
+    for (int i = 0; i < 3; ++i) {
+      const long double feedback = 2 * F[i] * F[j];  // F R⁻¹ Fᵀ with R = 0.5
+      column += std::fabs(PA[j][i] + PA[i][j] - feedback + Q(i, j));
+      column_terms +=
+          std::fabs(PA[j][i]) + std::fabs(PA[i][j]) + std::fabs(feedback) + std::fabs(Q(i, j));
+    }
+    residual = std::max(residual, column), terms = std::max(terms, column_terms);
+  }
+  CHECK(residual <= 1e-9L * terms);
 }
 
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {

@@ -23,32 +23,17 @@
 
 namespace ctrl::detail {
 
-/// ĀᵀP + PĀ − PGP + Q̄ into `residual` and Ā − GP into `closed`; returns the sum of the 1-norms
-/// of the residual's terms, the scale of its rounding error.
-template <typename Scalar, int Nx, int Nu>
-Scalar care_residual_reduced(const ReducedRiccati<Scalar, Nx, Nu>& d,
-                             const SquareMatrix<Scalar, Nx>& P, SquareMatrix<Scalar, Nx>& residual,
-                             SquareMatrix<Scalar, Nx>& closed) {
-  const Index n = P.rows();
-  SquareMatrix<Scalar, Nx> GP(n, n), PA(n, n), PGP(n, n);
-  multiply(GP, d.G, P);
-  closed = d.A - GP;
-  multiply(PA, P, d.A);
-  multiply(PGP, P, GP);
-  const Scalar terms = Scalar(2) * norm1(PA) + norm1(PGP) + norm1(d.Q);
-  residual = PA + PA.transpose() - PGP + d.Q;
-  return terms;
-}
-
 /// The CARE residual AᵀP + PA − FR⁻¹Fᵀ + Q, F = PB + S, and the closed loop A − BR⁻¹Fᵀ of the
-/// original data in the wider type T, R⁻¹ applied through its Cholesky factor L (FR⁻¹Fᵀ = ZᵀZ
-/// with Z = L⁻¹Fᵀ), so that G = BR⁻¹Bᵀ is never formed. Plain loops on run-time views, compiled
-/// once per scalar type; workspace: 2n² + 2nm entries of T. Returns the sum of the 1-norms of
-/// the residual's terms.
+/// original data in the type T (the working precision, or the wider type), R⁻¹ applied through
+/// its Cholesky factor L (FR⁻¹Fᵀ = ZᵀZ with Z = L⁻¹Fᵀ), so that G = BR⁻¹Bᵀ is never formed. S
+/// is empty (0 × 0) without a cross term. Plain loops on run-time views, compiled once per pair
+/// of types; workspace: 2n² + 2nm entries of T. Returns the sum of the 1-norms of the
+/// residual's terms.
 template <typename T, typename Scalar>
-Scalar care_residual_wide(ConstMatrixMap<T> A, ConstMatrixMap<T> B, ConstMatrixMap<T> Q,
-                          ConstMatrixMap<T> S, ConstMatrixMap<T> L, ConstMatrixMap<Scalar> P,
-                          MatrixMap<Scalar> residual, MatrixMap<Scalar> closed, Workspace<T> ws) {
+Scalar care_residual_factored(ConstMatrixMap<T> A, ConstMatrixMap<T> B, ConstMatrixMap<T> Q,
+                              ConstMatrixMap<T> S, ConstMatrixMap<T> L, ConstMatrixMap<Scalar> P,
+                              MatrixMap<Scalar> residual, MatrixMap<Scalar> closed,
+                              Workspace<T> ws) {
   const Index n = A.rows(), m = B.cols();
   MatrixMap<T> Pw = ws.matrix(n, n), PA = ws.matrix(n, n), Z = ws.matrix(m, n), W = ws.matrix(m, n);
   for (Index j = 0; j < n; ++j)
@@ -56,7 +41,7 @@ Scalar care_residual_wide(ConstMatrixMap<T> A, ConstMatrixMap<T> B, ConstMatrixM
       Pw(i, j) = T(P(i, j));
   for (Index i = 0; i < n; ++i)  // Z = Fᵀ = BᵀP + Sᵀ (P symmetric)
     for (Index k = 0; k < m; ++k) {
-      T s = S(i, k);
+      T s = S.size() != 0 ? S(i, k) : T(0);
       for (Index l = 0; l < n; ++l)
         s += Pw(i, l) * B(l, k);
       Z(k, i) = s;
@@ -91,21 +76,28 @@ Scalar care_residual_wide(ConstMatrixMap<T> A, ConstMatrixMap<T> B, ConstMatrixM
   return Scalar(T(2) * pa_norm + zz_norm + q_norm);
 }
 
-/// The CARE residual of P for the reduced equation d and its closed loop, in the wider type when
-/// d.wide is set.
+/// The CARE residual of P and its closed loop for the data recorded in d, in the wider type
+/// when d.wide is set (see ReducedRiccati).
 template <typename Scalar, int Nx, int Nu>
 Scalar care_residual(const ReducedRiccati<Scalar, Nx, Nu>& d, const SquareMatrix<Scalar, Nx>& P,
                      SquareMatrix<Scalar, Nx>& residual, SquareMatrix<Scalar, Nx>& closed) {
-  if (!d.wide) return care_residual_reduced(d, P, residual, closed);
   using Wide = typename ReducedRiccati<Scalar, Nx, Nu>::Wide;
-  const Index n = P.rows(), m = d.B_wide.cols();
+  const Index n = P.rows(), m = d.L.rows();
   constexpr int K = Nx == Dynamic || Nu == Dynamic ? Dynamic : (Nx > Nu ? Nx : Nu);
   const Index k = n > m ? n : m;
-  WorkspaceBuffer<Wide, workspace_capacity(K, 4, 0)> buffer(4 * k * k);
-  return care_residual_wide<Wide, Scalar>(
-      const_view(d.A_wide), const_view(d.B_wide), const_view(d.Q_wide), const_view(d.S_wide),
-      const_view(d.L_wide), const_view(P), dynamic_view(residual), dynamic_view(closed),
-      buffer.workspace());
+  if (d.wide) {
+    WorkspaceBuffer<Wide, workspace_capacity(K, 4, 0)> buffer(4 * k * k);
+    return care_residual_factored<Wide, Scalar>(
+        const_view(d.A_wide), const_view(d.B_wide), const_view(d.Q_wide), const_view(d.S_wide),
+        const_view(d.L_wide), const_view(P), dynamic_view(residual), dynamic_view(closed),
+        buffer.workspace());
+  }
+  WorkspaceBuffer<Scalar, workspace_capacity(K, 4, 0)> buffer(4 * k * k);
+  const ConstMatrixMap<Scalar> S =
+      d.S_data != nullptr ? const_view(*d.S_data) : ConstMatrixMap<Scalar>(nullptr, 0, 0);
+  return care_residual_factored<Scalar, Scalar>(
+      const_view(*d.A_data), const_view(*d.B_data), const_view(*d.Q_data), S, const_view(d.L),
+      const_view(P), dynamic_view(residual), dynamic_view(closed), buffer.workspace());
 }
 
 /// The two ways of computing a correction Δ of P.

@@ -29,16 +29,23 @@ struct Wider<double> {
   using type = long double;
 };
 
-/// Ā, Q̄ and G of one equation. With an ill-conditioned R, the CARE residual evaluated in working
-/// precision carries errors of about cond(R)·ε relative (both in forming G and in applying
-/// R⁻¹), which stall its defect correction far from the solution. Then `wide` is set, and the
-/// data A, B, Q, S and the Cholesky factor L of R are kept in the wider type, for a residual
-/// evaluated without forming G (see care_residual_wide: G's own rounding, even in the wider
-/// type, is amplified by ‖P‖² in PGP).
+/// Ā, Q̄ and G of one equation, with what the CARE residual needs: the original data A, B, Q, S
+/// (pointers to the caller's matrices, which outlive the solve) and the Cholesky factor L of R.
+/// That residual is evaluated from them, never from G: PGP carries G's rounding times ‖P‖²,
+/// which is not small next to PGP itself where PB cancels (B = (−2.06, 0, 1000) against
+/// P₁₁ = 1.5e11, P₁₃ = 3.1e8: a residual of 3.4e-6 of its terms computed from G, 6.8e-5 in exact
+/// arithmetic), and that stalls the defect correction while the residual looks small. With an
+/// ill-conditioned R, forming L⁻¹ products in working precision still costs about cond(R)·ε
+/// relative; then `wide` is set and the data and L are also kept in the wider type.
 template <typename Scalar, int Nx, int Nu>
 struct ReducedRiccati {
   using Wide = typename Wider<Scalar>::type;
   SquareMatrix<Scalar, Nx> A, Q, G;
+  const SquareMatrix<Scalar, Nx>* A_data = nullptr;
+  const Matrix<Scalar, Nx, Nu>* B_data = nullptr;
+  const SquareMatrix<Scalar, Nx>* Q_data = nullptr;
+  const Matrix<Scalar, Nx, Nu>* S_data = nullptr;  // null without a cross term
+  SquareMatrix<Scalar, Nu> L;
   bool wide = false;
   SquareMatrix<Wide, Nx> A_wide, Q_wide;
   Matrix<Wide, Nx, Nu> B_wide, S_wide;
@@ -80,26 +87,28 @@ void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
   symmetrize(Qbar);
 }
 
-/// Folds R and S into d (see fold_in); with `WideIfIllConditioned`, also in the wider type when
-/// the Cholesky factor of R shows cond(R) ≥ (max Lᵢᵢ / min Lᵢᵢ)² >
-/// AreConstants::wide_residual_condition (10⁴), from where the CARE residual's rounding matters.
-/// False when R is not numerically positive definite.
+/// Folds R and S into d (see fold_in) and records the data for the CARE residual; with
+/// `WideIfIllConditioned`, also keeps the data in the wider type when the Cholesky factor of R
+/// shows cond(R) ≥ (max Lᵢᵢ / min Lᵢᵢ)² > AreConstants::wide_residual_condition (10⁴), from
+/// where the residual's rounding in working precision matters. False when R is not numerically
+/// positive definite.
 template <bool WideIfIllConditioned, typename Scalar, int Nx, int Nu>
 bool reduce_riccati(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
                     const SquareMatrix<Scalar, Nx>& Q, const SquareMatrix<Scalar, Nu>& R,
                     const Matrix<Scalar, Nx, Nu>* S, ReducedRiccati<Scalar, Nx, Nu>& d) {
   using Wide = typename ReducedRiccati<Scalar, Nx, Nu>::Wide;
   const Index n = A.rows();
-  SquareMatrix<Scalar, Nu> factor = R;
-  if (!cholesky_in_place(factor)) return false;
+  d.L = R;
+  if (!cholesky_in_place(d.L)) return false;
   d.A.resize(n, n), d.Q.resize(n, n), d.G.resize(n, n);
-  fold_in(A, B, Q, S, factor, d.A, d.Q, d.G);
+  fold_in(A, B, Q, S, d.L, d.A, d.Q, d.G);
+  d.A_data = &A, d.B_data = &B, d.Q_data = &Q, d.S_data = S;
   d.wide = false;
   if constexpr (!WideIfIllConditioned ||
                 std::numeric_limits<Wide>::digits <= std::numeric_limits<Scalar>::digits) {
     return true;
   } else {
-    const auto diagonal = factor.diagonal().cwiseAbs();
+    const auto diagonal = d.L.diagonal().cwiseAbs();
     const Scalar ratio = diagonal.maxCoeff() / diagonal.minCoeff();
     if (!(ratio * ratio > Scalar(AreConstants::wide_residual_condition))) return true;
     d.L_wide = R.template cast<Wide>();
