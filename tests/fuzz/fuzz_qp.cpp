@@ -46,8 +46,12 @@ void check_kkt(const MatrixXd& H, const VectorXd& g, const MatrixXd& C, const Ve
   if (!z.allFinite() || !y.allFinite() || !w.allFinite())
     ctrl_fuzz::wrong_success(kTarget, "Ok with a non-finite z, y or w");
   const VectorXd residual = H * z + g + C.transpose() * y + w;
-  const double scale = 1 + (H * z).cwiseAbs().maxCoeff() + g.cwiseAbs().maxCoeff() +
-                       (C.rows() ? (C.transpose() * y).cwiseAbs().maxCoeff() : 0.0) +
+  // Judged against the sizes of the terms, |H||z| and |C|ᵀ|y|, whose rounding is what any
+  // evaluation of the residual carries: two nearly parallel rows with a gap between their
+  // bounds need multipliers of ±1.5e21 that cancel in Cᵀy to 4.7e11, and their rounding alone
+  // (terms of 1.2e22) moves the residual by 1e6.
+  const double scale = 1 + (H.cwiseAbs() * z.cwiseAbs()).maxCoeff() + g.cwiseAbs().maxCoeff() +
+                       (C.rows() ? (C.cwiseAbs().transpose() * y.cwiseAbs()).maxCoeff() : 0.0) +
                        w.cwiseAbs().maxCoeff();
   if (!(residual.cwiseAbs().maxCoeff() <= 1e-6 * scale))
     ctrl_fuzz::wrong_success(kTarget, "Ok but Hz + g + C'y + w is not zero");
