@@ -197,6 +197,22 @@ CORPUS = {
             [[1.28125, 0.28125], [0.28125, 1.28125]], [[0.375, 0.375]] * 5),
         # Finding of the campaign: a pair nearly uncontrollable at 0; the CARE's reduced closed
         # loop passed the certificate while A - BK with the user's gain has a pole at +3.7e-4.
+        # Finding of the 1e6 run: B1 P11 + B3 P13 cancels to 1e-6 of its terms, and the CARE
+        # residual formed with G = B R^-1 B' read 3.4e-6 of its terms where it was 6.8e-5.
+        'care_feedback_cancels': are(
+            False, False, False,
+            [[1, 1, 0], [-6.2500000000000005e-17, -4, 0], [2.0312507231719921, 1, 1]],
+            [[-2.0625], [-7.3774315856518119e-200], [1000]],
+            [[3000000.0010000002, 1004187.5, 3812.5], [1004187.5, 1000011.73928125, 2814.59375],
+             [3812.5, 2814.59375, 8.4111562499999994]], [[0.5]]),
+        # (Of the oracle) A - BK with entries of 1e131 and 8e-132: the unbalanced Hessenberg QR
+        # returned its diagonal (-1.048, 0.79); the poles are -0.25 and -0.0078 (rational
+        # arithmetic), which the long double squaring confirms.
+        'dare_unbalanced_closed_loop': are(
+            True, False, False, [[-0.875, -4], [1.3286110426434024e-314, -4]],
+            [[-4], [1.9160233948008766e-130]],
+            [[366.96291406249998, 704.740478515625], [704.740478515625, 1720.3980336914062]],
+            [[53.472656279802322]]),
         'care_pole_right_of_zero_in_user_gain': are(
             False, False, False,
             [[-4, -4, 1e4, 1e4], [-4, -4, 1e4, 1e4], [-4, -2.7439921770593628e-225, 1e4, 1e4],
@@ -330,6 +346,18 @@ CORPUS = {
             l=[-4, -4, -4], u=[-4, -4, -4], zl=[-4, -4], zu=[-4, -4]),
         # Finding of the 1e6 run: a multiplier of -4.5e121 on a row of norm 4 was clamped as
         # rounding next to one of 1.6e245 on a row of norm 3e-122 (forces -1.8e122 and 4.7e123).
+        # (Of the oracle) rows 2 and 3 nearly parallel with a gap between their bounds: their
+        # multipliers of +-1.5e21 cancel in C'y to 4.7e11, with a rounding of 1e6.
+        'nearly_parallel_rows_large_multipliers': qp(
+            [[15.513906250916545, 15.750121097938687, 7.215668173397288e-06],
+             [15.750121097938687, 42.982656249999998, -13.249992669797411],
+             [7.215668173397288e-06, -13.249992669797411, 16.010000000003359]],
+            [-1.8325506472120096e-06, 2.6419106394460548e-29, -3.9375],
+            C=[[-3.125, -1.8325506472120096e-06, -4],
+               [-1.8325506472120096e-06, -1.8316193246373942e-06, -4],
+               [-1.8325506472120096e-06, -1.8325506472120096e-06, -4],
+               [-1.8325506472120096e-06, 1.5810949027040363e-314, -3]],
+            l=[None, 0.875, None, -3.9375], u=[1, None, -3.9375, 0]),
         'negative_multiplier_per_unit_normal': qp(
             [[31.654531250000002, 33, 12.2578125], [33, 47.513906249999998, 11.50390625],
              [12.2578125, 11.50390625, 16.295156250000002]],
