@@ -431,6 +431,30 @@ TEST_CASE("a multiplier is judged per unit normal when it turns negative (fuzz f
   CHECK(kkt.primal <= 1e-12);
 }
 
+TEST_CASE("steps that overflow end in NumericalFailure, not in Ok (fuzz finding)") {
+  // g₃ = DBL_MAX drives the first steps to z = (NaN, −∞, NaN), whose NaN misses no bound. The
+  // polish then recomputed multipliers of −3e307 on rows of norm 64, whose forces overflowed to
+  // −∞, so the threshold −√ε·∞ dropped nothing and clamping gave Ok with y = 0 and
+  // Hz + g = DBL_MAX.
+  MatrixXd H(3, 3), C(4, 3);
+  H << 32.513906249999998, 19.6875, 35.50390625, 19.6875, 31.017812500000002, 31.5, 35.50390625,
+      31.5, 47.513906249999998;
+  C << -4, -3.9375, 64.000121593475328, 2.1425796964904289, -3.9375, 0, -4, -3.9375, 0, -3.9375,
+      -3.875, 2;
+  VectorXd g(3), l(4), u(4), zu(3);
+  g << 1, 1.5022100517668606e-307, std::numeric_limits<double>::max();
+  l << -inf, -inf, -2, -inf;
+  u << 0, -0.1875, 1, inf;
+  zu << 64.000121593475328, 0, 0;
+  const VectorXd zl = VectorXd::Constant(3, -inf);
+  Solver solver;
+  REQUIRE(solver.setup(H, C).ok());
+  for (const QpStart start : {QpStart::Cold, QpStart::Warm}) {
+    const ctrl::Outcome out = solver.solve(g, l, u, zl, zu, start);
+    CHECK(out.status() == Status::NumericalFailure);
+  }
+}
+
 TEST_CASE("a minimizer beyond the overflow threshold is a NumericalFailure (fuzz finding)") {
   // g₃ = DBL_MAX drives z₃ toward −4.5e307, where the objective and the multipliers overflow.
   // The polish recomputed the multipliers as −inf and −DBL_MAX, and clamping them to 0 gave Ok

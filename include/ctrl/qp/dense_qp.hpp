@@ -340,6 +340,9 @@ class DenseQpSolver {
       for (Index j = 0; j < n; ++j)
         if (state_(m + j) == 0) scan(m + j, z_(j), zl(j), zu(j), Scalar(1));
       if (p < 0) {
+        // A NaN in z misses no bound: a step that overflowed must not end in Ok.
+        if (!all_finite(vec(z_)))
+          return finish(Status::NumericalFailure, "the iterate is not finite");
         if (!polished) {
           compute_point();  // recompute the point from the factorization, then re-check
           // Rounding leaves recomputed multipliers slightly negative (clamped to 0); one that is
@@ -669,18 +672,23 @@ class DenseQpSolver {
   // while one is below −relative · max_k |mult_k| ‖n_k‖; returns how many were dropped.
   // Multipliers are compared per unit normal, mult_k ‖n_k‖: a row of norm 3e-122 carries a
   // multiplier of 1.6e245 for a force of 4.7e123, next to which the −4.5e121 of a row of norm 4
-  // (a force of −1.8e122, the sign of a row that must leave) is not rounding.
+  // (a force of −1.8e122, the sign of a row that must leave) is not rounding. The norms enter
+  // relative to the largest active one, so that a force cannot overflow (−3e307 on a row of
+  // norm 64 would be −∞, and −ε·∞ a threshold that nothing passes).
   Index drop_negative_multipliers(Scalar relative) {
     Index dropped = 0;
     for (;;) {
+      Scalar norm_max = Scalar(0);
+      for (Index k = 0; k < q_; ++k)
+        norm_max = std::max(norm_max, active_norm_(k));
       Scalar largest = Scalar(0);
       if (relative > Scalar(0))
         for (Index k = 0; k < q_; ++k)
-          largest = std::max(largest, std::abs(mult_(k)) * active_norm_(k));
+          largest = std::max(largest, std::abs(mult_(k)) * (active_norm_(k) / norm_max));
       Index worst = -1;
       Scalar worst_force = -relative * largest;
       for (Index k = 0; k < q_; ++k) {
-        const Scalar force = mult_(k) * active_norm_(k);
+        const Scalar force = mult_(k) * (active_norm_(k) / norm_max);
         if (!is_equality(active_id_(k)) && force < worst_force) worst_force = force, worst = k;
       }
       if (worst < 0) return dropped;
