@@ -322,6 +322,22 @@ TEST_CASE("a CARE whose PB cancels is refined on a residual that is not G's roun
   CHECK(residual <= 1e-9L * terms);
 }
 
+TEST_CASE("a DARE whose residual overflows is a NumericalFailure (fuzz finding)", "[are]") {
+  // The mode at −4 is moved only by B₂₁ = −1.6e-180, so the stabilizing P₂₂ is of order
+  // q/B₂₁² ≈ 1e357, beyond the overflow threshold. The iteration stopped at P₂₂ = 3.2e304 with
+  // P₁₁ = −89 (P indefinite); its residual and the residual's terms both overflowed, and
+  // ∞ ≤ ε^⅓ · ∞ passed as Ok. The failed solve is then diagnosed by the PBH test, for which
+  // B₂₁ next to ‖B‖ = 4 is an uncontrollable mode at working precision.
+  const MatrixXd A = mat(2, 2, {-0.9375, -4, 1.7404303910103265e-307, -4});
+  const MatrixXd B = mat(2, 3, {-4, 0, 0, -1.6266692489117523e-180, 0, 0});
+  const MatrixXd R = mat(3, 3, {32.015625, 31.5, 31.5, 31.5, 49, 48, 31.5, 48, 49});
+  const auto r = ctrl::dare(A, B, 0.001 * eye(2), R);
+  CHECK((r.status() == Status::NumericalFailure || r.status() == Status::NotStabilizable));
+  ctrl::AreOptions<double> unchecked;
+  unchecked.check_preconditions = false;  // no diagnosis: the overflow itself is reported
+  CHECK(ctrl::dare(A, B, 0.001 * eye(2), R, unchecked).status() == Status::NumericalFailure);
+}
+
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;

@@ -208,6 +208,12 @@ CORPUS = {
         # (Of the oracle) A - BK with entries of 1e131 and 8e-132: the unbalanced Hessenberg QR
         # returned its diagonal (-1.048, 0.79); the poles are -0.25 and -0.0078 (rational
         # arithmetic), which the long double squaring confirms.
+        # Finding of the 1e6 run: P_22 ~ q / B_21^2 = 1e357 overflows; the iteration stopped
+        # at 3.2e304 with P indefinite, and a residual of inf against terms of inf passed.
+        'dare_residual_overflows': are(
+            True, False, False, [[-0.9375, -4], [1.7404303910103265e-307, -4]],
+            [[-4, 0, 0], [-1.6266692489117523e-180, 0, 0]], [[0.001, 0], [0, 0.001]],
+            [[32.015625, 31.5, 31.5], [31.5, 49, 48], [31.5, 48, 49]]),
         'dare_unbalanced_closed_loop': are(
             True, False, False, [[-0.875, -4], [1.3286110426434024e-314, -4]],
             [[-4], [1.9160233948008766e-130]],

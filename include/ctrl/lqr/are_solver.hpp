@@ -214,6 +214,9 @@ class AreSolver {
     if (stable) stable = stable_with_user_gain(P);
     if (!stable)
       return Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P);
+    // Terms that overflow (P₂₂ = 3.2e304 next to A₂₂ = −4) bound nothing: ∞ ≤ ε^⅓ · ∞.
+    if (!(terms < std::numeric_limits<Scalar>::infinity()))
+      return Out(Status::NumericalFailure, "the residual of the solution overflows", P);
     if (!(norm1(residual) <= options_.residual_tolerance * terms))
       return Out(Status::NumericalFailure, "the residual of the solution is too large", P);
     return Out(P);
