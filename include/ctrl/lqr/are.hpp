@@ -39,8 +39,8 @@ namespace ctrl {
 /// Fails with `InvalidInput` (a size, naming the argument; a non-finite entry; Q or R not
 /// symmetric), `NotConvex` (R not positive definite, Q not positive semidefinite),
 /// `NotStabilizable`, `NotDetectable`, `MaxIterations` (value: the last iterate) or
-/// `NumericalFailure` (breakdown, or a result that is not stabilizing or leaves a large residual;
-/// value: that result).
+/// `NumericalFailure` (breakdown, or a result that is not stabilizing, leaves a large residual
+/// or one that overflows; value: that result).
 template <class DA, class DB, class DQ, class DR>
 auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,

@@ -124,10 +124,10 @@ class DenseQpSolver {
   /// holds), `MaxIterations`, `TimeLimit` (z is then the last dual-feasible iterate),
   /// `InvalidInput` (setup missing, a wrong size, NaN, a bound pair that fails
   /// `detail::valid_bound_pair`: l > u, a lower bound of +∞ or an upper bound of −∞),
-  /// `NumericalFailure` (z, y, w or the objective is not finite, a step length is not a
-  /// number, an active row still misses its bound after refinement, or infeasibility was
-  /// detected but its certificate fails the independent check, which data near the overflow
-  /// threshold can cause). After `Ok` every active row meets its bound to primal_tolerance ·
+  /// `NumericalFailure` (an iterate, z, y, w or the objective is not finite, a step length is
+  /// not a number, the multipliers' terms overflow, an active row still misses its bound after
+  /// refinement, or infeasibility was detected but its certificate fails the independent
+  /// check, which data near the overflow threshold can cause). After `Ok` every active row meets its bound to primal_tolerance ·
   /// max(|bound|, 1) along its normal, whatever the scale of the rest of z. The arguments are
   /// never modified.
   template <class DG, class DL, class DU, class DZL, class DZU>
