@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "ctrl/lqr/are.hpp"
 #include "support/lqr_reference.hpp"
@@ -45,6 +46,69 @@ double scalar_care(double a, double b, double q, double r) {
 double scalar_dare(double a, double b, double q, double r) {
   const double c = r - q * b * b - a * a * r;
   return (-c + std::sqrt(c * c + 4 * b * b * q * r)) / (2 * b * b);
+}
+
+// ‖AᵀPA − P − FᵀH⁻¹F + Q‖₁ over the sum of its terms' 1-norms, F = BᵀPA + Sᵀ, H = R + BᵀPB, in
+// long double with plain loops (Gaussian elimination with partial pivoting for H⁻¹F).
+long double dare_relative_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                                   const MatrixXd& R, const MatrixXd& S, const MatrixXd& P) {
+  using Long = std::vector<std::vector<long double>>;
+  const int n = static_cast<int>(A.rows()), m = static_cast<int>(B.cols());
+  const auto product = [](const Long& x, const Long& y, bool transpose_x) {
+    const std::size_t rows = transpose_x ? x[0].size() : x.size(), inner = y.size();
+    Long out(rows, std::vector<long double>(y[0].size(), 0.0L));
+    for (std::size_t i = 0; i < rows; ++i)
+      for (std::size_t k = 0; k < inner; ++k)
+        for (std::size_t j = 0; j < y[0].size(); ++j)
+          out[i][j] += (transpose_x ? x[k][i] : x[i][k]) * y[k][j];
+    return out;
+  };
+  const auto wide = [](const MatrixXd& x) {
+    Long out(x.rows(), std::vector<long double>(x.cols()));
+    for (Eigen::Index i = 0; i < x.rows(); ++i)
+      for (Eigen::Index j = 0; j < x.cols(); ++j)
+        out[i][j] = x(i, j);
+    return out;
+  };
+  const Long a = wide(A), b = wide(B), p = wide(P), pa = product(p, a, false);
+  const Long pb = product(p, b, false), apa = product(a, pa, true);
+  Long h = product(b, pb, true), f = product(pb, a, true);  // BᵀPB, BᵀPA
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j)
+      h[i][j] += R(i, j);
+    for (int j = 0; j < n; ++j)
+      f[i][j] += S(j, i);
+  }
+  Long x = f;  // H⁻¹F
+  for (int k = 0; k < m; ++k) {
+    int pivot = k;
+    for (int i = k + 1; i < m; ++i)
+      if (std::fabs(h[i][k]) > std::fabs(h[pivot][k])) pivot = i;
+    std::swap(h[k], h[pivot]), std::swap(x[k], x[pivot]);
+    for (int i = 0; i < m; ++i) {
+      if (i == k) continue;
+      const long double factor = h[i][k] / h[k][k];
+      for (int j = 0; j < m; ++j)
+        h[i][j] -= factor * h[k][j];
+      for (int j = 0; j < n; ++j)
+        x[i][j] -= factor * x[k][j];
+    }
+  }
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j)
+      x[i][j] /= h[i][i];
+  const Long fx = product(f, x, true);
+  long double residual = 0, terms = 0;
+  for (int j = 0; j < n; ++j) {
+    long double column = 0, column_terms = 0;
+    for (int i = 0; i < n; ++i) {
+      column += std::fabs(apa[i][j] - p[i][j] - fx[i][j] + Q(i, j));
+      column_terms +=
+          std::fabs(apa[i][j]) + std::fabs(p[i][j]) + std::fabs(fx[i][j]) + std::fabs(Q(i, j));
+    }
+    residual = std::max(residual, column), terms = std::max(terms, column_terms);
+  }
+  return residual / terms;
 }
 
 }  // namespace
@@ -336,6 +400,21 @@ TEST_CASE("a DARE whose residual overflows is a NumericalFailure (fuzz finding)"
   ctrl::AreOptions<double> unchecked;
   unchecked.check_preconditions = false;  // no diagnosis: the overflow itself is reported
   CHECK(ctrl::dare(A, B, 0.001 * eye(2), R, unchecked).status() == Status::NumericalFailure);
+}
+
+TEST_CASE("a DARE with an ill-conditioned R is refined in the original data (fuzz)", "[are]") {
+  // cond(R) = 2e6 with a cross term and two equal columns of B: the residual in the reduced data
+  // (Ā = A − BR⁻¹Sᵀ, Q̄ = Q − SR⁻¹Sᵀ) carries cond(R)·ε, and P stopped at 7.9e-6 of the
+  // residual's terms in the original data (rational arithmetic; scipy's P 1.2e-12). Refined on
+  // the original data's residual in long double, it reaches 5e-9.
+  const MatrixXd A = mat(2, 2, {1, 0, -3.5625, 0.25});
+  const MatrixXd B = mat(2, 3, {1, 1000, 1000, -7.3774315742254835e-200, 1000, 1000});
+  const MatrixXd Q = mat(2, 2, {1000003.0625, 998250, 998250, 2000000});
+  const MatrixXd R = mat(3, 3, {3000001, -2000, 1000, -2000, 11, 1, 1000, 1, 2.125});
+  const MatrixXd S = MatrixXd::Constant(2, 3, -4);
+  const auto r = ctrl::dare(A, B, Q, R, S);
+  REQUIRE(r.ok());
+  CHECK(dare_relative_residual(A, B, Q, R, S, r.value()) <= 1e-7L);
 }
 
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {

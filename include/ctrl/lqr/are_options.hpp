@@ -33,8 +33,9 @@ struct AreOptions {
   /// The final check accepts P when ‖residual‖₁ ≤ residual_tolerance times the sum of the
   /// 1-norms of the residual's terms (default ε^(1/3), about 6e-6 for double: loose enough for
   /// the ill-conditioned CAREX examples, tight enough to catch a breakdown). With a cross term
-  /// the terms are those of the form the residual is evaluated in: the reduced equation
-  /// (Ā = A − BR⁻¹Sᵀ, Q̄ = Q − SR⁻¹Sᵀ), or the original one in a wider type.
+  /// the terms are those of the form the residual is evaluated in: for the CARE the original
+  /// equation; for the DARE the reduced one (Ā = A − BR⁻¹Sᵀ, Q̄ = Q − SR⁻¹Sᵀ), or, with cond(R)
+  /// above 10⁴, the original one in a wider type.
   Scalar residual_tolerance = std::cbrt(std::numeric_limits<Scalar>::epsilon());
   /// The final check certifies ρ(A − BK) ≤ 1 − stability_margin (for the CARE, the same bound
   /// on the Cayley transform of A − BK). The default 64ε (1.4e-14 for double) is well above the

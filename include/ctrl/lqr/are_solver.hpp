@@ -111,7 +111,7 @@ class AreSolver {
   Out solve() {
     if (const Outcome inputs = check_inputs(); !inputs.ok())
       return fail(inputs.status(), inputs.message());
-    if (!reduce_riccati<continuous>(A_, B_, Q_, R_, S_, d_))
+    if (!reduce_riccati(A_, B_, Q_, R_, S_, d_))
       return fail(Status::NotConvex, "R is not positive definite");
     if (options_.check_preconditions) {
       if (const Outcome pre = check_reduced(); !pre.ok()) return fail(pre.status(), pre.message());
@@ -205,6 +205,10 @@ class AreSolver {
         refine_dare(d_, B_, R_, P, closed, residual, terms, max_steps_, options_.tolerance);
         stable = certified_schur_stable(closed, options_.stability_margin) &&
                  dare_residual(d_, B_, R_, P, closed, residual, terms);
+        // With an ill-conditioned R the residual in the reduced data carries cond(R)·ε; the
+        // contract is judged on the original data's, in the wider type.
+        if (stable && d_.wide && !dare_residual_accurate(d_, B_, R_, P, residual, terms))
+          return Out(Status::NumericalFailure, "R + B'PB is not positive definite at P", P);
       }
     } else {
       terms = care_residual(d_, P, residual, closed);

@@ -10,9 +10,11 @@
 
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/dense_map.hpp"
 #include "ctrl/linalg/lyapunov.hpp"
 #include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/linalg/workspace.hpp"
 #include "ctrl/lqr/are_options.hpp"
 #include "ctrl/lqr/riccati_reduction.hpp"
 
@@ -82,6 +84,94 @@ bool dare_residual_standard(const ReducedRiccati<Scalar, Nx, Nu>& d,
   return true;
 }
 
+/// The DARE residual AᵀPA − FᵀH⁻¹F + Q − P, F = BᵀPA + Nᵀ, H = R + BᵀPB, of the original data
+/// in the type T (the wider type, for an ill-conditioned R, where forming Ā = A − BR⁻¹Nᵀ,
+/// Q̄ = Q − NR⁻¹Nᵀ or H in working precision costs about cond(R)·ε), with H⁻¹ through its
+/// Cholesky factor L: FᵀH⁻¹F = ZᵀZ, Z = L⁻¹F. N is empty (0 × 0) without a cross term. The terms
+/// cancel in T; only the residual is rounded to Scalar. Plain loops on run-time views, compiled
+/// once per pair of types; workspace: 2n² + 2nm + m² entries of T. False when H is not
+/// numerically positive definite; `terms` is the sum of the 1-norms of the residual's terms.
+template <typename T, typename Scalar>
+bool dare_residual_factored(ConstMatrixMap<T> A, ConstMatrixMap<T> B, ConstMatrixMap<T> Q,
+                            ConstMatrixMap<T> N, ConstMatrixMap<T> R, ConstMatrixMap<Scalar> P,
+                            MatrixMap<Scalar> residual, Scalar& terms, Workspace<T> ws) {
+  const Index n = A.rows(), m = B.cols();
+  MatrixMap<T> Pw = ws.matrix(n, n), PA = ws.matrix(n, n), PB = ws.matrix(n, m);
+  MatrixMap<T> H = ws.matrix(m, m), Z = ws.matrix(m, n);
+  for (Index j = 0; j < n; ++j)
+    for (Index i = 0; i < n; ++i)
+      Pw(i, j) = T(P(i, j));
+  for (Index j = 0; j < n; ++j)
+    for (Index i = 0; i < n; ++i) {
+      T pa = T(0);
+      for (Index l = 0; l < n; ++l)
+        pa += Pw(i, l) * A(l, j);
+      PA(i, j) = pa;
+    }
+  for (Index k = 0; k < m; ++k)
+    for (Index i = 0; i < n; ++i) {
+      T pb = T(0);
+      for (Index l = 0; l < n; ++l)
+        pb += Pw(i, l) * B(l, k);
+      PB(i, k) = pb;
+    }
+  for (Index k = 0; k < m; ++k) {
+    for (Index i = 0; i < m; ++i) {  // H = R + BᵀPB
+      T h = R(i, k);
+      for (Index l = 0; l < n; ++l)
+        h += B(l, i) * PB(l, k);
+      H(i, k) = h;
+    }
+    for (Index j = 0; j < n; ++j) {  // F = BᵀPA + Nᵀ = (PB)ᵀA + Nᵀ
+      T f = N.size() != 0 ? N(j, k) : T(0);
+      for (Index l = 0; l < n; ++l)
+        f += PB(l, k) * A(l, j);
+      Z(k, j) = f;
+    }
+  }
+  if (!cholesky_in_place(H)) return false;
+  lower_solve_in_place(H, Z);  // Z = L⁻¹F
+  T apa_norm = T(0), zz_norm = T(0), q_norm = T(0), p_norm = T(0);
+  for (Index j = 0; j < n; ++j) {
+    T apa_col = T(0), zz_col = T(0), q_col = T(0), p_col = T(0);
+    for (Index i = 0; i < n; ++i) {
+      T apa = T(0), zz = T(0);
+      for (Index l = 0; l < n; ++l)
+        apa += A(l, i) * PA(l, j);
+      for (Index k = 0; k < m; ++k)
+        zz += Z(k, i) * Z(k, j);
+      residual(i, j) = Scalar(apa - zz + Q(i, j) - Pw(i, j));
+      apa_col += std::abs(apa), zz_col += std::abs(zz);
+      q_col += std::abs(Q(i, j)), p_col += std::abs(Pw(i, j));
+    }
+    apa_norm = std::max(apa_norm, apa_col), zz_norm = std::max(zz_norm, zz_col);
+    q_norm = std::max(q_norm, q_col), p_norm = std::max(p_norm, p_col);
+  }
+  terms = Scalar(apa_norm + zz_norm + q_norm + p_norm);
+  return true;
+}
+
+/// The DARE residual in its standard form and its terms, in the wider type from the original
+/// data when d.wide is set (dare_residual_factored), else in working precision
+/// (dare_residual_standard). False when R + BᵀPB is not numerically positive definite.
+template <typename Scalar, int Nx, int Nu>
+bool dare_residual_accurate(const ReducedRiccati<Scalar, Nx, Nu>& d,
+                            const Matrix<Scalar, Nx, Nu>& B, const SquareMatrix<Scalar, Nu>& R,
+                            const SquareMatrix<Scalar, Nx>& P, SquareMatrix<Scalar, Nx>& residual,
+                            Scalar& terms) {
+  if (!d.wide) return dare_residual_standard(d, B, R, P, residual, terms);
+  using Wide = typename ReducedRiccati<Scalar, Nx, Nu>::Wide;
+  const Index n = P.rows(), m = B.cols();
+  constexpr int K = Nx == Dynamic || Nu == Dynamic ? Dynamic : (Nx > Nu ? Nx : Nu);
+  const Index k = n > m ? n : m;
+  WorkspaceBuffer<Wide, workspace_capacity(K, 5, 0)> buffer(5 * k * k);
+  const ConstMatrixMap<Wide> N =
+      d.S_data != nullptr ? const_view(d.S_wide) : ConstMatrixMap<Wide>(nullptr, 0, 0);
+  return dare_residual_factored<Wide, Scalar>(
+      const_view(d.A_wide), const_view(d.B_wide), const_view(d.Q_wide), N, const_view(d.R_wide),
+      const_view(P), dynamic_view(residual), terms, buffer.workspace());
+}
+
 /// Newton refinement of the DARE solution P when its residual exceeds 4nε of its terms, above
 /// the rounding of its own evaluation (sums of n products): the common, well-conditioned case
 /// never gets past that first comparison, made with the cheap residual of dare_residual. Otherwise
@@ -100,7 +190,7 @@ bool refine_dare(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, N
   if (!(norm1(residual) > refine_above * terms)) return false;
   SquareMatrix<Scalar, Nx> res(n, n), U(n, n), delta(n, n), corrected(n, n), closed2(n, n),
       res2(n, n), unused(n, n);
-  if (!dare_residual_standard(d, B, R, P, res, terms)) return false;
+  if (!dare_residual_accurate(d, B, R, P, res, terms)) return false;
   bool changed = false;
   for (int step = 0; step < AreConstants::refinement_steps && norm1(res) > refine_above * terms;
        ++step) {
@@ -109,7 +199,7 @@ bool refine_dare(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, N
     if (smith_stein(U, delta, max_iterations, tolerance) < 0) return changed;
     corrected = P + delta;  // exactly symmetric, as P and Δ are
     Scalar terms2 = Scalar(0), unused_terms = Scalar(0);
-    if (!dare_residual_standard(d, B, R, corrected, res2, terms2) || !(norm1(res2) < norm1(res)) ||
+    if (!dare_residual_accurate(d, B, R, corrected, res2, terms2) || !(norm1(res2) < norm1(res)) ||
         !dare_residual(d, B, R, corrected, closed2, unused, unused_terms))
       return changed;
     const bool at_floor = norm1(res2) > Scalar(AreConstants::refinement_floor_ratio) * norm1(res);

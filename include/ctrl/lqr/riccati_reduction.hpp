@@ -2,8 +2,8 @@
 /// \file
 /// The reduced form of an algebraic Riccati equation: the cross weight S and the input weight R
 /// folded into Ā = A − B R⁻¹ Sᵀ, Q̄ = Q − S R⁻¹ Sᵀ and G = B R⁻¹ Bᵀ, after which the CARE and the
-/// DARE are the S = 0 equations in (Ā, G, Q̄). With an ill-conditioned R the same matrices are
-/// also formed in the next wider floating-point type, for the CARE residual.
+/// DARE are the S = 0 equations in (Ā, G, Q̄). With an ill-conditioned R the original data are
+/// also kept in the next wider floating-point type, for the residuals.
 
 #include <limits>
 
@@ -35,8 +35,9 @@ struct Wider<double> {
 /// which is not small next to PGP itself where PB cancels (B = (−2.06, 0, 1000) against
 /// P₁₁ = 1.5e11, P₁₃ = 3.1e8: a residual of 3.4e-6 of its terms computed from G, 6.8e-5 in exact
 /// arithmetic), and that stalls the defect correction while the residual looks small. With an
-/// ill-conditioned R, forming L⁻¹ products in working precision still costs about cond(R)·ε
-/// relative; then `wide` is set and the data and L are also kept in the wider type.
+/// ill-conditioned R, forming L⁻¹ products (CARE) or Ā, Q̄ and R + BᵀPB (DARE) in working
+/// precision still costs about cond(R)·ε relative; then `wide` is set and the data, R and L are
+/// also kept in the wider type, where both residuals are evaluated.
 template <typename Scalar, int Nx, int Nu>
 struct ReducedRiccati {
   using Wide = typename Wider<Scalar>::type;
@@ -49,7 +50,7 @@ struct ReducedRiccati {
   bool wide = false;
   SquareMatrix<Wide, Nx> A_wide, Q_wide;
   Matrix<Wide, Nx, Nu> B_wide, S_wide;
-  SquareMatrix<Wide, Nu> L_wide;
+  SquareMatrix<Wide, Nu> R_wide, L_wide;
 };
 
 /// With R = LLᵀ (L the lower triangle of `factor`, in the type T of the outputs), Y = L⁻¹Bᵀ and
@@ -87,12 +88,11 @@ void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
   symmetrize(Qbar);
 }
 
-/// Folds R and S into d (see fold_in) and records the data for the CARE residual; with
-/// `WideIfIllConditioned`, also keeps the data in the wider type when the Cholesky factor of R
-/// shows cond(R) ≥ (max Lᵢᵢ / min Lᵢᵢ)² > AreConstants::wide_residual_condition (10⁴), from
-/// where the residual's rounding in working precision matters. False when R is not numerically
-/// positive definite.
-template <bool WideIfIllConditioned, typename Scalar, int Nx, int Nu>
+/// Folds R and S into d (see fold_in) and records the data for the residuals; also keeps the
+/// data in the wider type when the Cholesky factor of R shows cond(R) ≥ (max Lᵢᵢ / min Lᵢᵢ)² >
+/// AreConstants::wide_residual_condition (10⁴), from where the residuals' rounding in working
+/// precision matters. False when R is not numerically positive definite.
+template <typename Scalar, int Nx, int Nu>
 bool reduce_riccati(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, Nu>& B,
                     const SquareMatrix<Scalar, Nx>& Q, const SquareMatrix<Scalar, Nu>& R,
                     const Matrix<Scalar, Nx, Nu>* S, ReducedRiccati<Scalar, Nx, Nu>& d) {
@@ -104,14 +104,14 @@ bool reduce_riccati(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, 
   fold_in(A, B, Q, S, d.L, d.A, d.Q, d.G);
   d.A_data = &A, d.B_data = &B, d.Q_data = &Q, d.S_data = S;
   d.wide = false;
-  if constexpr (!WideIfIllConditioned ||
-                std::numeric_limits<Wide>::digits <= std::numeric_limits<Scalar>::digits) {
+  if constexpr (std::numeric_limits<Wide>::digits <= std::numeric_limits<Scalar>::digits) {
     return true;
   } else {
     const auto diagonal = d.L.diagonal().cwiseAbs();
     const Scalar ratio = diagonal.maxCoeff() / diagonal.minCoeff();
     if (!(ratio * ratio > Scalar(AreConstants::wide_residual_condition))) return true;
-    d.L_wide = R.template cast<Wide>();
+    d.R_wide = R.template cast<Wide>();
+    d.L_wide = d.R_wide;
     if (!cholesky_in_place(d.L_wide)) return true;
     d.A_wide = A.template cast<Wide>();
     d.B_wide = B.template cast<Wide>();
