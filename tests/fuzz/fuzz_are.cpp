@@ -56,6 +56,37 @@ bool solve(MatrixXd lhs, MatrixXd rhs, MatrixXd& x) {
   return true;
 }
 
+/// D⁻¹MD with D diagonal, powers of 2, by Osborne's iteration (LAPACK's balancing without its
+/// permutations): each index's off-diagonal row and column norms are brought within a factor of
+/// 2 of each other. The eigenvalues are exactly those of M, and the QR iteration's absolute error
+/// of ε‖M‖ becomes that of the balanced matrix: A − BK with entries of 1.7e26 and 8.6e-26 off
+/// the diagonal came back as its diagonal, (3.75, −4), where its poles are −0.25 and about 0.
+MatrixXd balanced(MatrixXd M) {
+  const Eigen::Index n = M.rows();
+  for (int sweep = 0; sweep < 64; ++sweep) {
+    bool changed = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double column = 0, row = 0;
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (j != i) column += std::abs(M(j, i)), row += std::abs(M(i, j));
+      if (!(column > 0) || !(row > 0) || !std::isfinite(column + row)) continue;
+      const double before = column + row;
+      int exponent = 0;
+      while (column < row / 2 && exponent < 1000)
+        column *= 2, row /= 2, ++exponent;
+      while (column >= row * 2 && exponent > -1000)
+        column /= 2, row *= 2, --exponent;
+      if (column + row < 0.95 * before) {
+        M.col(i) *= std::ldexp(1.0, exponent);
+        M.row(i) *= std::ldexp(1.0, -exponent);
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  return M;
+}
+
 /// True when some eigenvalue λ of A outside the stable region has a left eigenvector w with
 /// wᵀB = 0: an uncontrollable unstable mode, so no stabilizing solution exists. The left
 /// eigenspace is the numerical null space of (A − λI)ᵀ relative to ‖A − λI‖, and wᵀB is judged
@@ -68,7 +99,7 @@ bool solve(MatrixXd lhs, MatrixXd rhs, MatrixXd& x) {
 bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
                             const Eigen::VectorXcd& closed_poles) {
   const Eigen::Index n = A.rows(), m = B.cols();
-  const auto eig = ctrl::eigenvalues(A);
+  const auto eig = ctrl::eigenvalues(balanced(A));
   if (!eig.ok()) return false;
   const auto& lambdas = eig.value();
   const double b_norm = B.norm();
@@ -279,7 +310,7 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
     ctrl_fuzz::wrong_success(kTarget, "the Riccati residual is large");
   ctrl_fuzz::Stats::get().measure("are: |residual|_1 / terms", relative);
   closed = A - mul(B, K);
-  const auto eig = ctrl::eigenvalues(closed);
+  const auto eig = ctrl::eigenvalues(balanced(closed));
   Eigen::VectorXcd poles_found;
   if (eig.ok()) {
     poles_found = eig.value();

@@ -210,6 +210,14 @@ CORPUS = {
         # arithmetic), which the long double squaring confirms.
         # Finding of the 1e6 run: P_22 ~ q / B_21^2 = 1e357 overflows; the iteration stopped
         # at 3.2e304 with P indefinite, and a residual of inf against terms of inf passed.
+        # (Of the oracle) A - BK with 1.7e26 and -8.6e-26 off the diagonal: unbalanced QR gave
+        # (3.75, -4), so the mode at -4, controllable only through A_12 = 2.5e-300, looked like
+        # a closed-loop pole and thus uncontrollable; the poles are -0.25 and about 0.
+        'dare_unbalanced_closed_loop_pbh': are(
+            True, False, False,
+            [[-8.5597459243658644e-26, 2.4945587543991919e-300], [-8.6367387395371753e-26, -4]],
+            [[1], [0]], [[1.0009999999999999, -8.6367387487154352e-26],
+                         [-8.6367387487154352e-26, 0.001]], [[1]]),
         'dare_residual_overflows': are(
             True, False, False, [[-0.9375, -4], [1.7404303910103265e-307, -4]],
             [[-4, 0, 0], [-1.6266692489117523e-180, 0, 0]], [[0.001, 0], [0, 0.001]],
