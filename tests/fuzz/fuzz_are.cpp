@@ -47,8 +47,14 @@ double norm1(const MatrixXd& a) {
   return a.cwiseAbs().colwise().sum().maxCoeff();
 }
 
-// lhs⁻¹ rhs by partial-pivoting LU; false when a pivot is zero or not finite.
+// lhs⁻¹ rhs by partial-pivoting LU; false when a pivot is zero or not finite. Both sides are
+// first scaled by the power of 2 that brings max |lhs| to [½, 1): a gain system R + BᵀPB of
+// diag(DBL_MIN, 8.3e-317) has a denormal pivot whose reciprocal overflows.
 bool solve(MatrixXd lhs, MatrixXd rhs, MatrixXd& x) {
+  int exponent = 0;
+  std::frexp(max_abs(lhs), &exponent);
+  for (const int part : {exponent / 2, exponent - exponent / 2})  // 2^1073 alone overflows
+    lhs *= std::ldexp(1.0, -part), rhs *= std::ldexp(1.0, -part);
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> pivots(lhs.rows());
   if (!ctrl::lu_in_place(lhs, pivots)) return false;
   ctrl::lu_solve_in_place(lhs, pivots, rhs);
@@ -260,11 +266,8 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   MatrixXd K, closed, residual;
   double terms;
   const MatrixXd At = tr(A), Bt = tr(B), St = tr(S);
-  // A gain system entirely below the smallest normal number cannot be solved here (the triangular
-  // solves multiply by the reciprocal pivot, 0 * inf); P was checked above.
   const MatrixXd BtP = mul(Bt, P);
   const MatrixXd gain_lhs = discrete ? MatrixXd(R + mul(BtP, B)) : R;
-  if (max_abs(gain_lhs) < std::numeric_limits<double>::min()) return;
   if (discrete) {
     const MatrixXd AtP = mul(At, P), AtPA = mul(AtP, A);
     if (!solve(gain_lhs, mul(BtP, A) + St, K))
