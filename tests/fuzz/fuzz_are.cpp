@@ -258,31 +258,51 @@ bool stable_in_long_double(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
   return false;
 }
 
+/// ‖residual‖₁ of P and the sum of its terms' 1-norms, AᵀPA − P − FK + Q (F = AᵀPB + S, K =
+/// (R + BᵀPB)⁻¹Fᵀ) or AᵀP + PA − FK + Q (F = PB + S, K = R⁻¹Fᵀ), in long double: in double the
+/// products' own rounding can exceed the contract (A₁₄ = 1e8 and P₄₄ = 2.3e16 leave Aᵀ(PA) with
+/// an error of 1.8e-5 of terms of 1e21, where the exact residual is 1.5e-8 of them). False when
+/// the gain system is singular.
+bool long_double_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                          const MatrixXd& R, const MatrixXd& S, const MatrixXd& P, bool discrete,
+                          long double& norm, long double& terms) {
+  const LongMatrix Al(A), Bl(B), Pl(P), Sl(S), Ql(Q), AtP = transposed(Al) * Pl;
+  LongMatrix F = discrete ? AtP * Bl : Pl * Bl, lhs(R);
+  for (std::size_t i = 0; i < F.v.size(); ++i)
+    F.v[i] += Sl.v[i];
+  if (discrete) {
+    const LongMatrix BtPB = transposed(Bl) * Pl * Bl;
+    for (std::size_t i = 0; i < lhs.v.size(); ++i)
+      lhs.v[i] += BtPB.v[i];
+  }
+  LongMatrix K(0, 0);
+  if (!solve_long(lhs, transposed(F), K)) return false;
+  const LongMatrix FK = F * K, first = discrete ? AtP * Al : AtP;
+  const LongMatrix second = discrete ? Pl : Pl * Al;  // −P, or +PA
+  LongMatrix residual = first;
+  for (std::size_t i = 0; i < residual.v.size(); ++i)
+    residual.v[i] += (discrete ? -second.v[i] : second.v[i]) - FK.v[i] + Ql.v[i];
+  norm = residual.norm1();
+  terms = first.norm1() + second.norm1() + FK.norm1() + Ql.norm1();
+  return true;
+}
+
 void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                     const MatrixXd& S, const MatrixXd& P, bool discrete) {
   if (!P.allFinite()) ctrl_fuzz::wrong_success(kTarget, "P is not finite");
   const double p_scale = std::max(1e-300, max_abs(P));
   if (max_abs(P - tr(P)) > 1e-8 * p_scale) ctrl_fuzz::wrong_success(kTarget, "P is not symmetric");
-  MatrixXd K, closed, residual;
-  double terms;
-  const MatrixXd At = tr(A), Bt = tr(B), St = tr(S);
+  MatrixXd K, closed;
+  const MatrixXd Bt = tr(B), St = tr(S);
   const MatrixXd BtP = mul(Bt, P);
   const MatrixXd gain_lhs = discrete ? MatrixXd(R + mul(BtP, B)) : R;
-  if (discrete) {
-    const MatrixXd AtP = mul(At, P), AtPA = mul(AtP, A);
-    if (!solve(gain_lhs, mul(BtP, A) + St, K))
-      ctrl_fuzz::wrong_success(kTarget, "the gain system is singular");
-    const MatrixXd FK = mul(mul(AtP, B) + S, K);
-    residual = AtPA - P - FK + Q;
-    terms = norm1(AtPA) + norm1(P) + norm1(Q) + norm1(FK);
-  } else {
-    const MatrixXd PA = mul(P, A);
-    if (!solve(gain_lhs, BtP + St, K))
-      ctrl_fuzz::wrong_success(kTarget, "the gain system is singular");
-    const MatrixXd FK = mul(mul(P, B) + S, K), AtP = mul(At, P);
-    residual = AtP + PA - FK + Q;
-    terms = norm1(AtP) + norm1(PA) + norm1(Q) + norm1(FK);
-  }
+  if (!solve(gain_lhs, (discrete ? mul(BtP, A) : BtP) + St, K) || !K.allFinite())
+    ctrl_fuzz::wrong_success(kTarget, "the gain is singular or not finite");
+  long double residual = 0, wide_terms = 0;
+  if (!long_double_residual(A, B, Q, R, S, P, discrete, residual, wide_terms) ||
+      !std::isfinite(residual))
+    ctrl_fuzz::wrong_success(kTarget, "the residual is not finite or its gain system singular");
+  double terms = static_cast<double>(wide_terms);
   // The same residual split as the solver checks it, in the reduced data Ā = A − BR⁻¹Sᵀ,
   // Q̄ = Q − SR⁻¹Sᵀ: ĀᵀP + PĀ − PBR⁻¹BᵀP + Q̄, or ĀᵀPĀ − P − ĀᵀPB K̄ + Q̄ and ĀᵀP(Ā − BK̄) − P + Q̄
   // with K̄ = (R + BᵀPB)⁻¹BᵀPĀ. Those terms are as legitimate a scale: they differ where S cancels
@@ -303,12 +323,10 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
                         norm1(AbartPAbar - feedback) + norm1(Qbar) + norm1(P)});
     }
   }
-  if (!K.allFinite() || !residual.allFinite())
-    ctrl_fuzz::wrong_success(kTarget, "the gain or the residual is not finite");
   // The documented contract (AreOptions::residual_tolerance): ‖residual‖₁ at most ε^⅓ of the
   // sum of its terms' 1-norms. Ill-conditioned data reach only that: a CARE whose closed loop
   // spans −7e6 to −6e-4 leaves 1e-6 here, and scipy's Schur method 1.7e-5.
-  const double relative = norm1(residual) / std::max(terms, 1e-300);
+  const double relative = static_cast<double>(residual) / std::max(terms, 1e-300);
   if (relative > ctrl::AreOptions<double>().residual_tolerance)
     ctrl_fuzz::wrong_success(kTarget, "the Riccati residual is large");
   ctrl_fuzz::Stats::get().measure("are: |residual|_1 / terms", relative);
