@@ -221,15 +221,30 @@ bool solve_long(LongMatrix a, LongMatrix b, LongMatrix& x) {
   return true;
 }
 
+/// Whether some power M^(2^j), j ≤ 80, of M has a 1-norm below 1; an overflow (∞ or NaN norm)
+/// ends it, not shown stable.
+bool powers_vanish(LongMatrix M) {
+  for (int j = 0; j <= 80; ++j) {
+    const long double norm = M.norm1();
+    if (norm < 1.0L) return true;
+    if (!std::isfinite(norm)) return false;
+    M = M * M;
+  }
+  return false;
+}
+
 /// Whether A − BK with the gain of P is stable when formed and solved in long double. A
 /// nearly defective pole pair moves by the square root of the rounding of A − BK: a double
 /// integrator with Q/R = 1e-30 has ρ = 1 − 3e-9 (100 digits), which double places at or
-/// beyond 1 and long double (ε = 1e-19, a move of 3e-10) does not. Stable means that some
-/// power M^(2^j), j ≤ 80, of M = A − BK (discrete) or of its Cayley transform
-/// (I − hM)⁻¹(I + hM), h = 1/‖M‖₁ (continuous), has a 1-norm below 1.
+/// beyond 1 and long double (ε = 1e-19, a move of 3e-10) does not. Stable means that powers of
+/// M = A − BK (discrete) or of its Cayley transform (I − hM)⁻¹(I + hM), h = 1/‖M‖₁
+/// (continuous) vanish. Where K nearly cancels A (a = −4.2e71, b = −4.3e71: A − BK is −4.9e55
+/// in double and 4e52 in long double, while a·r/(r + b²p) = −7e-215), the discrete closed
+/// loop is also formed as (I + GP)⁻¹Ā, G = BR⁻¹Bᵀ, Ā = A − BR⁻¹Sᵀ (Woodbury), without that
+/// cancellation.
 bool stable_in_long_double(const MatrixXd& A, const MatrixXd& B, const MatrixXd& R,
                            const MatrixXd& S, const MatrixXd& P, bool discrete) {
-  const LongMatrix Al(A), Bl(B), Rl(R), St(tr(S)), BtP = transposed(Bl) * LongMatrix(P);
+  const LongMatrix Al(A), Bl(B), Rl(R), Pl(P), St(tr(S)), BtP = transposed(Bl) * Pl;
   LongMatrix lhs = BtP * Bl, rhs = discrete ? BtP * Al : BtP, K(0, 0);
   for (std::size_t i = 0; i < lhs.v.size(); ++i)  // R + BᵀPB, or R
     lhs.v[i] = (discrete ? lhs.v[i] : 0.0L) + Rl.v[i];
@@ -247,15 +262,17 @@ bool stable_in_long_double(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
         minus(i, j) = (i == j) - h * M(i, j);
         plus(i, j) = (i == j) + h * M(i, j);
       }
-    if (!solve_long(minus, plus, M)) return false;
+    return solve_long(minus, plus, M) && powers_vanish(M);
   }
-  for (int j = 0; j <= 80; ++j) {  // an overflow (∞ or NaN norm) ends it: not shown stable
-    const long double norm = M.norm1();
-    if (norm < 1.0L) return true;
-    if (!std::isfinite(norm)) return false;
-    M = M * M;
-  }
-  return false;
+  if (powers_vanish(M)) return true;
+  LongMatrix RinvBt(0, 0), RinvSt(0, 0);
+  if (!solve_long(Rl, transposed(Bl), RinvBt) || !solve_long(Rl, St, RinvSt)) return false;
+  LongMatrix IGP = Bl * RinvBt * Pl, Abar = Bl * RinvSt;
+  for (Eigen::Index i = 0; i < IGP.rows; ++i)
+    IGP(i, i) += 1.0L;
+  for (std::size_t i = 0; i < Abar.v.size(); ++i)
+    Abar.v[i] = Al.v[i] - Abar.v[i];
+  return solve_long(IGP, Abar, M) && powers_vanish(M);
 }
 
 /// ‖residual‖₁ of P and the sum of its terms' 1-norms, AᵀPA − P − FK + Q (F = AᵀPB + S, K =
