@@ -417,6 +417,23 @@ TEST_CASE("a DARE with an ill-conditioned R is refined in the original data (fuz
   CHECK(dare_relative_residual(A, B, Q, R, S, r.value()) <= 1e-7L);
 }
 
+TEST_CASE("a CARE residual is certified with its rounding (fuzz finding)", "[are]") {
+  // P reaches 2e22 with P₃₃ ≈ −P₃₄ ≈ P₄₄, so PA cancels from 1.7e23 to terms of 3.5e12, and the
+  // rounding of the residual's evaluation in double (about 5e-6 of the terms) is as large as the
+  // ε^⅓ = 6.06e-6 contract. The residual evaluated in long double is 6.64e-6: Ok broke the
+  // contract. Computed residual plus its rounding bound must meet it.
+  const double e = -2.7049442424493675e-11;
+  const MatrixXd A =
+      mat(4, 4, {-3.9375, e, -4, -4, e, e, -4, -4, e, e, -4, e, e, 1.0307327432790676e-309, -4, e});
+  const MatrixXd B = mat(4, 1, {e, e, e, -2.7049442424493652e-11});
+  const MatrixXd Q =
+      mat(4, 4,
+          {1, -4, 0.49999999998647532, 0.49999999998647532, -4, 22.81640625, -3.2812499999995,
+           -3.03125, 0.49999999998647532, -3.2812499999995, 0.75, 0.75000000000050004,
+           0.49999999998647532, -3.03125, 0.75000000000050004, 1});
+  CHECK(ctrl::care(A, B, Q, scalar(0.5)).status() == Status::NumericalFailure);
+}
+
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;

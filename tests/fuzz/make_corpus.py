@@ -199,6 +199,17 @@ CORPUS = {
         # loop passed the certificate while A - BK with the user's gain has a pole at +3.7e-4.
         # Finding of the 1e6 run: B1 P11 + B3 P13 cancels to 1e-6 of its terms, and the CARE
         # residual formed with G = B R^-1 B' read 3.4e-6 of its terms where it was 6.8e-5.
+        # Finding of the 1e6 run: PA cancels from 1.7e23 to terms of 3.5e12, and the rounding
+        # of the CARE residual in double is as large as the tolerance (true residual 6.64e-6).
+        'care_residual_rounding': are(
+            False, False, False,
+            [[-3.9375, -2.7049442424493675e-11, -4, -4], [-2.7049442424493675e-11, -2.7049442424493675e-11, -4, -4], [-2.7049442424493675e-11, -2.7049442424493675e-11, -4, -2.7049442424493675e-11],
+             [-2.7049442424493675e-11, 1.0307327432790676e-309, -4, -2.7049442424493675e-11]],
+            [[-2.7049442424493675e-11], [-2.7049442424493675e-11], [-2.7049442424493675e-11], [-2.7049442424493652e-11]],
+            [[1, -4, 0.49999999998647532, 0.49999999998647532],
+             [-4, 22.81640625, -3.2812499999995, -3.03125],
+             [0.49999999998647532, -3.2812499999995, 0.75, 0.75000000000050004],
+             [0.49999999998647532, -3.03125, 0.75000000000050004, 1]], [[0.5]]),
         'care_feedback_cancels': are(
             False, False, False,
             [[1, 1, 0], [-6.2500000000000005e-17, -4, 0], [2.0312507231719921, 1, 1]],

@@ -198,7 +198,7 @@ class AreSolver {
   // Final checks of P: closed loop certified stable and residual small; P is refined first.
   Out finish(Square P) const {
     Square closed(n_, n_), residual(n_, n_);
-    Scalar terms = Scalar(0);
+    Scalar terms = Scalar(0), rounding = Scalar(0);
     bool stable = false;
     if constexpr (!continuous) {
       if (dare_residual(d_, B_, R_, P, closed, residual, terms)) {
@@ -211,8 +211,8 @@ class AreSolver {
           return Out(Status::NumericalFailure, "R + B'PB is not positive definite at P", P);
       }
     } else {
-      terms = care_residual(d_, P, residual, closed);
-      terms = refine_care(d_, P, residual, closed, terms, max_steps_, options_.tolerance);
+      terms = care_residual(d_, P, residual, closed, rounding);
+      terms = refine_care(d_, P, residual, closed, terms, rounding, max_steps_, options_.tolerance);
       stable = hurwitz_by_cayley(closed);
     }
     if (stable) stable = stable_with_user_gain(P);
@@ -221,7 +221,9 @@ class AreSolver {
     // Terms that overflow (P₂₂ = 3.2e304 next to A₂₂ = −4) bound nothing: ∞ ≤ ε^⅓ · ∞.
     if (!(terms < std::numeric_limits<Scalar>::infinity()))
       return Out(Status::NumericalFailure, "the residual of the solution overflows", P);
-    if (!(norm1(residual) <= options_.residual_tolerance * terms))
+    // The residual as evaluated, plus what its evaluation may have rounded away (the CARE's; the
+    // DARE's residual is judged as evaluated).
+    if (!(norm1(residual) + rounding <= options_.residual_tolerance * terms))
       return Out(Status::NumericalFailure, "the residual of the solution is too large", P);
     return Out(P);
   }
