@@ -109,18 +109,24 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
   if (!eig.ok()) return false;
   const auto& lambdas = eig.value();
   const double b_norm = B.norm();
+  // Eigenvalues are told apart relative to themselves, and to ‖A‖ near 0: A with an entry of
+  // −3.94 and its others near 1e-11 has distinct eigenvalues −2.6e-11, 7.7e-13 and 1.9e-28, each
+  // controllable, which an absolute 1e-6 took for one triple eigenvalue with a three-dimensional
+  // left null space and a single input.
+  const double floor = 1e-9 * norm1(A);
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::complex<double> lambda = lambdas(i);
-    const bool unstable = discrete ? std::abs(lambda) >= 1.0 - 1e-12 : lambda.real() >= -1e-12;
+    const double near = 1e-6 * std::max(std::abs(lambda), floor);
+    const bool unstable =
+        discrete ? std::abs(lambda) >= 1.0 - 1e-12 : lambda.real() >= -1e-3 * floor;
     if (!unstable) continue;
     // An uncontrollable mode stays a pole under every feedback: where A − BK has no pole near
     // λ, B moves it (an entry of 1.9e-130 is data, not rounding: K of 2e130 takes −4 to −0.25).
-    if (closed_poles.size() > 0 &&
-        (closed_poles.array() - lambda).abs().minCoeff() > 1e-6 * std::max(1.0, std::abs(lambda)))
+    if (closed_poles.size() > 0 && (closed_poles.array() - lambda).abs().minCoeff() > near)
       continue;
     Eigen::Index cluster = 0;
     for (Eigen::Index j = 0; j < n; ++j)
-      cluster += std::abs(lambdas(j) - lambda) <= 1e-6 * std::max(1.0, std::abs(lambda));
+      cluster += std::abs(lambdas(j) - lambda) <= near;
     const double a = lambda.real(), b = lambda.imag();
     const MatrixXd I = MatrixXd::Identity(n, n);
     MatrixXd M = MatrixXd::Zero(2 * n, 2 * n);
