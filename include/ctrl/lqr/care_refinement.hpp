@@ -28,9 +28,9 @@ namespace ctrl::detail {
 /// its Cholesky factor L (FR⁻¹Fᵀ = ZᵀZ with Z = L⁻¹Fᵀ), so that G = BR⁻¹Bᵀ is never formed. S
 /// is empty (0 × 0) without a cross term. Plain loops on run-time views, compiled once per pair
 /// of types; workspace: 2n² + 2nm entries of T. Returns the sum of the 1-norms of the
-/// residual's terms; `rounding` bounds the rounding of this evaluation, (n + 2)ε_T times the
-/// 1-norms of |P||A|, ZᵀZ and Q: where PA cancels (entries of 2e22 in P against terms of 3.5e12)
-/// it is as large as the tolerance the residual is judged by.
+/// residual's terms; `rounding` is the first-order bound of this evaluation's rounding given Z,
+/// (n + 2)ε_T times the 1-norms of |P||A|, ZᵀZ and Q: where PA cancels (entries of 2e22 in P
+/// against terms of 3.5e12) it is as large as the tolerance the residual is judged by.
 template <typename T, typename Scalar>
 Scalar care_residual_factored(ConstMatrixMap<T> A, ConstMatrixMap<T> B, ConstMatrixMap<T> Q,
                               ConstMatrixMap<T> S, ConstMatrixMap<T> L, ConstMatrixMap<Scalar> P,
