@@ -105,23 +105,25 @@ MatrixXd balanced(MatrixXd M) {
 bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
                             const Eigen::VectorXcd& closed_poles) {
   const Eigen::Index n = A.rows(), m = B.cols();
-  const auto eig = ctrl::eigenvalues(balanced(A));
+  // A's eigenvalues in long double, so that stable and unstable are told apart at some thousand
+  // roundings of ε_long·‖A‖₁ (a stable mode at −2.7e-11 next to ‖A‖₁ = 300 is 400 roundings of
+  // a double eigenvalue, where a mode at exactly 0 computes as a few either side).
+  const auto eig = ctrl::eigenvalues(
+      Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>(balanced(A).cast<long double>()));
   if (!eig.ok()) return false;
-  const auto& lambdas = eig.value();
+  const Eigen::VectorXcd lambdas = eig.value().cast<std::complex<double>>();
+  const long double boundary = 1e-16L * std::max(1.0L, static_cast<long double>(norm1(A)));
   const double b_norm = B.norm();
   // Eigenvalues are told apart relative to themselves, and to ‖A‖ near 0: A with an entry of
   // −3.94 and its others near 1e-11 has distinct eigenvalues −2.6e-11, 7.7e-13 and 1.9e-28, each
   // controllable, which an absolute 1e-6 took for one triple eigenvalue with a three-dimensional
   // left null space and a single input.
-  // A continuous-time mode counts as unstable from −1e-13 ‖A‖₁ on, some hundred roundings of
-  // an eigenvalue: a mode at exactly 0 computes as a few ε‖A‖ either side, while −1.35e-11
-  // next to ‖A‖₁ = 16 is stable.
   const double floor = 1e-9 * norm1(A);
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::complex<double> lambda = lambdas(i);
+    const std::complex<long double> exact = eig.value()(i);
     const double near = 1e-6 * std::max(std::abs(lambda), floor);
-    const bool unstable =
-        discrete ? std::abs(lambda) >= 1.0 - 1e-12 : lambda.real() >= -1e-4 * floor;
+    const bool unstable = discrete ? std::abs(exact) >= 1.0L - boundary : exact.real() >= -boundary;
     if (!unstable) continue;
     // An uncontrollable mode stays a pole under every feedback: where A − BK has no pole near
     // λ, B moves it (an entry of 1.9e-130 is data, not rounding: K of 2e130 takes −4 to −0.25).
