@@ -108,17 +108,20 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
   // A's eigenvalues in long double, so that stable and unstable are told apart at some thousand
   // roundings of ε_long·‖A‖₁ (a stable mode at −2.7e-11 next to ‖A‖₁ = 300 is 400 roundings of
   // a double eigenvalue, where a mode at exactly 0 computes as a few either side).
+  // The scale of their rounding is the balanced matrix's norm: A = [[0, −5.8e303], [2.1e-311,
+  // 0]] has eigenvalues ±3.5e-4i, resolved to ε of that.
+  const MatrixXd Ab = balanced(A);
   const auto eig = ctrl::eigenvalues(
-      Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>(balanced(A).cast<long double>()));
+      Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>(Ab.cast<long double>()));
   if (!eig.ok()) return false;
   const Eigen::VectorXcd lambdas = eig.value().cast<std::complex<double>>();
-  const long double boundary = 1e-16L * std::max(1.0L, static_cast<long double>(norm1(A)));
+  const long double boundary = 1e-16L * std::max(1.0L, static_cast<long double>(norm1(Ab)));
   const double b_norm = B.norm();
-  // Eigenvalues are told apart relative to themselves, and to ‖A‖ near 0: A with an entry of
+  // Eigenvalues are told apart relative to themselves, and to that norm near 0: A with an entry of
   // −3.94 and its others near 1e-11 has distinct eigenvalues −2.6e-11, 7.7e-13 and 1.9e-28, each
   // controllable, which an absolute 1e-6 took for one triple eigenvalue with a three-dimensional
   // left null space and a single input.
-  const double floor = 1e-9 * norm1(A);
+  const double floor = 1e-9 * norm1(Ab);
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::complex<double> lambda = lambdas(i);
     const std::complex<long double> exact = eig.value()(i);
