@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ctrl/linalg/balance.hpp"
 #include "ctrl/linalg/stability.hpp"
 
 using M2 = Eigen::Matrix2d;
@@ -59,4 +60,25 @@ TEST_CASE("with a margin the certificate proves rho(M) <= 1 - margin and no more
   const double margin = 64 * std::numeric_limits<double>::epsilon();
   CHECK_FALSE(certified(1 - 1e-15, margin));
   CHECK(certified(1 - 1e-13, margin));
+}
+
+TEST_CASE("entries spanning the exponent range are balanced, not flushed (fuzz finding)",
+          "[linalg]") {
+  // Eigenvalues ±i·√(5.8e303 · 3.1e-294) = ±1.35e5i: unstable. Rescaling by the norm flushed
+  // 3.1e-294 to 0 and left a nilpotent matrix, which the certificate accepted.
+  M2 M;
+  M << 0, -5.8290068230832785e+303, 3.132204800834629e-294, 2.7292063797921126e-190;
+  CHECK_FALSE(ctrl::certified_schur_stable<double, 2>(M));
+  // Scaled down by 1e6 in the product of the off-diagonal pair: ±1.35e-1i, stable.
+  M(1, 0) *= 1e-12;
+  CHECK(ctrl::certified_schur_stable<double, 2>(M));
+  // The balancing itself: an exact similarity (trace and determinant kept to rounding) with
+  // off-diagonal entries within a factor of 4 of each other.
+  M2 B = M;
+  ctrl::balance_in_place(B);
+  CHECK(B(0, 0) == M(0, 0));
+  CHECK(B(1, 1) == M(1, 1));
+  CHECK(B(0, 1) * B(1, 0) == Approx(M(0, 1) * M(1, 0)).epsilon(1e-15));
+  CHECK(std::abs(B(0, 1) / B(1, 0)) <= 4);
+  CHECK(std::abs(B(0, 1) / B(1, 0)) >= 0.25);
 }

@@ -434,6 +434,16 @@ TEST_CASE("a CARE residual is certified with its rounding (fuzz finding)", "[are
   CHECK(ctrl::care(A, B, Q, scalar(0.5)).status() == Status::NumericalFailure);
 }
 
+TEST_CASE("a closed loop with entries spanning the exponent range is certified (fuzz)", "[are]") {
+  // Q = 0 and P = 0 leave A − BK = A, whose eigenvalues are ±1.35e5i; the certificate's
+  // rescaling flushed A₂₁ = 3.1e-294 to 0 and passed it as nilpotent.
+  const MatrixXd A =
+      mat(2, 2, {0, -5.8290068230832785e+303, 3.132204800834629e-294, 2.7292063797921126e-190});
+  const auto r =
+      ctrl::dare(A, col(2.5, -4.3091033405971299e+214), zeros(2), scalar(2.8576531597161466e+161));
+  CHECK(r.status() == Status::NumericalFailure);
+}
+
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;

@@ -25,6 +25,7 @@
 #include "ctrl/ilqr/cost.hpp"
 #include "ctrl/ilqr/dynamics_curvature.hpp"
 #include "ctrl/ilqr/ilqr.hpp"
+#include "ctrl/linalg/balance.hpp"
 #include "ctrl/linalg/cholesky.hpp"
 #include "ctrl/linalg/column_rank.hpp"
 #include "ctrl/linalg/definiteness.hpp"

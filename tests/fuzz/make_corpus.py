@@ -242,6 +242,12 @@ CORPUS = {
              [871.15625, 489.51953125, 256.59765625, 20014.12890625]], [[10000]]),
         # (Of the oracle) A = [[0, -5.8e303], [2.1e-311, 2.7e-190]] has eigenvalues +-3.5e-4 i:
         # their rounding is relative to the balanced matrix, not to |A| = 5.8e303.
+        # Finding of the 1e6 run: Q = 0, P = 0 and A with eigenvalues +-1.35e5 i; rescaling in
+        # the stability certificate flushed A_21 = 3.1e-294 to 0.
+        'dare_certificate_flushes_entry': are(
+            True, False, False, [[0, -5.8290068230832785e+303], [3.132204800834629e-294,
+                                                                  2.7292063797921126e-190]],
+            [[2.5], [-4.3091033405971299e+214]], [[0, 0], [0, 0]], [[2.8576531597161466e+161]]),
         'dare_unbalanced_stable_a': are(
             True, False, False, [[0, -5.8290068230832785e+303], [2.1212024062169504e-311,
                                                                   2.7292063797921126e-190]],

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "ctrl/core/types.hpp"
+#include "ctrl/linalg/balance.hpp"
 #include "ctrl/linalg/products.hpp"
 
 namespace ctrl {
@@ -39,9 +40,15 @@ int schur_certificate_squarings(Scalar margin) {
 ///
 /// A margin matters where rounding decides: a mode at exactly 1 that no gain moves (an
 /// uncontrollable unit eigenvalue) computes as 1 − O(ε) and would pass the unguarded test.
+///
+/// M is balanced first (`balance_in_place`, an exact similarity), and a rescaling that would
+/// push a nonzero entry below the smallest normal number ends in false: scaling
+/// [[0, −5.8e303], [3.1e-294, 2.7e-190]] (eigenvalues ±1.35e5i) by its norm flushed the small
+/// entry to 0 and left a nilpotent matrix that passed.
 template <typename Scalar, int Nx>
 bool certified_schur_stable(SquareMatrix<Scalar, Nx> M, Scalar margin = Scalar(0)) {
   const int squarings = schur_certificate_squarings(margin);
+  balance_in_place(M);
   SquareMatrix<Scalar, Nx> square(M.rows(), M.cols());
   const Scalar high = std::ldexp(Scalar(1), std::numeric_limits<Scalar>::max_exponent / 4);
   const Scalar low = Scalar(1) / high;
@@ -55,7 +62,13 @@ bool certified_schur_stable(SquareMatrix<Scalar, Nx> M, Scalar margin = Scalar(0
     if (norm > high || norm < low) {
       int exponent = 0;
       std::frexp(norm, &exponent);
-      M *= std::ldexp(Scalar(1), -exponent);
+      const Scalar factor = std::ldexp(Scalar(1), -exponent);
+      for (Index column = 0; column < M.cols(); ++column)
+        for (Index row = 0; row < M.rows(); ++row)
+          if (M(row, column) != Scalar(0) &&
+              std::abs(M(row, column)) * factor < std::numeric_limits<Scalar>::min())
+            return false;
+      M *= factor;
       log2_scale += Scalar(exponent);
       threshold = std::exp2(Scalar(-1) - log2_scale);
     }
