@@ -211,8 +211,9 @@ class AreSolver {
           return Out(Status::NumericalFailure, "R + B'PB is not positive definite at P", P);
       }
     } else {
-      terms = care_residual(d_, P, residual, closed, rounding);
-      terms = refine_care(d_, P, residual, closed, terms, rounding, max_steps_, options_.tolerance);
+      terms = care_residual(d_, P, residual, closed);
+      terms = refine_care(d_, P, residual, closed, terms, max_steps_, options_.tolerance);
+      rounding = care_residual_rounding(d_, P, terms);
       stable = hurwitz_by_cayley(closed);
     }
     if (stable) stable = stable_with_user_gain(P);
