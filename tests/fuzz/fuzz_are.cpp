@@ -126,7 +126,10 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
     const std::complex<double> lambda = lambdas(i);
     const std::complex<long double> exact = eig.value()(i);
     const double near = 1e-6 * std::max(std::abs(lambda), floor);
-    const bool unstable = discrete ? std::abs(exact) >= 1.0L - boundary : exact.real() >= -boundary;
+    // The unit circle is an absolute scale: where the rounding of ‖A_bal‖ reaches it (a
+    // nilpotent A with an entry of 2.6e64, whose eigenvalues are exactly 0), nothing is clear.
+    const bool unstable = discrete ? boundary < 1e-6L && std::abs(exact) >= 1.0L - boundary
+                                   : exact.real() >= -boundary;
     if (!unstable) continue;
     // An uncontrollable mode stays a pole under every feedback: where A − BK has no pole near
     // λ, B moves it (an entry of 1.9e-130 is data, not rounding: K of 2e130 takes −4 to −0.25).

@@ -248,6 +248,11 @@ CORPUS = {
             True, False, False, [[0, -5.8290068230832785e+303], [3.132204800834629e-294,
                                                                   2.7292063797921126e-190]],
             [[2.5], [-4.3091033405971299e+214]], [[0, 0], [0, 0]], [[2.8576531597161466e+161]]),
+        # (Of the oracle) a nilpotent A with an entry of 2.6e64 and B = 0: eigenvalues exactly 0,
+        # where a threshold of 1e-16 |A| from the unit circle is meaningless.
+        'dare_nilpotent_large_entry': are(
+            True, False, False, [[0, 0], [-2.6328123456160367e+64, 0]], [[0], [0]],
+            [[2.0625, 0], [0, 3.125]], [[10.5625]]),
         'dare_unbalanced_stable_a': are(
             True, False, False, [[0, -5.8290068230832785e+303], [2.1212024062169504e-311,
                                                                   2.7292063797921126e-190]],
