@@ -115,7 +115,10 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
       Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>(Ab.cast<long double>()));
   if (!eig.ok()) return false;
   const Eigen::VectorXcd lambdas = eig.value().cast<std::complex<double>>();
-  const long double boundary = 1e-16L * std::max(1.0L, static_cast<long double>(norm1(Ab)));
+  // For the imaginary axis the scale is ‖A_bal‖ itself (a stable uncontrollable mode at
+  // −6.25e-17 in an A of that size is not on it); the unit circle is at distance 1.
+  const long double scale = static_cast<long double>(norm1(Ab));
+  const long double boundary = 1e-16L * (discrete ? std::max(1.0L, scale) : scale);
   const double b_norm = B.norm();
   // Eigenvalues are told apart relative to themselves, and to that norm near 0: A with an entry of
   // −3.94 and its others near 1e-11 has distinct eigenvalues −2.6e-11, 7.7e-13 and 1.9e-28, each
