@@ -12,6 +12,7 @@
 #include <limits>
 #include <vector>
 
+#include "ctrl/linalg/balance.hpp"
 #include "ctrl/linalg/eigenvalues.hpp"
 #include "ctrl/linalg/lu.hpp"
 #include "ctrl/lqr/are.hpp"
@@ -62,34 +63,13 @@ bool solve(MatrixXd lhs, MatrixXd rhs, MatrixXd& x) {
   return true;
 }
 
-/// D⁻¹MD with D diagonal, powers of 2, by Osborne's iteration (LAPACK's balancing without its
-/// permutations): each index's off-diagonal row and column norms are brought within a factor of
-/// 2 of each other. The eigenvalues are exactly those of M, and the QR iteration's absolute error
-/// of ε‖M‖ becomes that of the balanced matrix: A − BK with entries of 1.7e26 and 8.6e-26 off
-/// the diagonal came back as its diagonal, (3.75, −4), where its poles are −0.25 and about 0.
-MatrixXd balanced(MatrixXd M) {
-  const Eigen::Index n = M.rows();
-  for (int sweep = 0; sweep < 64; ++sweep) {
-    bool changed = false;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double column = 0, row = 0;
-      for (Eigen::Index j = 0; j < n; ++j)
-        if (j != i) column += std::abs(M(j, i)), row += std::abs(M(i, j));
-      if (!(column > 0) || !(row > 0) || !std::isfinite(column + row)) continue;
-      const double before = column + row;
-      int exponent = 0;
-      while (column < row / 2 && exponent < 1000)
-        column *= 2, row /= 2, ++exponent;
-      while (column >= row * 2 && exponent > -1000)
-        column /= 2, row *= 2, --exponent;
-      if (column + row < 0.95 * before) {
-        M.col(i) *= std::ldexp(1.0, exponent);
-        M.row(i) *= std::ldexp(1.0, -exponent);
-        changed = true;
-      }
-    }
-    if (!changed) break;
-  }
+/// M balanced by ctrl::balance_in_place (an exact similarity by powers of 2): the QR
+/// iteration's absolute error of ε‖M‖ becomes that of the balanced matrix. A − BK with entries
+/// of 1.7e26 and 8.6e-26 off the diagonal came back unbalanced as its diagonal, (3.75, −4),
+/// where its poles are −0.25 and about 0.
+template <typename Matrix>
+Matrix balanced(Matrix M) {
+  ctrl::balance_in_place(M);
   return M;
 }
 
@@ -102,8 +82,9 @@ MatrixXd balanced(MatrixXd M) {
 /// large entry of A puts unrelated singular values below the relative threshold (a 2.5e12 next
 /// to entries of 1 counted eight for a simple λ). Only a λ that is also a pole of the closed
 /// loop A − BK the solution gives (`closed_poles`, empty when unknown) can be uncontrollable.
-bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
-                            const Eigen::VectorXcd& closed_poles) {
+bool clearly_unstabilizable(
+    const MatrixXd& A, const MatrixXd& B, bool discrete,
+    const Eigen::Matrix<std::complex<long double>, Eigen::Dynamic, 1>& closed_poles) {
   const Eigen::Index n = A.rows(), m = B.cols();
   // A's eigenvalues in long double, so that stable and unstable are told apart at some thousand
   // roundings of ε_long·‖A‖₁ (a stable mode at −2.7e-11 next to ‖A‖₁ = 300 is 400 roundings of
@@ -136,7 +117,10 @@ bool clearly_unstabilizable(const MatrixXd& A, const MatrixXd& B, bool discrete,
     if (!unstable) continue;
     // An uncontrollable mode stays a pole under every feedback: where A − BK has no pole near
     // λ, B moves it (an entry of 1.9e-130 is data, not rounding: K of 2e130 takes −4 to −0.25).
-    if (closed_poles.size() > 0 && (closed_poles.array() - lambda).abs().minCoeff() > near)
+    // In long double, as A's eigenvalues: a mode at 1 + 2.2e-14 whose control authority is
+    // 6.7e-16 moves to its mirror image 1 − 2.2e-14, one rounding of A − BK in double.
+    if (closed_poles.size() > 0 &&
+        (closed_poles.array() - exact).abs().minCoeff() > 1e-15L * std::max(std::abs(exact), scale))
       continue;
     Eigen::Index cluster = 0;
     for (Eigen::Index j = 0; j < n; ++j)
@@ -253,6 +237,23 @@ bool powers_vanish(LongMatrix M) {
   return false;
 }
 
+/// A − BK with the gain of P, K = (R + BᵀPB)⁻¹(BᵀPA + Sᵀ) or R⁻¹(BᵀP + Sᵀ), formed and solved
+/// in long double; false when the gain system is singular.
+bool closed_loop_long(const MatrixXd& A, const MatrixXd& B, const MatrixXd& R, const MatrixXd& S,
+                      const MatrixXd& P, bool discrete, LongMatrix& M) {
+  const LongMatrix Al(A), Bl(B), Rl(R), St(tr(S)), BtP = transposed(Bl) * LongMatrix(P);
+  LongMatrix lhs = BtP * Bl, rhs = discrete ? BtP * Al : BtP, K(0, 0);
+  for (std::size_t i = 0; i < lhs.v.size(); ++i)  // R + BᵀPB, or R
+    lhs.v[i] = (discrete ? lhs.v[i] : 0.0L) + Rl.v[i];
+  for (std::size_t i = 0; i < rhs.v.size(); ++i)  // BᵀPA + Sᵀ, or BᵀP + Sᵀ
+    rhs.v[i] += St.v[i];
+  if (!solve_long(lhs, rhs, K)) return false;
+  M = Bl * K;
+  for (std::size_t i = 0; i < M.v.size(); ++i)
+    M.v[i] = Al.v[i] - M.v[i];
+  return true;
+}
+
 /// Whether A − BK with the gain of P is stable when formed and solved in long double. A
 /// nearly defective pole pair moves by the square root of the rounding of A − BK: a double
 /// integrator with Q/R = 1e-30 has ρ = 1 − 3e-9 (100 digits), which double places at or
@@ -264,16 +265,9 @@ bool powers_vanish(LongMatrix M) {
 /// cancellation.
 bool stable_in_long_double(const MatrixXd& A, const MatrixXd& B, const MatrixXd& R,
                            const MatrixXd& S, const MatrixXd& P, bool discrete) {
-  const LongMatrix Al(A), Bl(B), Rl(R), Pl(P), St(tr(S)), BtP = transposed(Bl) * Pl;
-  LongMatrix lhs = BtP * Bl, rhs = discrete ? BtP * Al : BtP, K(0, 0);
-  for (std::size_t i = 0; i < lhs.v.size(); ++i)  // R + BᵀPB, or R
-    lhs.v[i] = (discrete ? lhs.v[i] : 0.0L) + Rl.v[i];
-  for (std::size_t i = 0; i < rhs.v.size(); ++i)  // BᵀPA + Sᵀ, or BᵀP + Sᵀ
-    rhs.v[i] += St.v[i];
-  if (!solve_long(lhs, rhs, K)) return false;
-  LongMatrix M = Bl * K;
-  for (std::size_t i = 0; i < M.v.size(); ++i)
-    M.v[i] = Al.v[i] - M.v[i];
+  const LongMatrix Al(A), Bl(B), Rl(R), Pl(P), St(tr(S));
+  LongMatrix M(0, 0);
+  if (!closed_loop_long(A, B, R, S, P, discrete, M)) return false;
   if (!discrete) {
     const long double h = 1.0L / std::max(M.norm1(), 1e-300L);
     LongMatrix minus(M.rows, M.cols), plus(M.rows, M.cols);
@@ -369,16 +363,24 @@ void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   ctrl_fuzz::Stats::get().measure("are: |residual|_1 / terms", relative);
   closed = A - mul(B, K);
   const auto eig = ctrl::eigenvalues(balanced(closed));
-  Eigen::VectorXcd poles_found;
   if (eig.ok()) {
-    poles_found = eig.value();
     const auto& poles = eig.value();
     const bool stable =
         discrete ? poles.cwiseAbs().maxCoeff() < 1.0 : poles.real().maxCoeff() < 0.0;
     if (!stable && !stable_in_long_double(A, B, R, S, P, discrete))
       ctrl_fuzz::wrong_success(kTarget, "the closed loop is not stable");
   }
-  if (clearly_unstabilizable(A, B, discrete, poles_found))
+  Eigen::Matrix<std::complex<long double>, Eigen::Dynamic, 1> closed_poles;
+  LongMatrix closed_long(0, 0);
+  if (closed_loop_long(A, B, R, S, P, discrete, closed_long)) {
+    Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> M(A.rows(), A.cols());
+    for (Eigen::Index i = 0; i < M.rows(); ++i)
+      for (Eigen::Index j = 0; j < M.cols(); ++j)
+        M(i, j) = closed_long(i, j);
+    const auto poles = ctrl::eigenvalues(balanced(M));
+    if (poles.ok()) closed_poles = poles.value();
+  }
+  if (clearly_unstabilizable(A, B, discrete, closed_poles))
     ctrl_fuzz::wrong_success(kTarget, "solved a pair with an uncontrollable unstable mode");
 }
 

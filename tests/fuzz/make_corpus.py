@@ -253,6 +253,12 @@ CORPUS = {
         'dare_nilpotent_large_entry': are(
             True, False, False, [[0, 0], [-2.6328123456160367e+64, 0]], [[0], [0]],
             [[2.0625, 0], [0, 3.125]], [[10.5625]]),
+        # (Of the oracle) a mode at 1 + 2.2e-14 with control authority 6.7e-16 moves to its
+        # mirror image 1 - 2.2e-14 (Q tiny): closed-loop poles are compared in long double.
+        'dare_mode_mirrored_across_one': are(
+            True, False, False, [[-5.0497510465371671e-195, 100], [2.2204460492503131e-16, 1]],
+            [[-4], [2.2204460492503131e-16]],
+            [[2.2204460492503131e-16, 0], [0, 2.2204460492503131e-16]], [[1]]),
         'dare_unbalanced_stable_a': are(
             True, False, False, [[0, -5.8290068230832785e+303], [2.1212024062169504e-311,
                                                                   2.7292063797921126e-190]],
