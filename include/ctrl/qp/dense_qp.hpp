@@ -127,9 +127,9 @@ class DenseQpSolver {
   /// `NumericalFailure` (an iterate, z, y, w or the objective is not finite, a step length is
   /// not a number, the multipliers' terms overflow, an active row still misses its bound after
   /// refinement, or infeasibility was detected but its certificate fails the independent
-  /// check, which data near the overflow threshold can cause). After `Ok` every active row meets its bound to primal_tolerance ·
-  /// max(|bound|, 1) along its normal, whatever the scale of the rest of z. The arguments are
-  /// never modified.
+  /// check, which data near the overflow threshold can cause). After `Ok` every active row
+  /// meets its bound to primal_tolerance · max(|bound|, 1) along its normal, whatever the scale
+  /// of the rest of z. The arguments are never modified.
   template <class DG, class DL, class DU, class DZL, class DZU>
   Outcome solve(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DL>& l,
                 const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DZL>& zl,
