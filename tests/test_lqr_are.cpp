@@ -444,6 +444,18 @@ TEST_CASE("a closed loop with entries spanning the exponent range is certified (
   CHECK(r.status() == Status::NumericalFailure);
 }
 
+TEST_CASE("a closed loop that rests on the last digit of the gain is not certified (fuzz)",
+          "[are]") {
+  // The exact gain of the returned P makes A − BK nearly nilpotent (poles 1.8e-17 and 0, in
+  // rational arithmetic), but only with K₂ = 3.3125/3.125 to 68 digits next to A₂₁ = 5.4e67: any
+  // gain in double leaves (A − BK)₁₂ of about 1e-16, and poles of about 1e25. The one rounding
+  // that cancelled exactly passed the certificate.
+  const MatrixXd A = mat(2, 2, {-8.5597459243658644e-26, 3.3125, 5.3919893334303506e+67, 2.3125});
+  const MatrixXd Q = mat(2, 2, {9.0390625, 6.7890625, 6.7890625, 7.703125});
+  const auto r = ctrl::dare(A, col(3.125, 2.8125), Q, scalar(6.56640625));
+  CHECK(r.status() == Status::NumericalFailure);
+}
+
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;

@@ -249,13 +249,27 @@ class AreSolver {
     if (S_ != nullptr) K += S_->transpose();
     if (!cholesky_in_place(lhs)) return false;
     cholesky_solve_in_place(lhs, K);
-    Square closed(n_, n_);
-    multiply(closed, B_, K);
-    closed = A_ - closed;
-    if constexpr (continuous)
-      return hurwitz_by_cayley(closed);
-    else
-      return certified_schur_stable(closed, options_.stability_margin);
+    Square BK(n_, n_);
+    multiply(BK, B_, K);
+    const auto stable = [&](Scalar scale) {
+      const Square closed = A_ - scale * BK;
+      if constexpr (continuous)
+        return hurwitz_by_cayley(closed);
+      else
+        return certified_schur_stable(closed, options_.stability_margin);
+    };
+    if (!stable(Scalar(1))) return false;
+    // Where an entry of A − BK cancels below √ε of its terms, the verdict may rest on the last
+    // digit of K: A₁₂ = 3.3125 against (BK)₁₂ with K₂ = 3.3125/3.125 needs K to 68 digits next
+    // to A₂₁ = 5.4e67, and a K rounded one way certified a loop that any other rounding (and
+    // the plant, which does not round) leaves unstable. Then A − (1 ± 4ε)BK must pass too.
+    const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+    bool cancels = false;
+    for (Index j = 0; j < n_ && !cancels; ++j)
+      for (Index i = 0; i < n_ && !cancels; ++i)
+        cancels = std::abs(A_(i, j) - BK(i, j)) <
+                  std::sqrt(eps) * (std::abs(A_(i, j)) + std::abs(BK(i, j)));
+    return !cancels || (stable(Scalar(1) + Scalar(4) * eps) && stable(Scalar(1) - Scalar(4) * eps));
   }
 
   // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
