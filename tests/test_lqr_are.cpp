@@ -48,6 +48,32 @@ double scalar_dare(double a, double b, double q, double r) {
   return (-c + std::sqrt(c * c + 4 * b * b * q * r)) / (2 * b * b);
 }
 
+// ‖AᵀP + PA − PBR⁻¹BᵀP + Q‖₁ over the sum of its terms' 1-norms (the split the CARE's
+// contract names), in long double with plain loops; R is a scalar here.
+long double care_relative_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                                   double r, const MatrixXd& P) {
+  const Eigen::Index n = A.rows();
+  long double worst = 0, terms = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    long double column = 0, column_terms = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      long double pa_ij = 0, pa_ji = 0, f_i = 0, f_j = 0;
+      for (Eigen::Index k = 0; k < n; ++k) {
+        pa_ij += static_cast<long double>(P(i, k)) * A(k, j);
+        pa_ji += static_cast<long double>(P(j, k)) * A(k, i);
+        f_i += static_cast<long double>(P(i, k)) * B(k, 0);
+        f_j += static_cast<long double>(P(j, k)) * B(k, 0);
+      }
+      const long double feedback = f_i * f_j / r;
+      column += std::fabs(pa_ij + pa_ji - feedback + Q(i, j));
+      column_terms +=
+          std::fabs(pa_ij) + std::fabs(pa_ji) + std::fabs(feedback) + std::fabs(Q(i, j));
+    }
+    worst = std::max(worst, column), terms = std::max(terms, column_terms);
+  }
+  return worst / terms;
+}
+
 // ‖AᵀPA − P − FᵀH⁻¹F + Q‖₁ over the sum of its terms' 1-norms, F = BᵀPA + Sᵀ, H = R + BᵀPB, in
 // long double with plain loops (Gaussian elimination with partial pivoting for H⁻¹F).
 long double dare_relative_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
@@ -421,7 +447,8 @@ TEST_CASE("a CARE residual is certified with its rounding (fuzz finding)", "[are
   // P reaches 2e22 with P₃₃ ≈ −P₃₄ ≈ P₄₄, so PA cancels from 1.7e23 to terms of 3.5e12, and the
   // rounding of the residual's evaluation in double (about 5e-6 of the terms) is as large as the
   // ε^⅓ = 6.06e-6 contract. The residual evaluated in long double is 6.64e-6: Ok broke the
-  // contract. Computed residual plus its rounding bound must meet it.
+  // contract. Computed residual plus its rounding bound must meet it, or the residual evaluated
+  // in the wider type.
   const double e = -2.7049442424493675e-11;
   const MatrixXd A =
       mat(4, 4, {-3.9375, e, -4, -4, e, e, -4, -4, e, e, -4, e, e, 1.0307327432790676e-309, -4, e});
@@ -431,7 +458,11 @@ TEST_CASE("a CARE residual is certified with its rounding (fuzz finding)", "[are
           {1, -4, 0.49999999998647532, 0.49999999998647532, -4, 22.81640625, -3.2812499999995,
            -3.03125, 0.49999999998647532, -3.2812499999995, 0.75, 0.75000000000050004,
            0.49999999998647532, -3.03125, 0.75000000000050004, 1});
-  CHECK(ctrl::care(A, B, Q, scalar(0.5)).status() == Status::NumericalFailure);
+  const auto r = ctrl::care(A, B, Q, scalar(0.5));
+  if (r.ok())
+    CHECK(care_relative_residual(A, B, Q, 0.5, r.value()) <= 6.06e-6L);
+  else
+    CHECK(r.status() == Status::NumericalFailure);
 }
 
 TEST_CASE("a closed loop with entries spanning the exponent range is certified (fuzz)", "[are]") {
@@ -454,6 +485,29 @@ TEST_CASE("a closed loop that rests on the last digit of the gain is not certifi
   const MatrixXd Q = mat(2, 2, {9.0390625, 6.7890625, 6.7890625, 7.703125});
   const auto r = ctrl::dare(A, col(3.125, 2.8125), Q, scalar(6.56640625));
   CHECK(r.status() == Status::NumericalFailure);
+}
+
+TEST_CASE("a CARE residual near the tolerance is decided in the wider type (fuzz finding)",
+          "[are]") {
+  // P reaches 3e12 with P₃₃ ≈ −P₃₄ ≈ P₄₄; BᵀP cancels from 1e13 to Z = L⁻¹(BᵀP) of about 100,
+  // whose rounding the bound on PA does not cover. Ok came at 6.49e-6 of the terms (long
+  // double) against the 6.06e-6 contract; evaluated again in the wider type, the residual is
+  // judged as it is.
+  const double e = -2.7049442424493675e-11;
+  const MatrixXd A =
+      mat(4, 4,
+          {-3.9375, e, -0.9375, 2.7756357965182487e-300, e, e, -0.9375, -3.875, e,
+           -2.7049442424493581e-11, -0.9375, 7.2964673504685109e-304, -2.6382475942450112e-11,
+           1.0307327432790676e-309, -0.9375, -2.6393134083486514e-11});
+  const MatrixXd B = mat(4, 1, {4.2352841142973863e-305, -4, -0.9375, -0.9375});
+  MatrixXd Q = MatrixXd::Constant(4, 4, 3.515625);
+  Q.row(1).setConstant(3.57421875), Q.col(1).setConstant(3.57421875);
+  Q(1, 1) = 3.63671875;
+  const auto r = ctrl::care(A, B, Q, scalar(0.87890625));
+  if (r.ok())
+    CHECK(care_relative_residual(A, B, Q, 0.87890625, r.value()) <= 6.06e-6L);
+  else
+    CHECK(r.status() == Status::NumericalFailure);
 }
 
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {

@@ -214,6 +214,14 @@ class AreSolver {
       terms = care_residual(d_, P, residual, closed);
       terms = refine_care(d_, P, residual, closed, terms, max_steps_, options_.tolerance);
       rounding = care_residual_rounding(d_, P, terms);
+      // Near the tolerance the bound, which leaves out the rounding of Z = L⁻¹(BᵀP) itself (BᵀP
+      // cancelling from 1e13 to 100 read 6.06e-6 of the terms where the residual is 6.49e-6),
+      // is not enough: the residual is evaluated once more in the wider type, which decides.
+      if (norm1(residual) + rounding > Scalar(0.01) * options_.residual_tolerance * terms &&
+          d_.wide_ready && !d_.wide) {
+        terms = care_residual(d_, P, residual, closed, true);
+        rounding = Scalar(0);
+      }
       stable = hurwitz_by_cayley(closed);
     }
     if (stable) stable = stable_with_user_gain(P);

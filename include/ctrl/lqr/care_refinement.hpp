@@ -101,11 +101,14 @@ Scalar care_residual_working(const ReducedRiccati<Scalar, Nx, Nu>& d,
 }
 
 /// The CARE residual of P and its closed loop for the data recorded in d, in the wider type
-/// when d.wide is set (see ReducedRiccati).
+/// when d.wide is set (see ReducedRiccati), or when `force_wide` asks for it and the wider
+/// copies are there.
 template <typename Scalar, int Nx, int Nu>
 Scalar care_residual(const ReducedRiccati<Scalar, Nx, Nu>& d, const SquareMatrix<Scalar, Nx>& P,
-                     SquareMatrix<Scalar, Nx>& residual, SquareMatrix<Scalar, Nx>& closed) {
-  if (!d.wide) return care_residual_working(d, P, residual, closed);
+                     SquareMatrix<Scalar, Nx>& residual, SquareMatrix<Scalar, Nx>& closed,
+                     bool force_wide = false) {
+  if (!d.wide && !(force_wide && d.wide_ready))
+    return care_residual_working(d, P, residual, closed);
   using Wide = typename ReducedRiccati<Scalar, Nx, Nu>::Wide;
   const Index n = P.rows(), m = d.L.rows();
   constexpr int K = Nx == Dynamic || Nu == Dynamic ? Dynamic : (Nx > Nu ? Nx : Nu);

@@ -47,7 +47,8 @@ struct ReducedRiccati {
   const SquareMatrix<Scalar, Nx>* Q_data = nullptr;
   const Matrix<Scalar, Nx, Nu>* S_data = nullptr;  // null without a cross term
   SquareMatrix<Scalar, Nu> L;
-  bool wide = false;
+  bool wide = false;        // the residuals are evaluated in the wider type
+  bool wide_ready = false;  // the wider type's copies below are set (they may be used once)
   SquareMatrix<Wide, Nx> A_wide, Q_wide;
   Matrix<Wide, Nx, Nu> B_wide, S_wide;
   SquareMatrix<Wide, Nu> R_wide, L_wide;
@@ -103,13 +104,10 @@ bool reduce_riccati(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, 
   d.A.resize(n, n), d.Q.resize(n, n), d.G.resize(n, n);
   fold_in(A, B, Q, S, d.L, d.A, d.Q, d.G);
   d.A_data = &A, d.B_data = &B, d.Q_data = &Q, d.S_data = S;
-  d.wide = false;
+  d.wide = d.wide_ready = false;
   if constexpr (std::numeric_limits<Wide>::digits <= std::numeric_limits<Scalar>::digits) {
     return true;
   } else {
-    const auto diagonal = d.L.diagonal().cwiseAbs();
-    const Scalar ratio = diagonal.maxCoeff() / diagonal.minCoeff();
-    if (!(ratio * ratio > Scalar(AreConstants::wide_residual_condition))) return true;
     d.R_wide = R.template cast<Wide>();
     d.L_wide = d.R_wide;
     if (!cholesky_in_place(d.L_wide)) return true;
@@ -120,7 +118,10 @@ bool reduce_riccati(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, 
       d.S_wide = S->template cast<Wide>();
     else
       d.S_wide.setZero(n, B.cols());
-    d.wide = true;
+    d.wide_ready = true;
+    const auto diagonal = d.L.diagonal().cwiseAbs();
+    const Scalar ratio = diagonal.maxCoeff() / diagonal.minCoeff();
+    d.wide = ratio * ratio > Scalar(AreConstants::wide_residual_condition);
     return true;
   }
 }
