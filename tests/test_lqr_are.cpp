@@ -378,7 +378,7 @@ TEST_CASE("a CARE whose PB cancels is refined on a residual that is not G's roun
   // ĀᵀP + PĀ − PGP + Q̄ computed from G = BR⁻¹Bᵀ carries G's rounding times ‖P‖²: it read
   // 3.4e-6 of its terms where the exact value is 6.8e-5 (rational arithmetic), so the defect
   // correction stopped there and the result was outside the ε^⅓ contract. Evaluated from
-  // Z = L⁻¹(BᵀP), it refines to 2e-10. Checked here in long double, as FR⁻¹Fᵀ with F = PB.
+  // Z = L⁻¹(BᵀP), it refines to 2e-10. Checked here in long double.
   const MatrixXd A = mat(3, 3, {1, 1, 0, -6.2500000000000005e-17, -4, 0, 2.0312507231719921, 1, 1});
   const MatrixXd B = mat(3, 1, {-2.0625, -7.3774315856518119e-200, 1000});
   const MatrixXd Q = mat(3, 3,
@@ -386,30 +386,7 @@ TEST_CASE("a CARE whose PB cancels is refined on a residual that is not G's roun
                           2814.59375, 3812.5, 2814.59375, 8.4111562499999994});
   const auto r = ctrl::care(A, B, Q, scalar(0.5));
   REQUIRE(r.ok());
-  const MatrixXd& P = r.value();
-  long double F[3], PA[3][3];
-  for (int i = 0; i < 3; ++i) {
-    F[i] = 0;
-    for (int k = 0; k < 3; ++k)
-      F[i] += static_cast<long double>(P(i, k)) * B(k, 0);
-    for (int j = 0; j < 3; ++j) {
-      PA[i][j] = 0;
-      for (int k = 0; k < 3; ++k)
-        PA[i][j] += static_cast<long double>(P(i, k)) * A(k, j);
-    }
-  }
-  long double residual = 0, terms = 0;  // 1-norms: the largest column sums
-  for (int j = 0; j < 3; ++j) {
-    long double column = 0, column_terms = 0;
-    for (int i = 0; i < 3; ++i) {
-      const long double feedback = 2 * F[i] * F[j];  // F R⁻¹ Fᵀ with R = 0.5
-      column += std::fabs(PA[j][i] + PA[i][j] - feedback + Q(i, j));
-      column_terms +=
-          std::fabs(PA[j][i]) + std::fabs(PA[i][j]) + std::fabs(feedback) + std::fabs(Q(i, j));
-    }
-    residual = std::max(residual, column), terms = std::max(terms, column_terms);
-  }
-  CHECK(residual <= 1e-9L * terms);
+  CHECK(care_relative_residual(A, B, Q, 0.5, r.value()) <= 1e-9L);
 }
 
 TEST_CASE("a DARE whose residual overflows is a NumericalFailure (fuzz finding)", "[are]") {
