@@ -487,6 +487,45 @@ TEST_CASE("a CARE residual near the tolerance is decided in the wider type (fuzz
     CHECK(r.status() == Status::NumericalFailure);
 }
 
+TEST_CASE("Q and R enter through their symmetric parts (fuzz finding)", "[are]") {
+  // R is symmetric within the check tolerance (R₁₂ − R₂₁ = −1.4e-6 next to max|R| = 3e4) and
+  // cond(R) = 1.4e7, so its two readings are different equations: the solution of the lower
+  // triangle's (what a Cholesky factor reads) left 6.1e-5 of the terms, in rational
+  // arithmetic, in the equation of ½(R + Rᵀ).
+  const MatrixXd A =
+      mat(5, 5, {100,   0.8125, 2.3125, 1e8,    2.625,    100,   2.0625, 3.125,  10000,
+                 2.625, 100,    3.5,    2.0625, 6.25e-17, 0.001, 100,    0.5625, 3.25,
+                 2.625, 2.625,  100,    3.25,   2.5625,   2.625, 2.625});
+  const MatrixXd B = mat(5, 3,
+                         {2.9375, 100, 100, 512, 3.0625, 272, 100, 1984.2499732971191, 100, 100,
+                          100, 100, 100, 100, 100.0115966796875});
+  const MatrixXd Q = 40000 * eye(5);
+  const MatrixXd R = mat(3, 3,
+                         {30000, 19612.5 - 1.430511474609375e-06, 9231.25, 19612.5, 20015.015625,
+                          -1156.25, 9231.25, -1156.25, 10029.558828125004});
+  const MatrixXd symmetric = (R + R.transpose()) / 2;  // exact here
+  MatrixXd lower = R.triangularView<Eigen::Lower>();
+  lower.triangularView<Eigen::StrictlyUpper>() =
+      R.triangularView<Eigen::StrictlyLower>().transpose();
+  const auto given = ctrl::care(A, B, Q, R);
+  const auto sym = ctrl::care(A, B, Q, symmetric);
+  const auto low = ctrl::care(A, B, Q, lower);
+  REQUIRE(given.ok());
+  REQUIRE(sym.ok());
+  REQUIRE(low.ok());
+  CHECK(given.value() == sym.value());
+  // The readings differ far beyond rounding, so the equality above tells them apart.
+  CHECK((low.value() - sym.value()).norm() > 1e-8 * sym.value().norm());
+  // The discrete equation with the same weights, on a stable A.
+  const MatrixXd Ad = 0.5 * eye(5);
+  const auto dgiven = ctrl::dare(Ad, B, Q, R), dsym = ctrl::dare(Ad, B, Q, symmetric);
+  REQUIRE(dgiven.ok());
+  REQUIRE(dsym.ok());
+  CHECK(dgiven.value() == dsym.value());
+  CHECK(dare_relative_residual(Ad, B, Q, symmetric, MatrixXd::Zero(5, 3), dgiven.value()) <=
+        1e-12L);
+}
+
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;

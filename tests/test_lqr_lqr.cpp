@@ -111,6 +111,29 @@ TEST_CASE("scalar dlqr: K = abp/(r + b²p) from the closed-form p", "[lqr]") {
   CHECK(J == Approx(0.5 * p * x0 * x0).epsilon(1e-12));
 }
 
+TEST_CASE("lqr and dlqr use the symmetric part of R, as the Riccati solvers do", "[lqr]") {
+  MatrixXd A(2, 2);
+  A << 1, 0.1, 0, 1;
+  const MatrixXd B = 0.1 * MatrixXd::Identity(2, 2), Q = MatrixXd::Identity(2, 2);
+  MatrixXd R(2, 2), symmetric(2, 2), lower(2, 2);
+  const double d = std::ldexp(1.0, -40);  // asymmetry inside the check tolerance (1e-10 · 2)
+  R << 2, 1 + d, 1, 1;
+  symmetric << 2, 1 + d / 2, 1 + d / 2, 1;
+  lower << 2, 1, 1, 1;
+  for (const bool discrete : {false, true}) {
+    const auto design = [&](const MatrixXd& weight) {
+      return discrete ? ctrl::dlqr(A, B, Q, weight) : ctrl::lqr(A, B, Q, weight);
+    };
+    const auto given = design(R), sym = design(symmetric), low = design(lower);
+    REQUIRE(given.ok());
+    REQUIRE(sym.ok());
+    REQUIRE(low.ok());
+    CHECK(given->P == sym->P);
+    CHECK(given->K == sym->K);
+    CHECK(low->K != sym->K);  // the two readings differ, so the equalities can fail
+  }
+}
+
 TEST_CASE("dlqr and lqr take Eigen expressions and name a wrong size", "[lqr]") {
   MatrixXd A(2, 2);
   A << 1, 0.1, 0, 1;

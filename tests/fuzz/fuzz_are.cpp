@@ -318,6 +318,16 @@ bool long_double_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& 
   return true;
 }
 
+/// ½(M + Mᵀ), each average formed in long double and rounded once: (a + b)/2 in double would
+/// overflow for two weights of 1e308, and a/2 + b/2 flush an R of 5e-324 to 0.
+MatrixXd symmetric_part(const MatrixXd& M) {
+  MatrixXd out(M.rows(), M.cols());
+  for (Eigen::Index i = 0; i < M.rows(); ++i)
+    for (Eigen::Index j = 0; j < M.cols(); ++j)
+      out(i, j) = static_cast<double>((static_cast<long double>(M(i, j)) + M(j, i)) / 2);
+  return out;
+}
+
 void check_solution(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                     const MatrixXd& S, const MatrixXd& P, bool discrete) {
   if (!P.allFinite()) ctrl_fuzz::wrong_success(kTarget, "P is not finite");
@@ -414,6 +424,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     ok = r.ok();
     if (ok) P = r.value();
   }
-  if (ok) check_solution(A, B, Q, R, S, P, discrete);
+  // The solvers document that Q and R enter through their symmetric parts; within the symmetry
+  // tolerance the two readings of an ill-conditioned R give different equations.
+  if (ok) check_solution(A, B, symmetric_part(Q), symmetric_part(R), S, P, discrete);
   return 0;
 }

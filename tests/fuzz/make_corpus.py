@@ -390,6 +390,25 @@ CORPUS = {
             [[7.9317814665607628e+29]]),
         'dare_nan': are(True, False, False, [[math.nan]], [[1]], [[1]], [[1]]),
         'care_denormal_r': are(False, False, False, [[1]], [[1]], [[1]], [[5e-324]]),
+        # The symmetric part of a weight of DBL_MAX, formed as (R + Rᵀ)/2, overflows.
+        'care_r_largest_finite': are(False, False, False, [[-4]], [[-4]], [[0]],
+                                     [[1.7976931348623157e308]]),
+        'dare_r_off_diagonal_near_overflow': are(
+            True, False, False, [[0.5, 1], [0, 2]], [[1, 0], [0, 1]], [[1, 0], [0, 1]],
+            [[1.7976931348623157e308, 1e308], [1e308, 1.7976931348623157e308]]),
+        # R is symmetric within the check tolerance but not exactly (R₁₂ − R₂₁ = −1.4e-6), and
+        # cond(R) = 1.4e7: the solution of the lower triangle's reading leaves 6.1e-5 in the
+        # equation of the symmetric part, which the solvers document that they solve.
+        'care_r_asymmetric_within_tolerance': are(
+            False, False, False,
+            [[100, 0.8125, 2.3125, 1e8, 2.625], [100, 2.0625, 3.125, 10000, 2.625],
+             [100, 3.5, 2.0625, 6.25e-17, 0.001], [100, 0.5625, 3.25, 2.625, 2.625],
+             [100, 3.25, 2.5625, 2.625, 2.625]],
+            [[2.9375, 100, 100], [512, 3.0625, 272], [100, 1984.2499732971191, 100],
+             [100, 100, 100], [100, 100, 100.0115966796875]],
+            [[40000 if i == j else 0 for j in range(5)] for i in range(5)],
+            [[30000, 19612.5 - 1.430511474609375e-06, 9231.25],
+             [19612.5, 20015.015625, -1156.25], [9231.25, -1156.25, 10029.558828125004]]),
     },
     'model': {
         'cartpole_hanging': model(x=(0, 3.125, 0, 0)),

@@ -6,7 +6,9 @@
 ///   AᵀP + PA − (PB + S) R⁻¹ (BᵀP + Sᵀ) + Q = 0,
 /// discrete (eq. 3.22, with the cross weight as in eq. 3.26):
 ///   P = AᵀPA − (AᵀPB + S)(R + BᵀPB)⁻¹(BᵀPA + Sᵀ) + Q.
-/// Both return the stabilizing solution P = Pᵀ ≥ 0.
+/// Both return the stabilizing solution P = Pᵀ ≥ 0. Q and R enter through their symmetric parts
+/// ½(Q + Qᵀ) and ½(R + Rᵀ) (with `check_preconditions`, asymmetry beyond `check_tolerance` is
+/// rejected first).
 ///
 /// Method. The cross term is removed first: with Ā = A − B R⁻¹ Sᵀ and Q̄ = Q − S R⁻¹ Sᵀ the
 /// equations become the S = 0 ones in (Ā, B, Q̄, R) (riccati_reduction.hpp). Both are then solved

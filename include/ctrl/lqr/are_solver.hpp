@@ -92,9 +92,10 @@ class AreSolver {
   using Out = Result<Square>;
   static constexpr bool continuous = domain == TimeDomain::Continuous;
 
-  AreSolver(const Square& A, const InputMatrix& B, const Square& Q,
-            const SquareMatrix<Scalar, Nu>& R, const InputMatrix* S,
-            const AreOptions<Scalar>& options)
+  /// Q and R are the solver's copies: after the input checks they are replaced by their
+  /// symmetric parts, the weights the equation is solved for.
+  AreSolver(const Square& A, const InputMatrix& B, Square& Q, SquareMatrix<Scalar, Nu>& R,
+            const InputMatrix* S, const AreOptions<Scalar>& options)
       : A_(A),
         B_(B),
         Q_(Q),
@@ -111,6 +112,13 @@ class AreSolver {
   Out solve() {
     if (const Outcome inputs = check_inputs(); !inputs.ok())
       return fail(inputs.status(), inputs.message());
+    // Within the symmetry tolerance Q and R may still differ from their transposes: with
+    // cond(R) = 1.4e7, an asymmetry of 4.8e-11 of max|R| gave a solution of the lower triangle's
+    // reading (the Cholesky factor's) that leaves 6.1e-5 of the terms in the equation of
+    // ½(R + Rᵀ). Every formula (the factor of R, the residuals, the gain) sees the symmetric
+    // parts.
+    symmetrize(Q_);
+    symmetrize(R_);
     if (!reduce_riccati(A_, B_, Q_, R_, S_, d_))
       return fail(Status::NotConvex, "R is not positive definite");
     if (options_.check_preconditions) {
@@ -294,8 +302,8 @@ class AreSolver {
 
   const Square& A_;
   const InputMatrix& B_;
-  const Square& Q_;
-  const SquareMatrix<Scalar, Nu>& R_;
+  Square& Q_;
+  SquareMatrix<Scalar, Nu>& R_;
   const InputMatrix* S_;
   const AreOptions<Scalar>& options_;
   const Index n_;
@@ -338,8 +346,8 @@ auto solve_are(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                                 SquareMatrix<Scalar, Nx>::Zero(A.rows(), A.rows()));
   const SquareMatrix<Scalar, Nx> a = A;
   const Matrix<Scalar, Nx, Nu> b = B;
-  const SquareMatrix<Scalar, Nx> q = Q;
-  const SquareMatrix<Scalar, Nu> r = R;
+  SquareMatrix<Scalar, Nx> q = Q;
+  SquareMatrix<Scalar, Nu> r = R;
   if (S == nullptr) return Solver(a, b, q, r, nullptr, options).solve();
   const Matrix<Scalar, Nx, Nu> cross = *S;
   return Solver(a, b, q, r, &cross, options).solve();

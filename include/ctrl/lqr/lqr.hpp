@@ -17,6 +17,7 @@
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/cholesky.hpp"
 #include "ctrl/linalg/eigenvalues.hpp"
+#include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/lqr/are.hpp"
 
 namespace ctrl {
@@ -87,7 +88,8 @@ auto lqr_checked(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
   }
   const SquareMatrix<Scalar, Nx> a = A;
   const Matrix<Scalar, Nx, Nu> b = B;
-  const SquareMatrix<Scalar, Nu> r = R;
+  SquareMatrix<Scalar, Nu> r = R;
+  symmetrize(r);  // the weight the Riccati solver used
   if (S == nullptr) return lqr_from_riccati<domain, Scalar, Nx, Nu>(a, b, r, nullptr, riccati);
   const Matrix<Scalar, Nx, Nu> cross = *S;
   return lqr_from_riccati<domain, Scalar, Nx, Nu>(a, b, r, &cross, riccati);
