@@ -39,15 +39,6 @@ TEST_CASE("symmetrize and symmetric_part give exactly symmetric matrices", "[lin
   CHECK((a - a.transpose()).cwiseAbs().maxCoeff() == 0.0);
   CHECK((a - b).cwiseAbs().maxCoeff() == 0.0);
   CHECK((a - (m + m.transpose()) / 2).cwiseAbs().maxCoeff() < 1e-15);
-  // Entries whose sum overflows are averaged without it.
-  const double big = std::numeric_limits<double>::max();
-  Matrix2d huge, part;
-  huge << 1, big, 0.5 * big, 1;
-  ctrl::symmetric_part(huge, part);
-  ctrl::symmetrize(huge);
-  CHECK(huge(0, 1) == 0.75 * big);
-  CHECK(huge(1, 0) == 0.75 * big);
-  CHECK(part == huge);
 }
 
 TEST_CASE("definiteness verdicts do not change with the scale of the matrix", "[linalg]") {

@@ -526,6 +526,16 @@ TEST_CASE("Q and R enter through their symmetric parts (fuzz finding)", "[are]")
         1e-12L);
 }
 
+TEST_CASE("weights whose symmetric part overflows are invalid input", "[are]") {
+  // R is positive definite, but ½(R₁₂ + R₂₁) = ½(2e308) overflows in the sum.
+  const double big = std::numeric_limits<double>::max();
+  const MatrixXd R = mat(2, 2, {big, 1e308, 1e308, big});
+  const auto r = ctrl::dare(mat(2, 2, {0.5, 1, 0, 2}), eye(2), eye(2), R);
+  CHECK(r.status() == Status::InvalidInput);
+  CHECK(std::string(r.message()) == "the symmetric part of Q or R overflows");
+  CHECK(ctrl::care(zeros(2), eye(2), R, eye(2)).status() == Status::InvalidInput);
+}
+
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;

@@ -4,8 +4,6 @@
 /// iterates of the Riccati and Lyapunov solvers.
 
 #include <Eigen/Core>
-#include <cmath>
-#include <limits>
 
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/tolerance.hpp"
@@ -29,26 +27,14 @@ bool is_symmetric(const Eigen::MatrixBase<Derived>& m,
   return asymmetry <= rel_tol * scale;
 }
 
-namespace detail {
-
-/// ½(a + b), rounded once, and finite where a + b overflows (two weights of 1e308).
-template <typename Scalar>
-Scalar midpoint(Scalar a, Scalar b) {
-  using std::abs;
-  const Scalar sum = a + b;
-  return abs(sum) <= std::numeric_limits<Scalar>::max() ? sum / Scalar(2)
-                                                        : a / Scalar(2) + b / Scalar(2);
-}
-
-}  // namespace detail
-
 /// M = ½(M + Mᵀ) in place, each pair of entries averaged once, so M is exactly symmetric
 /// afterwards. (Assigning the expression (M + Mᵀ)/2 to M would read entries already overwritten.)
 template <class M>
 void symmetrize(M&& m) {
+  using Scalar = typename std::decay_t<M>::Scalar;
   for (Index j = 0; j < m.cols(); ++j)
     for (Index i = 0; i < j; ++i)
-      m(i, j) = m(j, i) = detail::midpoint(m(i, j), m(j, i));
+      m(i, j) = m(j, i) = (m(i, j) + m(j, i)) / Scalar(2);
 }
 
 /// dst = ½(src + srcᵀ), exactly symmetric; src and dst must be distinct square matrices.
@@ -59,7 +45,7 @@ void symmetric_part(const Src& src, Dst&& dst) {
   for (Index j = 0; j < n; ++j) {
     dst(j, j) = src(j, j);
     for (Index i = 0; i < j; ++i)
-      dst(i, j) = dst(j, i) = detail::midpoint<Scalar>(src(i, j), src(j, i));
+      dst(i, j) = dst(j, i) = (src(i, j) + src(j, i)) / Scalar(2);
   }
 }
 

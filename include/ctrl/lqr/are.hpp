@@ -39,10 +39,10 @@ namespace ctrl {
 /// the matrix of the cost-to-go ½xᵀPx of infinite-horizon continuous LQR (K = R⁻¹BᵀP, eq. 3.12).
 /// Preconditions: Q = Qᵀ ≥ 0, R = Rᵀ > 0, (A, B) stabilizable, (A, Q) detectable.
 /// Fails with `InvalidInput` (a size, naming the argument; a non-finite entry; Q or R not
-/// symmetric), `NotConvex` (R not positive definite, Q not positive semidefinite),
-/// `NotStabilizable`, `NotDetectable`, `MaxIterations` (value: the last iterate) or
-/// `NumericalFailure` (breakdown, or a result that is not stabilizing, leaves a large residual
-/// or one that overflows; value: that result).
+/// symmetric, or its symmetric part overflows), `NotConvex` (R not positive definite, Q not
+/// positive semidefinite), `NotStabilizable`, `NotDetectable`, `MaxIterations` (value: the last
+/// iterate) or `NumericalFailure` (breakdown, or a result that is not stabilizing, leaves a large
+/// residual or one that overflows; value: that result).
 template <class DA, class DB, class DQ, class DR>
 auto care(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
           const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,

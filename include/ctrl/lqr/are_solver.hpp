@@ -7,6 +7,7 @@
 /// compile the CARE's Cayley transform, defect correction and wide-precision residual.
 
 #include <algorithm>
+#include <cmath>
 #include <complex>
 #include <limits>
 
@@ -33,8 +34,9 @@
 namespace ctrl::detail {
 
 /// The checks of the data of `care` and `dare` that need no fixed sizes, on run-time views (so
-/// compiled once per scalar type): finiteness always; with `check_preconditions` the symmetry of
-/// Q and R and the definiteness of R. S may be null. Workspace: 2m² + 2m scalars.
+/// compiled once per scalar type): finiteness (of the data and of ½(Q + Qᵀ), ½(R + Rᵀ)) always;
+/// with `check_preconditions` the symmetry of Q and R and the definiteness of R. S may be null.
+/// Workspace: 2m² + 2m scalars.
 template <typename Scalar>
 Outcome check_are_inputs(ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> B,
                          ConstMatrixMap<Scalar> Q, ConstMatrixMap<Scalar> R,
@@ -42,6 +44,15 @@ Outcome check_are_inputs(ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> B,
                          Workspace<Scalar> ws) {
   if (!all_finite(A, B, Q, R) || (S != nullptr && !all_finite(*S)))
     return {Status::InvalidInput, "A, B, Q, R or S has a non-finite entry"};
+  // The solvers use ½(M + Mᵀ): a pair of entries beyond half the largest finite value overflows.
+  const auto symmetric_part_finite = [](ConstMatrixMap<Scalar> M) {
+    for (Index j = 0; j < M.cols(); ++j)
+      for (Index i = 0; i < j; ++i)
+        if (!(std::abs(M(i, j) + M(j, i)) <= std::numeric_limits<Scalar>::max())) return false;
+    return true;
+  };
+  if (!symmetric_part_finite(Q) || !symmetric_part_finite(R))
+    return {Status::InvalidInput, "the symmetric part of Q or R overflows"};
   if (options.max_iterations < 0 || !(options.tolerance >= Scalar(0)) ||
       !(options.check_tolerance >= Scalar(0)) || !(options.residual_tolerance >= Scalar(0)))
     return {Status::InvalidInput, "options: max_iterations and the tolerances must be >= 0"};
