@@ -177,6 +177,33 @@ TEST_CASE("delta-u failures: invalid data and an infeasible step fall back") {
   CHECK(fresh.plan().u0()(0) == 0.5);
 }
 
+TEST_CASE("a delta-u plan that breaks a box beyond the QP's rounding is not Ok (fuzz finding)") {
+  // B₁ = 3.7e78 and u₋₁ = −4 put offsets of 1.5e79 into the rows of x₁ ≥ 5e-119, so the state
+  // bound is lost in their rounding: the QP met its rows with δu₀ = 4, inputs 0 and x₁ = −5 … −9
+  // (reported Ok). A plan is Ok only if its states meet the box (x₂ = −4 stays in x₂ ≤ −3.875).
+  Mpc::Problem p;
+  p.A << 1, 0.25, 0, 1;
+  p.B << 3.6619265544684577e78, 0;
+  p.C << 0, -4;
+  p.Qy << 0;
+  p.R << 2;
+  p.x_min << 4.9569236387383092e-119, -inf;
+  p.x_max << 0.25, -3.875;
+  Mpc mpc;
+  REQUIRE(mpc.setup(p).ok());
+  mpc.set_start(ctrl::MpcStart::Cold);
+  const Eigen::Matrix<double, 1, 1> u_prev(-4.0), r(-4.0);
+  const ctrl::Outcome out = mpc.solve(Vector2d(-4, -4), u_prev, r);
+  if (out.ok()) {
+    CHECK(mpc.plan().states.row(0).tail(15).minCoeff() >= -1e-6);
+  } else {
+    CHECK(out.status() == Status::NumericalFailure);
+    CHECK(std::string(out.message()) == "the plan breaks a box beyond the QP's rounding");
+    CHECK(mpc.plan().fallback);
+    CHECK(mpc.plan().u0()(0) == -4.0);  // u₋₁ held
+  }
+}
+
 TEST_CASE("a delta-u step allocates nothing") {
   Mpc::Problem p = plant();
   p.du_min << -0.2;

@@ -126,17 +126,7 @@ class DeltaUMpc {
     ready_ = false;
     has_plan_ = false;
     const detail::DeltaUMpcShape shape{p.A.rows(), p.B.cols(), p.C.rows(), p.horizon};
-    const detail::DeltaUMpcData<Scalar> data{const_view(p.A),
-                                             const_view(p.B),
-                                             const_view(p.C),
-                                             const_view(p.Qy),
-                                             const_view(p.R),
-                                             const_vector_view(p.u_min),
-                                             const_vector_view(p.u_max),
-                                             const_vector_view(p.du_min),
-                                             const_vector_view(p.du_max),
-                                             const_vector_view(p.x_min),
-                                             const_vector_view(p.x_max)};
+    const detail::DeltaUMpcData<Scalar> data = data_of(p);
     if (N != Dynamic && p.horizon != N) return {Status::InvalidInput, "the horizon must be N"};
     if (const Outcome valid = detail::check_delta_u_mpc(shape, data); !valid.ok()) return valid;
     problem_ = p;
@@ -148,6 +138,9 @@ class DeltaUMpc {
         {dynamic_view(g_ref_), dynamic_view(g_x_), dynamic_view(g_u_), dynamic_view(off_x_),
          dynamic_view(off_u_), dynamic_vector_view(l0_), dynamic_vector_view(u0_),
          dynamic_vector_view(zl_), dynamic_vector_view(zu_)});
+    row_scale_ = C.cwiseAbs().rowwise().sum().maxCoeff();
+    state_offset_scale_ = off_x_.cwiseAbs().rowwise().sum().maxCoeff();
+    input_offset_scale_ = off_u_.cwiseAbs().rowwise().sum().maxCoeff();
     const Outcome qp = qp_.setup(H, C);
     if (!qp.ok()) return qp;
     ready_ = true;
@@ -303,6 +296,19 @@ class DeltaUMpc {
       return fall_back(&x, &u_prev, &reference, Status::NumericalFailure,
                        "the predicted states or the cost overflow", qp_.iterations());
     }
+    // The QP's rows carry rounding of ε (‖C‖ ‖δU‖ + ‖O_x‖ ‖x‖ + ‖O_u‖ ‖u₋₁‖); only where that
+    // can exceed √ε of the plan's size is the plan checked against its boxes.
+    const Scalar size = std::max(x.cwiseAbs().maxCoeff(), u_prev.cwiseAbs().maxCoeff());
+    if (row_scale_ * qp_.z().cwiseAbs().maxCoeff() + state_offset_scale_ * x.cwiseAbs().maxCoeff() +
+                input_offset_scale_ * u_prev.cwiseAbs().maxCoeff() >
+            (Scalar(1) + size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
+        !detail::delta_u_plan_meets_boxes<Scalar>(data_of(problem_), const_view(plan_.states),
+                                                  const_view(plan_.inputs),
+                                                  const_vector_view(u_prev))) {
+      has_plan_ = false;
+      return fall_back(&x, &u_prev, &reference, Status::NumericalFailure,
+                       "the plan breaks a box beyond the QP's rounding", qp_.iterations());
+    }
     plan_.iterations = qp_.iterations();
     plan_.fallback = false;
     has_plan_ = true;
@@ -349,6 +355,20 @@ class DeltaUMpc {
     return {status, message};
   }
 
+  static detail::DeltaUMpcData<Scalar> data_of(const Problem& p) {
+    return {const_view(p.A),
+            const_view(p.B),
+            const_view(p.C),
+            const_view(p.Qy),
+            const_view(p.R),
+            const_vector_view(p.u_min),
+            const_vector_view(p.u_max),
+            const_vector_view(p.du_min),
+            const_vector_view(p.du_max),
+            const_vector_view(p.x_min),
+            const_vector_view(p.x_max)};
+  }
+
   void shift_working_set() {
     const Index nc = l0_.size();
     ws_ = qp_.working_set();
@@ -362,6 +382,8 @@ class DeltaUMpc {
 
   Problem problem_{};
   Qp qp_;
+  // Largest row 1-norms of the condensed rows C and of their offsets O_x, O_u.
+  Scalar row_scale_ = Scalar(0), state_offset_scale_ = Scalar(0), input_offset_scale_ = Scalar(0);
   Index nx_ = fixed(Nx), nu_ = fixed(Nu), ny_ = fixed(Ny), horizon_ = fixed(N);
   StorageMatrix<Scalar, Nz, size_product(N, Ny)> g_ref_;
   StorageMatrix<Scalar, Nz, Nx> g_x_;

@@ -3,6 +3,10 @@
 /// The condensed QP of `DeltaUMpc` (eqs. 3.58–3.61) built from the problem data on run-time
 /// sized views, so that the checks and the condensing are compiled once per scalar type.
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "ctrl/core/checks.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/types.hpp"
@@ -116,6 +120,35 @@ void condense_delta_u_cost(const DeltaUMpcShape& shape, const DeltaUMpcData<Scal
                        writable_strided_view(qp.g_x));
   view_product<Scalar>(strided_view(qp.g_ref), false, strided_view(out_u), false,
                        writable_strided_view(qp.g_u));
+}
+
+/// Whether a plan meets its boxes where the user sees them: the inputs u_0 … u_{N−1} (running
+/// sums from u₋₁) within [u_min, u_max] to √ε of 1 + |bound| + the largest of |u_k| and |u₋₁|,
+/// and the predicted states x_1 … x_N within [x_min, x_max] to √ε of 1 + |bound| + the largest
+/// state. The QP meets its condensed rows to the rounding of their offsets: with B₁ = 3.7e78
+/// and u₋₁ = −4 the offset of x₁'s rows is 1.5e79, and a plan with x₁ = −5 against x₁ ≥ 0 met
+/// them. O(N (nx + nu)), no allocation.
+template <typename Scalar>
+bool delta_u_plan_meets_boxes(const DeltaUMpcData<Scalar>& p, ConstMatrixMap<Scalar> states,
+                              ConstMatrixMap<Scalar> inputs, ConstVectorMap<Scalar> u_prev) {
+  using std::abs;
+  const Scalar tol = std::sqrt(std::numeric_limits<Scalar>::epsilon());
+  const auto outside = [&](Scalar value, Scalar lo, Scalar hi, Scalar scale) {
+    const auto beyond = [&](Scalar miss, Scalar bound) {
+      return miss > tol * (scale + (std::isfinite(bound) ? abs(bound) : Scalar(0)));
+    };
+    return beyond(value - hi, hi) || beyond(lo - value, lo);
+  };
+  const Scalar state_scale = Scalar(1) + states.cwiseAbs().maxCoeff();
+  const Scalar input_scale =
+      Scalar(1) + std::max(inputs.cwiseAbs().maxCoeff(), u_prev.cwiseAbs().maxCoeff());
+  for (Index k = 0; k < inputs.cols(); ++k) {
+    for (Index i = 0; i < inputs.rows(); ++i)
+      if (outside(inputs(i, k), p.u_min(i), p.u_max(i), input_scale)) return false;
+    for (Index i = 0; i < states.rows(); ++i)
+      if (outside(states(i, k + 1), p.x_min(i), p.x_max(i), state_scale)) return false;
+  }
+  return true;
 }
 
 /// Condenses the problem into H, C and the views of `qp`. Allocates (it runs once, at setup).
