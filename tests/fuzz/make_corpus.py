@@ -126,6 +126,24 @@ def mpc(A, B, Q, R, Qf, u_box=(None, None), x_box=((None, None), (None, None)), 
     return out
 
 
+def delta_u_mpc(A, B, C, Qy, R, u_box=(None, None), du_box=(None, None),
+                x_box=((None, None), (None, None)), steps=((0, (0.5, 0), 0, 1),) * 4):
+    """DeltaUMpc<double, 2, 1, 1, 5> in the decoding order of fuzz_delta_u_mpc.cpp; a bound of
+    None is infinite; steps are (start mode, x, u_prev, reference), u_prev None for the plan's
+    first input, the reference a number (constant) or a list of 5 (one per stage)."""
+    out = matrix(A) + matrix(B) + matrix(C) + bytes([0]) + matrix(Qy) + bytes([0]) + matrix(R)
+    out += bounds([u_box[0]]) + bounds([u_box[1]]) + bounds([du_box[0]]) + bounds([du_box[1]])
+    for lo, hi in x_box:
+        out += bounds([lo]) + bounds([hi])
+    for start, x, u_prev, r in steps:
+        out += bytes([start]) + scalar(x[0]) + scalar(x[1]) + bounds([u_prev])
+        if isinstance(r, (list, tuple)):
+            out += bytes([1]) + b''.join(scalar(v) for v in r)
+        else:
+            out += bytes([0]) + scalar(r)
+    return out
+
+
 def ilqr(Q=((1, 0), (0, 0.125)), R=((0.125,),), Qf=((8, 0), (0, 1)), goal=(3.125, 0), hold=0,
          x0=(0, 0), second_order=False, state_regularization=False, bounds_=None, guess=0):
     """An Ilqr pendulum problem in the decoding order of fuzz_ilqr.cpp."""
@@ -525,6 +543,31 @@ CORPUS = {
             zu=[None, 1.7976931348623157e+308, None]),
         'overflow_false_infeasibility': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0],
                                            zl=[-0.3125], zu=[BIG]),
+    },
+    'delta_u_mpc': {
+        # A double integrator tracking y = x₁ → 1 with |u| ≤ 1 and |δu| ≤ 0.25, the policy's
+        # last input fed back, then a per-stage ramp and a fuzzed last input.
+        'double_integrator_tracking': delta_u_mpc(
+            [[1, 0.125], [0, 1]], [[0], [0.125]], [[1, 0]], [[1]], [[0.125]], u_box=(-1, 1),
+            du_box=(-0.25, 0.25), x_box=((-3, 3), (-1, 1)),
+            steps=((0, (0, 0), 0, 1), (1, (0, 0.125), None, 1), (2, (0.125, 0.25), None, 1),
+                   (2, (0.25, 0.25), 0.5, [0.25, 0.5, 0.75, 1, 1]))),
+        # A state box that binds: the velocity may not pass 0.25 on the way to y = 2.
+        'state_box_binds': delta_u_mpc(
+            [[1, 0.25], [0, 1]], [[0.03125], [0.25]], [[1, 0]], [[2]], [[0.25]],
+            u_box=(-2, 2), x_box=((None, None), (-0.25, 0.25)),
+            steps=((0, (0, 0), 0, 2), (2, (0.0625, 0.25), None, 2), (1, (0.125, 0.25), None, 2),
+                   (0, (3.5, 0.25), None, 2))),
+        # Finding: B₁ = 3.7e78 and u₋₁ = −4 put offsets of 1.5e79 into the rows of x₁ ≥ 5e-119;
+        # the QP met them with x₁ = −5 … −9 (Ok). Now NumericalFailure, u₋₁ held.
+        'state_bound_lost_in_offsets': delta_u_mpc(
+            [[1, 0.25], [0, 1]], [[3.6619265544684577e78], [0]], [[0, -4]], [[0]], [[2]],
+            x_box=((4.9569236387383092e-119, 0.25), (None, -3.875)),
+            steps=((0, (-4, -4), -4, -4),) * 4),
+        # Infeasible: the input box [1, 2] against an increment box that cannot reach it from 0.
+        'increments_cannot_reach_the_input_box': delta_u_mpc(
+            [[0.5, 0], [0, 0.5]], [[1], [0]], [[1, 0]], [[1]], [[1]], u_box=(1, 2),
+            du_box=(-0.0625, 0.0625), steps=((0, (1, 0), 0, 1),) * 4),
     },
     'mpc': {
         'double_integrator_boxes': mpc([[1, 0.125], [0, 1]], [[0], [0.125]], [[1, 0], [0, 1]],
