@@ -202,6 +202,28 @@ TEST_CASE("a delta-u plan that breaks a box beyond the QP's rounding is not Ok (
     CHECK(mpc.plan().fallback);
     CHECK(mpc.plan().u0()(0) == -4.0);  // u₋₁ held
   }
+  // A last input of 3.8e19 against |u| ≤ 2 puts offsets of 3.8e19 into the input rows: the QP
+  // met them with u₁ = −1170 (reported Ok).
+  Mpc::Problem q;
+  q.A << 1, 0.25, 0, 1;
+  q.B << 0.5625, 2.875;
+  q.C << -4, -4;
+  q.Qy << 4;
+  q.R << 3.7758188115060056e19;
+  q.u_min << -2;
+  q.u_max << 2;
+  q.x_min << -inf, -0.25;
+  q.x_max << inf, 0.25;
+  REQUIRE(mpc.setup(q).ok());
+  mpc.set_start(ctrl::MpcStart::Cold);
+  const Eigen::Matrix<double, 1, 1> huge_prev(3.7758188115060056e19), r2(-2.0);
+  const ctrl::Outcome second = mpc.solve(Vector2d(-4, -4), huge_prev, r2);
+  if (second.ok()) {
+    CHECK(mpc.plan().inputs.cwiseAbs().maxCoeff() <= 2 + 1e-6);
+  } else {
+    CHECK(second.status() == Status::NumericalFailure);
+    CHECK(mpc.plan().fallback);
+  }
 }
 
 TEST_CASE("a delta-u step allocates nothing") {

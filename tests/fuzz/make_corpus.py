@@ -564,6 +564,12 @@ CORPUS = {
             [[1, 0.25], [0, 1]], [[3.6619265544684577e78], [0]], [[0, -4]], [[0]], [[2]],
             x_box=((4.9569236387383092e-119, 0.25), (None, -3.875)),
             steps=((0, (-4, -4), -4, -4),) * 4),
+        # Finding: u₋₁ = 3.8e19 against |u| ≤ 2 puts offsets of 3.8e19 into the input rows; the
+        # QP met them with u₁ = −1170 (Ok). Now NumericalFailure, u₋₁ held.
+        'input_bound_lost_in_offsets': delta_u_mpc(
+            [[1, 0.25], [0, 1]], [[0.5625], [2.875]], [[-4, -4]], [[4]], [[3.7758188115060056e19]],
+            u_box=(-2, 2), x_box=((None, None), (-0.25, 0.25)),
+            steps=((0, (-4, -4), 3.7758188115060056e19, -2),) * 4),
         # Infeasible: the input box [1, 2] against an increment box that cannot reach it from 0.
         'increments_cannot_reach_the_input_box': delta_u_mpc(
             [[0.5, 0], [0, 0.5]], [[1], [0]], [[1, 0]], [[1]], [[1]], u_box=(1, 2),

@@ -297,14 +297,13 @@ class DeltaUMpc {
                        "the predicted states or the cost overflow", qp_.iterations());
     }
     // The QP's rows carry rounding of ε (‖C‖ ‖δU‖ + ‖O_x‖ ‖x‖ + ‖O_u‖ ‖u₋₁‖); only where that
-    // can exceed √ε of the plan's size is the plan checked against its boxes.
-    const Scalar size = std::max(x.cwiseAbs().maxCoeff(), u_prev.cwiseAbs().maxCoeff());
-    if (row_scale_ * qp_.z().cwiseAbs().maxCoeff() + state_offset_scale_ * x.cwiseAbs().maxCoeff() +
+    // can exceed √ε of the measured state is the plan checked against its boxes.
+    const Scalar x_size = x.cwiseAbs().maxCoeff();
+    if (row_scale_ * qp_.z().cwiseAbs().maxCoeff() + state_offset_scale_ * x_size +
                 input_offset_scale_ * u_prev.cwiseAbs().maxCoeff() >
-            (Scalar(1) + size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
+            (Scalar(1) + x_size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
         !detail::delta_u_plan_meets_boxes<Scalar>(data_of(problem_), const_view(plan_.states),
-                                                  const_view(plan_.inputs),
-                                                  const_vector_view(u_prev))) {
+                                                  const_view(plan_.inputs))) {
       has_plan_ = false;
       return fall_back(&x, &u_prev, &reference, Status::NumericalFailure,
                        "the plan breaks a box beyond the QP's rounding", qp_.iterations());

@@ -122,15 +122,15 @@ void condense_delta_u_cost(const DeltaUMpcShape& shape, const DeltaUMpcData<Scal
                        writable_strided_view(qp.g_u));
 }
 
-/// Whether a plan meets its boxes where the user sees them: the inputs u_0 … u_{N−1} (running
-/// sums from u₋₁) within [u_min, u_max] to √ε of 1 + |bound| + the largest of |u_k| and |u₋₁|,
-/// and the predicted states x_1 … x_N within [x_min, x_max] to √ε of 1 + |bound| + the largest
-/// state. The QP meets its condensed rows to the rounding of their offsets: with B₁ = 3.7e78
-/// and u₋₁ = −4 the offset of x₁'s rows is 1.5e79, and a plan with x₁ = −5 against x₁ ≥ 0 met
-/// them. O(N (nx + nu)), no allocation.
+/// Whether a plan meets its boxes where the user sees them: the inputs u_0 … u_{N−1} within
+/// [u_min, u_max] to √ε of 1 + |bound| + the largest input, and the predicted states
+/// x_1 … x_N within [x_min, x_max] to √ε of 1 + |bound| + the largest state. The QP meets its
+/// condensed rows only to the rounding of their offsets: with B₁ = 3.7e78 and u₋₁ = −4 the
+/// offset of x₁'s rows is 1.5e79, and a plan with x₁ = −5 against x₁ ≥ 0 met them; with
+/// u₋₁ = 3.8e19 and |u| ≤ 2, one with u₁ = −1170. O(N (nx + nu)), no allocation.
 template <typename Scalar>
 bool delta_u_plan_meets_boxes(const DeltaUMpcData<Scalar>& p, ConstMatrixMap<Scalar> states,
-                              ConstMatrixMap<Scalar> inputs, ConstVectorMap<Scalar> u_prev) {
+                              ConstMatrixMap<Scalar> inputs) {
   using std::abs;
   const Scalar tol = std::sqrt(std::numeric_limits<Scalar>::epsilon());
   const auto outside = [&](Scalar value, Scalar lo, Scalar hi, Scalar scale) {
@@ -140,8 +140,7 @@ bool delta_u_plan_meets_boxes(const DeltaUMpcData<Scalar>& p, ConstMatrixMap<Sca
     return beyond(value - hi, hi) || beyond(lo - value, lo);
   };
   const Scalar state_scale = Scalar(1) + states.cwiseAbs().maxCoeff();
-  const Scalar input_scale =
-      Scalar(1) + std::max(inputs.cwiseAbs().maxCoeff(), u_prev.cwiseAbs().maxCoeff());
+  const Scalar input_scale = Scalar(1) + inputs.cwiseAbs().maxCoeff();
   for (Index k = 0; k < inputs.cols(); ++k) {
     for (Index i = 0; i < inputs.rows(); ++i)
       if (outside(inputs(i, k), p.u_min(i), p.u_max(i), input_scale)) return false;
