@@ -151,10 +151,12 @@ class DeltaUMpc {
   /// the references r_1 … r_N (an Ny × N matrix, one column per stage) or the constant
   /// reference r_k = r (an Ny-vector); any Eigen expressions. Updates `plan()`. Statuses: `Ok`;
   /// `Infeasible`, `MaxIterations`, `TimeLimit`, `NumericalFailure` from the QP, or when the
-  /// predicted states or the cost overflow; `InvalidInput` when setup has not succeeded, a size
-  /// is wrong or x, u_prev or the reference is not finite. On failure `plan()` is the fall-back
-  /// (`plan().fallback`): the previous plan shifted by one stage, or before any plan (and after
-  /// an overflow) u_prev held at every stage, re-predicted from x.
+  /// predicted states or the cost overflow, or when the plan breaks a box beyond the QP's
+  /// rounding (offsets O_x x + O_u u_prev far larger than the bounds); `InvalidInput` when setup
+  /// has not succeeded, a size is wrong or x, u_prev or the reference is not finite. On failure
+  /// `plan()` is the fall-back (`plan().fallback`): the previous plan shifted by one stage, or
+  /// before any plan (and after an overflow or a broken box) u_prev held at every stage,
+  /// re-predicted from x.
   template <class DX, class DU, class DR>
   Outcome solve(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u_prev,
                 const Eigen::MatrixBase<DR>& reference) {
