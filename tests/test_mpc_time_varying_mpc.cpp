@@ -259,3 +259,42 @@ TEST_CASE("time-varying MPC failures") {
   REQUIRE(set(3, Matrix2d::Identity(), Matrix2d::Identity(), 1).empty());
   CHECK(mpc.solve(Vector2d(1, 0)).ok());
 }
+
+TEST_CASE("a prediction that breaks a hard constraint beyond the QP's rounding fails (fuzz)") {
+  // The last stage has A₂₂ = 2.4e77: the rows of x_N need x_{N−1,2} to 78 digits, and the QP met
+  // them with a plan whose x_{N,2} is 1.3e61 against |x₂| ≤ 1 (reported Ok).
+  DynamicTv::Problem p(2, 1, 4);
+  p.u_min << -1;
+  p.u_max << 1;
+  p.x_min << -std::numeric_limits<double>::infinity(), -1;
+  p.x_max << std::numeric_limits<double>::infinity(), 1;
+  p.terminal_radius = 2;
+  DynamicTv mpc;
+  REQUIRE(mpc.setup(p).ok());
+  Matrix2d A, Q;
+  A << 1, 0.125, 0, 1;
+  Q << 1, 0, 0, 0.25;
+  for (int k = 0; k < 3; ++k)
+    REQUIRE(mpc.set_stage(k, A, Vector2d(0, 0.125), Vector2d(0, 0.0625 * k), Q, Input(0.125),
+                          Vector2d::Zero(), Input(0))
+                .ok());
+  Matrix2d last_A, last_Q;
+  last_A << 0, -4, 0.0625, 2.3521687147705287e77;
+  last_Q << -4, -4, -4, 0;
+  REQUIRE(mpc.set_stage(3, last_A, Vector2d::Zero(), Vector2d(1, 0), last_Q, Input(1),
+                        Vector2d(0, -3.9375), Input(1))
+              .ok());
+  Matrix2d Qf = Matrix2d::Zero();
+  Qf(0, 0) = 0.125;  // no weight on x_{N,2}, so the Hessian stays well conditioned
+  REQUIRE(mpc.set_terminal(Qf, Vector2d(1, 0)).ok());
+  mpc.set_start(ctrl::MpcStart::Cold);
+  const ctrl::Outcome out = mpc.solve(Vector2d(1, 0));
+  if (out.ok()) {
+    CHECK(mpc.plan().states.row(1).cwiseAbs().maxCoeff() <= 1 + 1e-6);
+  } else {
+    CHECK(out.status() == Status::NumericalFailure);
+    CHECK(std::string(out.message()) ==
+          "the predicted states break a hard constraint beyond the QP's rounding");
+    CHECK(mpc.plan().fallback);
+  }
+}

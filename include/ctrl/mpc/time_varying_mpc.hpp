@@ -195,10 +195,10 @@ class TimeVaryingMpc {
   /// `plan()`. Statuses: `Ok`; `NotConvex` when the condensed Hessian is not positive definite
   /// (an R_k not positive definite, a Q_k indefinite); `Infeasible`, `MaxIterations`,
   /// `TimeLimit`, `NumericalFailure` from the QP, or when the predicted states or the cost
-  /// overflow; `InvalidInput` when setup is missing or x is not finite or of another size. On
-  /// failure `plan()` is the fall-back (`plan().fallback`): the previous plan shifted by one
-  /// stage, or before any plan the reference inputs clamped to the input box, re-predicted
-  /// from x with the current stages.
+  /// overflow or break a hard constraint beyond the QP's rounding; `InvalidInput` when setup is
+  /// missing or x is not finite or of another size. On failure `plan()` is the fall-back
+  /// (`plan().fallback`): the previous plan shifted by one stage, or before any plan the reference
+  /// inputs clamped to the input box, re-predicted from x with the current stages.
   template <class DX>
   Outcome solve(const Eigen::MatrixBase<DX>& x) {
     static_assert(DX::SizeAtCompileTime == Dynamic || Nx == Dynamic || DX::SizeAtCompileTime == Nx,
@@ -245,20 +245,22 @@ class TimeVaryingMpc {
     dx_.resize(nx), qx_.resize(nx), du_.resize(nu), ru_.resize(nu);
   }
 
+  detail::TimeVaryingBounds<Scalar> bounds() const {
+    return {const_vector_view(problem_.u_min), const_vector_view(problem_.u_max),
+            const_vector_view(problem_.x_min), const_vector_view(problem_.x_max),
+            problem_.terminal_radius};
+  }
+
   void condense() {
     const detail::TimeVaryingStages<Scalar> stages{
         const_view(A_), const_view(B_),  const_view(c_),     const_view(Q_),
         const_view(R_), const_view(Qf_), const_view(x_ref_), const_view(u_ref_)};
-    const detail::TimeVaryingBounds<Scalar> bounds{
-        const_vector_view(problem_.u_min), const_vector_view(problem_.u_max),
-        const_vector_view(problem_.x_min), const_vector_view(problem_.x_max),
-        problem_.terminal_radius};
     detail::TimeVaryingQp<Scalar> qp{
         dynamic_view(H_),         dynamic_view(C_),        dynamic_vector_view(g_),
         dynamic_vector_view(l_),  dynamic_vector_view(u_), dynamic_vector_view(zl_),
         dynamic_vector_view(zu_), dynamic_view(gamma_),    dynamic_view(weighted_),
         dynamic_view(free_),      dynamic_view(work_)};
-    detail::condense_time_varying_mpc<Scalar>(stages, bounds, const_vector_view(x_), qp);
+    detail::condense_time_varying_mpc<Scalar>(stages, bounds(), const_vector_view(x_), qp);
   }
 
   Outcome solve_state() {
@@ -283,6 +285,20 @@ class TimeVaryingMpc {
     if (!all_finite(plan_.states, plan_.cost)) {
       has_plan_ = false;
       return fall_back(true, Status::NumericalFailure, "the predicted states or the cost overflow",
+                       qp_.iterations());
+    }
+    // The QP's rows carry rounding of ε (‖C‖ ‖U‖ + ‖F‖), F the free response; only where that
+    // can exceed √ε of the measured state is the prediction checked against the hard
+    // constraints.
+    const Scalar x_size = x_.cwiseAbs().maxCoeff();
+    if (C_.cwiseAbs().rowwise().sum().maxCoeff() * qp_.z().cwiseAbs().maxCoeff() +
+                free_.cwiseAbs().maxCoeff() >
+            (Scalar(1) + x_size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
+        !detail::time_varying_plan_meets_state_constraints<Scalar>(
+            bounds(), const_view(plan_.states), const_view(x_ref_))) {
+      has_plan_ = false;
+      return fall_back(true, Status::NumericalFailure,
+                       "the predicted states break a hard constraint beyond the QP's rounding",
                        qp_.iterations());
     }
     plan_.iterations = qp_.iterations();

@@ -7,6 +7,7 @@
 /// with time-varying matrices and an affine term).
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "ctrl/core/types.hpp"
@@ -119,6 +120,30 @@ void condense_time_varying_mpc(const TimeVaryingStages<Scalar>& s,
     qp.zl.segment(k * nu, nu) = b.u_min;
     qp.zu.segment(k * nu, nu) = b.u_max;
   }
+}
+
+/// Whether a plan's predicted states meet the state box of x_1 … x_N and the terminal box
+/// ‖x_N − x_ref,N‖∞ ≤ r_N, each to √ε of 1 + |bound| + the largest state. The QP meets its
+/// condensed rows only to the rounding of their terms: with A₂₂ = 2.4e77 in the last stage the
+/// rows of x_N need x_{N−1,2} to 78 digits, and a plan with x_{N,2} = 1.3e61 against |x₂| ≤ 1 met
+/// them. O(N nx), no allocation.
+template <typename Scalar>
+bool time_varying_plan_meets_state_constraints(const TimeVaryingBounds<Scalar>& b,
+                                               ConstMatrixMap<Scalar> states,
+                                               ConstMatrixMap<Scalar> x_ref) {
+  using std::abs;
+  const Scalar tol = std::sqrt(std::numeric_limits<Scalar>::epsilon());
+  const Scalar scale = Scalar(1) + states.cwiseAbs().maxCoeff();
+  const auto above = [&](Scalar value, Scalar bound) {
+    return value - bound > tol * (scale + (std::isfinite(bound) ? abs(bound) : Scalar(0)));
+  };
+  const Index nx = states.rows(), N = states.cols() - 1;
+  for (Index k = 1; k <= N; ++k)
+    for (Index i = 0; i < nx; ++i)
+      if (above(states(i, k), b.x_max(i)) || above(-states(i, k), -b.x_min(i))) return false;
+  for (Index i = 0; i < nx; ++i)
+    if (above(abs(states(i, N) - x_ref(i, N)), b.terminal_radius)) return false;
+  return true;
 }
 
 }  // namespace ctrl::detail
