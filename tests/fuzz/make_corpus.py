@@ -144,6 +144,31 @@ def delta_u_mpc(A, B, C, Qy, R, u_box=(None, None), du_box=(None, None),
     return out
 
 
+def time_varying_mpc(u_box=(None, None), x_box=((None, None), (None, None)),
+                     terminal_radius=None, stages=(), terminal=((1, 0), (0, 1)), x_ref_N=(0, 0),
+                     steps=((0, (0.5, 0), False, None),) * 3):
+    """TimeVaryingMpc<double, 2, 1, 4> in the decoding order of fuzz_time_varying_mpc.cpp; a bound
+    of None is infinite. stages: 4 tuples (A, B, c, Q, R, x_ref, u_ref), weights raw; steps:
+    (start mode, x, shift, new last stage or None for one that the controller rejects)."""
+    def stage(s):
+        A, B, c, Q, R, x_ref, u_ref = s
+        column = lambda v: matrix([[e] for e in v])
+        return (matrix(A) + column(B) + column(c) + bytes([0]) + matrix(Q) + bytes([0]) +
+                scalar(R) + column(x_ref) + scalar(u_ref))
+    rejected = (((1, 0), (0, 1)), (0, 0), (0, 0), ((1, 0), (0, 1)), math.nan, (0, 0), 0)
+    out = bounds([u_box[0]]) + bounds([u_box[1]])
+    for lo, hi in x_box:
+        out += bounds([lo]) + bounds([hi])
+    out += bounds([terminal_radius])
+    for s in stages:
+        out += stage(s)
+    out += bytes([0]) + matrix(terminal) + matrix([[v] for v in x_ref_N])
+    for start, x, shift, last in steps:
+        out += bytes([start]) + scalar(x[0]) + scalar(x[1]) + bytes([1 if shift else 0])
+        out += stage(last if last is not None else rejected)
+    return out
+
+
 def ilqr(Q=((1, 0), (0, 0.125)), R=((0.125,),), Qf=((8, 0), (0, 1)), goal=(3.125, 0), hold=0,
          x0=(0, 0), second_order=False, state_regularization=False, bounds_=None, guess=0):
     """An Ilqr pendulum problem in the decoding order of fuzz_ilqr.cpp."""
@@ -574,6 +599,37 @@ CORPUS = {
         'increments_cannot_reach_the_input_box': delta_u_mpc(
             [[0.5, 0], [0, 0.5]], [[1], [0]], [[1, 0]], [[1]], [[1]], u_box=(1, 2),
             du_box=(-0.0625, 0.0625), steps=((0, (1, 0), 0, 1),) * 4),
+    },
+    'time_varying_mpc': {
+        # A double integrator whose stages slow down along the horizon, with an affine drift,
+        # |u| ≤ 1, |x₂| ≤ 1 and a terminal box; the horizon is shifted and refilled.
+        'double_integrator_stages': time_varying_mpc(
+            u_box=(-1, 1), x_box=((None, None), (-1, 1)), terminal_radius=2,
+            stages=[(((1, 0.125), (0, 1)), (0, 0.125), (0, 0.0625 * k), ((1, 0), (0, 0.25)),
+                     0.125, (0, 0), 0) for k in range(4)],
+            steps=((0, (1, 0), True, (((1, 0.0625), (0, 1)), (0, 0.0625), (0, 0),
+                                      ((1, 0), (0, 1)), 0.25, (0.5, 0), 0)),
+                   (2, (0.875, -0.125), True, None), (1, (0.75, -0.25), False, None))),
+        # A reference trajectory to follow with a per-stage input reference.
+        'tracking_references': time_varying_mpc(
+            u_box=(-2, 2), stages=[(((1, 0.25), (0, 1)), (0.03125, 0.25), (0, 0), ((1, 0), (0, 1)),
+                                     0.0625, (0.25 * k, 0.25), 0.5) for k in range(4)],
+            x_ref_N=(1, 0.25), steps=((0, (0, 0), True, None),) * 3),
+        # Finding: A₂₂ = 2.4e77 in the last stage; the QP met the rows of x_N with a plan whose
+        # x_{N,2} was 1.3e61 against |x₂| ≤ 1 (Ok). Now NumericalFailure.
+        'last_stage_amplifies_rounding': time_varying_mpc(
+            u_box=(-1, 1), x_box=((None, None), (-1, 1)), terminal_radius=2,
+            stages=[(((1, 0.125), (0, 1)), (0, 0.125), (0, 0.0625 * k), ((1, 0), (0, 0.25)),
+                     0.125, (0, 0), 0) for k in range(3)] +
+                   [(((0, -4), (0.0625, 2.3521687147705287e77)), (0, 0), (1, 0),
+                     ((-4, -4), (-4, 0)), 1, (0, -3.9375), 1)],
+            terminal=((0.125, 0), (0, 0)), x_ref_N=(1, 0), steps=((0, (1, 0), False, None),) * 3),
+        # Infeasible: the state box cannot be reached from x₁ = 3 with |u| ≤ 0.125.
+        'infeasible_state_box': time_varying_mpc(
+            u_box=(-0.125, 0.125), x_box=((-1, 1), (-1, 1)),
+            stages=[(((1, 0.125), (0, 1)), (0, 0.125), (0, 0), ((1, 0), (0, 1)), 1, (0, 0), 0)
+                    for k in range(4)],
+            steps=((0, (3, 0), False, None),) * 3),
     },
     'mpc': {
         'double_integrator_boxes': mpc([[1, 0.125], [0, 1]], [[0], [0.125]], [[1, 0], [0, 1]],

@@ -29,7 +29,8 @@ fi
 # Inputs per target in --ci mode: about 30 s of each target on this project's 2-core CI machine
 # (the solvers' targets run 300 to 13,000 inputs a second under the sanitizers, PID 80,000).
 declare -A ci_runs=([fuzz_are]=40000 [fuzz_delta_u_mpc]=30000 [fuzz_dp]=60000 [fuzz_ilqr]=6000
-  [fuzz_model]=200000 [fuzz_mpc]=30000 [fuzz_pid]=1000000 [fuzz_qp]=40000)
+  [fuzz_model]=200000 [fuzz_mpc]=30000 [fuzz_pid]=1000000 [fuzz_qp]=40000
+  [fuzz_time_varying_mpc]=30000)
 status=0
 for binary in "$build"/fuzz_*; do
   [ -x "$binary" ] || continue
