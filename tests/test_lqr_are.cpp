@@ -536,6 +536,44 @@ TEST_CASE("weights whose symmetric part overflows are invalid input", "[are]") {
   CHECK(ctrl::care(zeros(2), eye(2), R, eye(2)).status() == Status::InvalidInput);
 }
 
+TEST_CASE("a closed loop certified only near the boundary is checked by PBH (fuzz finding)",
+          "[are]") {
+  // A has an eigenvalue at +7.4e-82 whose left eigenvector w has |wᵀB| = 2.3e-74 |w||B| (80-digit
+  // arithmetic): no gain stabilizes it. The rounding of BK (entries of 1) moved that pole of
+  // A − BK to −9.4e-14, which the certificate's margin of 64ε passed, and care returned Ok.
+  const double e = 1e-8;
+  const MatrixXd A = mat(5, 5,
+                         {1,
+                          1,
+                          e,
+                          e,
+                          e,
+                          -6.2500000000000005e-17,
+                          -1.9656826079092812e-236,
+                          e,
+                          e,
+                          e,
+                          2.0292975981719921,
+                          e,
+                          e,
+                          e,
+                          e,
+                          1,
+                          e,
+                          e,
+                          e,
+                          e,
+                          -4,
+                          e,
+                          e,
+                          e,
+                          -0.75});
+  MatrixXd Q = MatrixXd::Constant(5, 5, 5.0000000000000004e-16);
+  Q.diagonal().setConstant(0.0010000000000005001);
+  const auto r = ctrl::care(A, MatrixXd::Constant(5, 1, e), Q, scalar(1));
+  CHECK(r.status() == Status::NotStabilizable);
+}
+
 TEST_CASE("the iteration cap reports MaxIterations with the last iterate", "[are]") {
   ctrl::AreOptions<double> capped;
   capped.max_iterations = 1;

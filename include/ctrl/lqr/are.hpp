@@ -22,7 +22,10 @@
 ///
 /// Final checks, always run (are_solver.hpp): P is symmetric by construction; the closed loop is
 /// stable, certified by ρ(M) ≤ ‖M^(2^j)‖^(1/2^j) < 1 for M = A − BK (discrete) or its Cayley
-/// transform (continuous); and the residual is small relative to its terms.
+/// transform (continuous); and the residual is small relative to its terms. A closed loop
+/// certified with `stability_margin` but not with √ε (a pole that close to the boundary may be
+/// placed there by rounding) gets the PBH stabilizability test when the preconditions are
+/// checked.
 
 #include <Eigen/Core>
 

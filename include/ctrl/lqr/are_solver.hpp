@@ -141,15 +141,19 @@ class AreSolver {
     bool predicted = false;
     if (const int steps = sda_iterate(s_, max_steps_, options_.tolerance, &predicted); steps < 0)
       return diagnose(stopped(steps));
-    Out out = finish(s_.H);
+    bool marginal = false;
+    Out out = finish(s_.H, marginal);
     if (!out.ok() && predicted) {
       // The predicted stop may have come before slow modes took over; continue the iteration
       // from where it stopped under the plain rule.
       if (const int steps = sda_iterate(s_, max_steps_, options_.tolerance); steps < 0)
         return diagnose(stopped(steps));
-      out = finish(s_.H);
+      out = finish(s_.H, marginal);
     }
-    return out.ok() ? out : diagnose(out);
+    // A closed loop certified only near the boundary may owe its margin to rounding: a mode of
+    // A at +7e-82 that B reaches only to 2e-74 of its norm, certified at −9.4e-14 in A − BK,
+    // where the rounding of BK moved it. Then the PBH test decides, as after a failure.
+    return out.ok() && !marginal ? out : diagnose(out);
   }
 
  private:
@@ -180,13 +184,14 @@ class AreSolver {
         workspace(), complex_workspace());
   }
 
-  // A failed solve of checked data with Q̄ > 0: the PBH test says whether (A, B) was the cause.
-  Out diagnose(Out failed) {
-    if (!q_definite_) return failed;
+  // A failed (or marginally certified) solve of checked data with Q̄ > 0: the PBH test says
+  // whether (A, B) was the cause; otherwise the result stands.
+  Out diagnose(Out result) {
+    if (!q_definite_) return result;
     const Outcome stabilizable =
         are_pbh<domain, Scalar>(const_view(d_.A), const_view(B_), nullptr, S_ != nullptr,
                                 options_.check_tolerance, workspace(), complex_workspace());
-    return stabilizable.ok() ? failed : fail(stabilizable.status(), stabilizable.message());
+    return stabilizable.ok() ? result : fail(stabilizable.status(), stabilizable.message());
   }
 
   Workspace<Scalar> workspace() { return real_buffer_.workspace(); }
@@ -215,7 +220,10 @@ class AreSolver {
   }
 
   // Final checks of P: closed loop certified stable and residual small; P is refined first.
-  Out finish(Square P) const {
+  // `marginal`: the closed loop of the user's gain is certified with the margin of the options
+  // but not with √ε.
+  Out finish(Square P, bool& marginal) const {
+    marginal = false;
     Square closed(n_, n_), residual(n_, n_);
     Scalar terms = Scalar(0), rounding = Scalar(0);
     bool stable = false;
@@ -241,9 +249,9 @@ class AreSolver {
         terms = care_residual(d_, P, residual, closed, true);
         rounding = Scalar(0);
       }
-      stable = hurwitz_by_cayley(closed);
+      stable = hurwitz_by_cayley(closed, options_.stability_margin);
     }
-    if (stable) stable = stable_with_user_gain(P);
+    if (stable) stable = stable_with_user_gain(P, marginal);
     if (!stable)
       return Out(Status::NumericalFailure, "the solution does not stabilize the closed loop", P);
     // Terms that overflow (P₂₂ = 3.2e304 next to A₂₂ = −4) bound nothing: ∞ ≤ ε^⅓ · ∞.
@@ -262,7 +270,8 @@ class AreSolver {
   // pair nearly uncontrollable at 0 certified a pole that is +3.7e-4 in A − BK. The gain the
   // user applies, K = (R + BᵀPB)⁻¹(BᵀPA + Sᵀ) (eq. 3.26) or K = R⁻¹(BᵀP + Sᵀ), gives A − BK
   // itself; it must be certified too.
-  bool stable_with_user_gain(const Square& P) const {
+  // `marginal` as in `finish`.
+  bool stable_with_user_gain(const Square& P, bool& marginal) const {
     Matrix<Scalar, Nx, Nu> PB(n_, B_.cols());
     multiply(PB, P, B_);
     SquareMatrix<Scalar, Nu> lhs = R_;
@@ -278,37 +287,40 @@ class AreSolver {
     cholesky_solve_in_place(lhs, K);
     Square BK(n_, n_);
     multiply(BK, B_, K);
-    const auto stable = [&](Scalar scale) {
+    const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+    const auto stable = [&](Scalar scale, Scalar margin) {
       const Square closed = A_ - scale * BK;
       if constexpr (continuous)
-        return hurwitz_by_cayley(closed);
+        return hurwitz_by_cayley(closed, margin);
       else
-        return certified_schur_stable(closed, options_.stability_margin);
+        return certified_schur_stable(closed, margin);
     };
-    if (!stable(Scalar(1))) return false;
+    const Scalar margin = options_.stability_margin;
+    marginal = !stable(Scalar(1), std::max(margin, std::sqrt(eps)));
+    if (marginal && !stable(Scalar(1), margin)) return false;
     // Where an entry of A − BK cancels below √ε of its terms, the verdict may rest on the last
     // digit of K: A₁₂ = 3.3125 against (BK)₁₂ with K₂ = 3.3125/3.125 needs K to 68 digits next
     // to A₂₁ = 5.4e67, and a K rounded one way certified a loop that any other rounding (and
     // the plant, which does not round) leaves unstable. Then A − (1 ± 4ε)BK must pass too.
-    const Scalar eps = std::numeric_limits<Scalar>::epsilon();
     bool cancels = false;
     for (Index j = 0; j < n_ && !cancels; ++j)
       for (Index i = 0; i < n_ && !cancels; ++i)
         cancels = std::abs(A_(i, j) - BK(i, j)) <
                   std::sqrt(eps) * (std::abs(A_(i, j)) + std::abs(BK(i, j)));
-    return !cancels || (stable(Scalar(1) + Scalar(4) * eps) && stable(Scalar(1) - Scalar(4) * eps));
+    return !cancels || (stable(Scalar(1) + Scalar(4) * eps, margin) &&
+                        stable(Scalar(1) - Scalar(4) * eps, margin));
   }
 
   // Re λ < 0 for every eigenvalue of A_c exactly when the Cayley transform
   // (γI − A_c)⁻¹(γI + A_c) = 2γ(γI − A_c)⁻¹ − I has its spectrum in the unit disc.
-  bool hurwitz_by_cayley(const Square& closed) const {
+  bool hurwitz_by_cayley(const Square& closed, Scalar margin) const {
     const Scalar shift = std::max(gamma_, norm1(closed));
     Square minus = -closed, cayley(n_, n_);
     minus.diagonal().array() += shift;
     if (!invert(minus, cayley)) return false;
     cayley *= Scalar(2) * shift;
     cayley.diagonal().array() -= Scalar(1);
-    return certified_schur_stable(cayley, options_.stability_margin);
+    return certified_schur_stable(cayley, margin);
   }
 
   const Square& A_;
