@@ -433,6 +433,18 @@ CORPUS = {
             [[7.9317814665607628e+29]]),
         'dare_nan': are(True, False, False, [[math.nan]], [[1]], [[1]], [[1]]),
         'care_denormal_r': are(False, False, False, [[1]], [[1]], [[1]], [[5e-324]]),
+        # A's eigenvalue at +7.4e-82 is reached by B only to 2.3e-74 of their norms; rounding
+        # put that pole of A − BK at −9.4e-14, inside the certificate's 64ε margin (was Ok).
+        'care_uncontrollable_mode_at_zero': are(
+            False, False, False,
+            [[1, 1, 1e-8, 1e-8, 1e-8], [-6.2500000000000005e-17, -1.9656826079092812e-236, 1e-8,
+                                         1e-8, 1e-8],
+             [2.0292975981719921, 1e-8, 1e-8, 1e-8, 1e-8], [1, 1e-8, 1e-8, 1e-8, 1e-8],
+             [-4, 1e-8, 1e-8, 1e-8, -0.75]],
+            [[1e-8]] * 5,
+            [[0.0010000000000005001 if i == j else 5.0000000000000004e-16 for j in range(5)]
+             for i in range(5)],
+            [[1]]),
         # The symmetric part of a weight of DBL_MAX, formed as (R + Rᵀ)/2, overflows.
         'care_r_largest_finite': are(False, False, False, [[-4]], [[-4]], [[0]],
                                      [[1.7976931348623157e308]]),
