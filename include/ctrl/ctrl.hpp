@@ -37,6 +37,7 @@
 #include "ctrl/linalg/stability.hpp"
 #include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/linalg/symmetric_eigenvalues.hpp"
+#include "ctrl/linalg/view_norms.hpp"
 #include "ctrl/lqr/affine_policy.hpp"
 #include "ctrl/lqr/are.hpp"
 #include "ctrl/lqr/finite_horizon.hpp"

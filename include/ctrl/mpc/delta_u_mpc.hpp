@@ -16,6 +16,7 @@
 /// costs nothing, so the closed loop tracks a constant reachable reference without offset,
 /// where a penalty on u itself would pull u towards zero and leave one.
 
+#include <cmath>
 #include <limits>
 #include <type_traits>
 
@@ -24,6 +25,7 @@
 #include "ctrl/core/storage.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/dense_map.hpp"
+#include "ctrl/linalg/view_norms.hpp"
 #include "ctrl/mpc/delta_u_mpc_qp.hpp"
 #include "ctrl/mpc/mpc_plan.hpp"
 #include "ctrl/qp/dense_qp.hpp"
@@ -138,9 +140,9 @@ class DeltaUMpc {
         {dynamic_view(g_ref_), dynamic_view(g_x_), dynamic_view(g_u_), dynamic_view(off_x_),
          dynamic_view(off_u_), dynamic_vector_view(l0_), dynamic_vector_view(u0_),
          dynamic_vector_view(zl_), dynamic_vector_view(zu_)});
-    row_scale_ = C.cwiseAbs().rowwise().sum().maxCoeff();
-    state_offset_scale_ = off_x_.cwiseAbs().rowwise().sum().maxCoeff();
-    input_offset_scale_ = off_u_.cwiseAbs().rowwise().sum().maxCoeff();
+    row_scale_ = norm_inf<Scalar>(const_view(C));
+    state_offset_scale_ = norm_inf<Scalar>(const_view(off_x_));
+    input_offset_scale_ = norm_inf<Scalar>(const_view(off_u_));
     const Outcome qp = qp_.setup(H, C);
     if (!qp.ok()) return qp;
     ready_ = true;
@@ -300,9 +302,9 @@ class DeltaUMpc {
     }
     // The QP's rows carry rounding of ε (‖C‖ ‖δU‖ + ‖O_x‖ ‖x‖ + ‖O_u‖ ‖u₋₁‖); only where that
     // can exceed √ε of the measured state is the plan checked against its boxes.
-    const Scalar x_size = x.cwiseAbs().maxCoeff();
-    if (row_scale_ * qp_.z().cwiseAbs().maxCoeff() + state_offset_scale_ * x_size +
-                input_offset_scale_ * u_prev.cwiseAbs().maxCoeff() >
+    const Scalar x_size = max_abs<Scalar>(const_view(x));
+    if (row_scale_ * max_abs<Scalar>(const_view(qp_.z())) + state_offset_scale_ * x_size +
+                input_offset_scale_ * max_abs<Scalar>(const_view(u_prev)) >
             (Scalar(1) + x_size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
         !detail::delta_u_plan_meets_boxes<Scalar>(data_of(problem_), const_view(plan_.states),
                                                   const_view(plan_.inputs))) {

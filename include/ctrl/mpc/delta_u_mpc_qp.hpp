@@ -13,6 +13,7 @@
 #include "ctrl/linalg/dense_map.hpp"
 #include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/linalg/view_norms.hpp"
 #include "ctrl/mpc/condensing.hpp"
 #include "ctrl/qp/arguments.hpp"
 
@@ -139,8 +140,8 @@ bool delta_u_plan_meets_boxes(const DeltaUMpcData<Scalar>& p, ConstMatrixMap<Sca
     };
     return beyond(value - hi, hi) || beyond(lo - value, lo);
   };
-  const Scalar state_scale = Scalar(1) + states.cwiseAbs().maxCoeff();
-  const Scalar input_scale = Scalar(1) + inputs.cwiseAbs().maxCoeff();
+  const Scalar state_scale = Scalar(1) + max_abs(states);
+  const Scalar input_scale = Scalar(1) + max_abs(inputs);
   for (Index k = 0; k < inputs.cols(); ++k) {
     for (Index i = 0; i < inputs.rows(); ++i)
       if (outside(inputs(i, k), p.u_min(i), p.u_max(i), input_scale)) return false;

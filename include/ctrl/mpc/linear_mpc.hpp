@@ -29,6 +29,7 @@
 #include "ctrl/core/storage.hpp"
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/dense_map.hpp"
+#include "ctrl/linalg/view_norms.hpp"
 #include "ctrl/mpc/linear_mpc_problem.hpp"
 #include "ctrl/mpc/linear_mpc_qp.hpp"
 #include "ctrl/mpc/mpc_plan.hpp"
@@ -94,8 +95,8 @@ class LinearMpc {
         {dynamic_view(gx_), dynamic_view(offset_), dynamic_vector_view(g0_),
          dynamic_vector_view(l0_), dynamic_vector_view(u0_), dynamic_vector_view(zl_),
          dynamic_vector_view(zu_)});
-    row_scale_ = C.size() > 0 ? C.cwiseAbs().rowwise().sum().maxCoeff() : Scalar(0);
-    offset_scale_ = offset_.size() > 0 ? offset_.cwiseAbs().rowwise().sum().maxCoeff() : Scalar(0);
+    row_scale_ = norm_inf<Scalar>(const_view(C));
+    offset_scale_ = norm_inf<Scalar>(const_view(offset_));
     const Outcome qp = qp_.setup(H, C);
     if (!qp.ok()) return qp;
     update_reference_terms();
@@ -228,8 +229,8 @@ class LinearMpc {
     }
     // The QP's rows carry rounding of ε (‖C‖ ‖z‖ + ‖O‖ ‖x‖); only where that can exceed √ε of
     // the states is the prediction checked against the hard constraints.
-    const Scalar x_size = x.cwiseAbs().maxCoeff();
-    if (row_scale_ * qp_.z().cwiseAbs().maxCoeff() + offset_scale_ * x_size >
+    const Scalar x_size = max_abs<Scalar>(const_view(x));
+    if (row_scale_ * max_abs<Scalar>(const_view(qp_.z())) + offset_scale_ * x_size >
             (Scalar(1) + x_size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
         !detail::plan_meets_state_constraints<Scalar>(
             shape_of(problem_), data_of(problem_), const_view(plan_.states),

@@ -14,6 +14,7 @@
 #include "ctrl/linalg/dense_map.hpp"
 #include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/linalg/view_norms.hpp"
 #include "ctrl/mpc/condensing.hpp"
 #include "ctrl/mpc/mpc_plan.hpp"
 #include "ctrl/qp/arguments.hpp"
@@ -261,7 +262,7 @@ bool plan_meets_state_constraints(const LinearMpcShape& shape, const LinearMpcDa
   using std::abs;
   const Index nx = shape.nx, nu = shape.nu, N = shape.horizon;
   const Scalar tol = std::sqrt(std::numeric_limits<Scalar>::epsilon());
-  const Scalar scale = Scalar(1) + states.cwiseAbs().maxCoeff();
+  const Scalar scale = Scalar(1) + max_abs(states);
   const auto above = [&](Scalar value, Scalar bound, Scalar terms) {
     return value - bound > tol * (terms + (std::isfinite(bound) ? abs(bound) : Scalar(0)));
   };

@@ -16,6 +16,7 @@
 /// `DenseQpSolver`, warm-started from the previous step's working set.
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "ctrl/core/checks.hpp"
@@ -24,6 +25,7 @@
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/dense_map.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/linalg/view_norms.hpp"
 #include "ctrl/mpc/mpc_plan.hpp"
 #include "ctrl/mpc/time_varying_mpc_qp.hpp"
 #include "ctrl/qp/arguments.hpp"
@@ -290,9 +292,9 @@ class TimeVaryingMpc {
     // The QP's rows carry rounding of ε (‖C‖ ‖U‖ + ‖F‖), F the free response; only where that
     // can exceed √ε of the measured state is the prediction checked against the hard
     // constraints.
-    const Scalar x_size = x_.cwiseAbs().maxCoeff();
-    if (C_.cwiseAbs().rowwise().sum().maxCoeff() * qp_.z().cwiseAbs().maxCoeff() +
-                free_.cwiseAbs().maxCoeff() >
+    const Scalar x_size = max_abs<Scalar>(const_view(x_));
+    if (norm_inf<Scalar>(const_view(C_)) * max_abs<Scalar>(const_view(qp_.z())) +
+                max_abs<Scalar>(const_view(free_)) >
             (Scalar(1) + x_size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
         !detail::time_varying_plan_meets_state_constraints<Scalar>(
             bounds(), const_view(plan_.states), const_view(x_ref_))) {

@@ -13,6 +13,7 @@
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/dense_map.hpp"
 #include "ctrl/linalg/products.hpp"
+#include "ctrl/linalg/view_norms.hpp"
 
 namespace ctrl::detail {
 
@@ -133,7 +134,7 @@ bool time_varying_plan_meets_state_constraints(const TimeVaryingBounds<Scalar>& 
                                                ConstMatrixMap<Scalar> x_ref) {
   using std::abs;
   const Scalar tol = std::sqrt(std::numeric_limits<Scalar>::epsilon());
-  const Scalar scale = Scalar(1) + states.cwiseAbs().maxCoeff();
+  const Scalar scale = Scalar(1) + max_abs(states);
   const auto above = [&](Scalar value, Scalar bound) {
     return value - bound > tol * (scale + (std::isfinite(bound) ? abs(bound) : Scalar(0)));
   };
