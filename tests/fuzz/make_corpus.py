@@ -445,7 +445,8 @@ CORPUS = {
             [[0.0010000000000005001 if i == j else 5.0000000000000004e-16 for j in range(5)]
              for i in range(5)],
             [[1]]),
-        # The symmetric part of a weight of DBL_MAX, formed as (R + Rᵀ)/2, overflows.
+        # The oracle's (R + Rᵀ)/2 overflowed for R = DBL_MAX (a false alarm); an off-diagonal
+        # pair beyond half of DBL_MAX makes the symmetric part overflow: InvalidInput.
         'care_r_largest_finite': are(False, False, False, [[-4]], [[-4]], [[0]],
                                      [[1.7976931348623157e308]]),
         'dare_r_off_diagonal_near_overflow': are(
