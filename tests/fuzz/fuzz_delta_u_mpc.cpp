@@ -9,20 +9,15 @@
 
 #include "ctrl/mpc/delta_u_mpc.hpp"
 #include "fuzz_input.hpp"
-#include "fuzz_stats.hpp"
+#include "fuzz_plan_checks.hpp"
 
 namespace {
+
+using ctrl_fuzz::above;
 
 constexpr const char* kTarget = "fuzz_delta_u_mpc";
 constexpr int kStages = 5;
 using Mpc = ctrl::DeltaUMpc<double, 2, 1, 1, kStages>;
-
-/// value > bound beyond rounding: relative to the bound and to the size of the terms that make
-/// up the value.
-bool above(double value, double bound, double terms) {
-  const double b = std::isfinite(bound) ? std::abs(bound) : 0.0;
-  return value > bound + 1e-6 * std::max({1.0, b, terms});
-}
 
 void check_plan(const Mpc::Problem& p, const Mpc::StateVector& x, double u_prev,
                 const Mpc::Reference& r, const Mpc::Plan& plan) {
@@ -57,10 +52,8 @@ void check_plan(const Mpc::Problem& p, const Mpc::StateVector& x, double u_prev,
     scale += 0.5 * (std::abs(p.Qy(0, 0)) * e * e + std::abs(p.R(0, 0)) * du * du);
     before = uk;
   }
-  if (std::abs(cost - plan.cost) > 1e-8 * scale)
-    ctrl_fuzz::wrong_success(kTarget, "the reported cost is not the cost of the plan");
-  ctrl_fuzz::Stats::get().measure("DeltaUMpc: |cost - reported| / scale",
-                                  std::abs(cost - plan.cost) / scale);
+  ctrl_fuzz::check_reported_cost(kTarget, "DeltaUMpc: |cost - reported| / scale", cost, scale,
+                                 plan.cost);
 }
 
 }  // namespace

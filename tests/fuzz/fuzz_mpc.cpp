@@ -8,19 +8,13 @@
 
 #include "ctrl/mpc/linear_mpc.hpp"
 #include "fuzz_input.hpp"
-#include "fuzz_stats.hpp"
+#include "fuzz_plan_checks.hpp"
 
 namespace {
 
-constexpr const char* kTarget = "fuzz_mpc";
+using ctrl_fuzz::above;
 
-/// value > bound beyond rounding: relative to the bound and to the size of the terms that
-/// make up the value (a constraint on states of size 1e78 is met to about 1e62, a row with
-/// coefficients of 1e40 to about 1e34).
-bool above(double value, double bound, double terms = 0) {
-  const double b = std::isfinite(bound) ? std::abs(bound) : 0.0;
-  return value > bound + 1e-6 * std::max({1.0, b, terms});
-}
+constexpr const char* kTarget = "fuzz_mpc";
 
 template <class Mpc>
 void check_plan(const typename Mpc::Problem& p, const typename Mpc::StateVector& x,
@@ -69,10 +63,8 @@ void check_plan(const typename Mpc::Problem& p, const typename Mpc::StateVector&
     ctrl_fuzz::wrong_success(kTarget, "the terminal state leaves the terminal set");
   cost += 0.5 * xN.dot(p.Qf * xN);
   scale += 0.5 * std::abs(xN.dot(p.Qf * xN));
-  if (std::abs(cost - plan.cost) > 1e-8 * scale)
-    ctrl_fuzz::wrong_success(kTarget, "the reported cost is not the cost of the plan");
-  ctrl_fuzz::Stats::get().measure("LinearMpc: |cost - reported| / scale",
-                                  std::abs(cost - plan.cost) / scale);
+  ctrl_fuzz::check_reported_cost(kTarget, "LinearMpc: |cost - reported| / scale", cost, scale,
+                                 plan.cost);
 }
 
 template <bool Soft>

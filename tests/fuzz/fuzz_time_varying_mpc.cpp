@@ -9,9 +9,11 @@
 
 #include "ctrl/mpc/time_varying_mpc.hpp"
 #include "fuzz_input.hpp"
-#include "fuzz_stats.hpp"
+#include "fuzz_plan_checks.hpp"
 
 namespace {
+
+using ctrl_fuzz::above;
 
 constexpr const char* kTarget = "fuzz_time_varying_mpc";
 constexpr int kStages = 4;
@@ -32,13 +34,6 @@ struct Horizon {
   Matrix2d Qf = Matrix2d::Identity();
   Vector2d x_ref_N = Vector2d::Zero();
 };
-
-/// value > bound beyond rounding: relative to the bound and to the size of the terms that make
-/// up the value.
-bool above(double value, double bound, double terms) {
-  const double b = std::isfinite(bound) ? std::abs(bound) : 0.0;
-  return value > bound + 1e-6 * std::max({1.0, b, terms});
-}
 
 void check_plan(const Mpc::Problem& p, const Horizon& h, const Vector2d& x, const Mpc::Plan& plan) {
   if (!plan.inputs.allFinite() || !plan.states.allFinite() || !std::isfinite(plan.cost))
@@ -77,10 +72,8 @@ void check_plan(const Mpc::Problem& p, const Horizon& h, const Vector2d& x, cons
     ctrl_fuzz::wrong_success(kTarget, "the terminal state leaves the terminal set");
   cost += 0.5 * dN.dot(h.Qf * dN);
   scale += 0.5 * std::abs(dN.dot(h.Qf * dN));
-  if (std::abs(cost - plan.cost) > 1e-8 * scale)
-    ctrl_fuzz::wrong_success(kTarget, "the reported cost is not the cost of the plan");
-  ctrl_fuzz::Stats::get().measure("TimeVaryingMpc: |cost - reported| / scale",
-                                  std::abs(cost - plan.cost) / scale);
+  ctrl_fuzz::check_reported_cost(kTarget, "TimeVaryingMpc: |cost - reported| / scale", cost, scale,
+                                 plan.cost);
 }
 
 /// Stage k from the input (weights raw, MᵀM, MᵀM + cI or diagonal; the 1 × 1 weight R from a
