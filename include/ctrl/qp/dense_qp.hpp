@@ -31,6 +31,7 @@
 #include "ctrl/linalg/definiteness.hpp"
 #include "ctrl/linalg/dense_map.hpp"
 #include "ctrl/linalg/symmetric.hpp"
+#include "ctrl/linalg/view_norms.hpp"
 #include "ctrl/qp/arguments.hpp"
 
 namespace ctrl {
@@ -239,8 +240,8 @@ class DenseQpSolver {
       for (Index i = 0; i < n; ++i)
         upper_(i, j) = i <= j ? factor(j, i) : Scalar(0);
     mat(c_) = C;
-    for (Index i = 0; i < m; ++i) {  // stableNorm: a row of 1e200 has norm 1e200, not +∞
-      const Scalar norm = mat(c_).row(i).stableNorm();
+    for (Index i = 0; i < m; ++i) {
+      const Scalar norm = row_norm<Scalar>(const_view(c_), i);
       row_norm_(i) = norm > Scalar(0) ? norm : Scalar(1);
     }
     reset_factorization();
@@ -771,7 +772,12 @@ class DenseQpSolver {
     // An optimal z is J v from the last compute_point, and JᵀHJ = I makes ½zᵀHz = ½‖v‖²;
     // any other iterate is measured as ½‖Lᵀz‖².
     if (status != Status::Ok)
-      vec(v_).noalias() = mat(upper_).template triangularView<Eigen::Upper>() * vec(z_);
+      for (Index i = 0; i < n_; ++i) {  // v = Lᵀz, Lᵀ the upper triangle of upper_
+        Scalar sum = Scalar(0);
+        for (Index j = i; j < n_; ++j)
+          sum += upper_(i, j) * z_(j);
+        v_(i) = sum;
+      }
     objective_ = Scalar(0.5) * vec(v_).squaredNorm() + cvec(*g_).dot(vec(z_));
     target_ = state_;
     if (status == Status::Ok && !all_finite(vec(z_), vec(y_), vec(w_), objective_))
