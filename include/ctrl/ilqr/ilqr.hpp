@@ -58,7 +58,11 @@ enum class ConvergenceTest {
   None,               ///< no test fired: the solve did not converge (see the Result's status)
   ExpectedReduction,  ///< the backward pass predicts a reduction below cost_tolerance
   CostChange,         ///< an accepted step changed the cost by less than cost_tolerance
-  ControlChange       ///< a full step changed every control by less than control_tolerance
+  ControlChange,      ///< a full step changed every control by less than control_tolerance
+  /// no step size decreased the cost at μ ≤ mu_min, and the expected reduction of a full step
+  /// is below the rounding error of J (`IlqrOptions::rounding_tolerance`): the optimum at the
+  /// scalar's precision
+  RoundingLimit
 };
 
 /// A short description of a convergence test, e.g. "cost change below tolerance". Never null.
@@ -72,6 +76,8 @@ constexpr const char* to_string(ConvergenceTest test) noexcept {
       return "cost change below tolerance";
     case ConvergenceTest::ControlChange:
       return "control change below tolerance";
+    case ConvergenceTest::RoundingLimit:
+      return "expected reduction below the rounding error of the cost";
   }
   return "unknown";
 }
@@ -89,6 +95,16 @@ struct IlqrOptions {
   /// Stop when a full step (α = 1) moves every control by less than
   /// control_tolerance · max(1, max|u|); ≥ 0.
   Scalar control_tolerance = Scalar(1e-9);
+  /// Rounding bound of the cost, relative to the scalar's epsilon ε. J and a trial J_new are
+  /// sums of N + 1 stage terms, so each carries a rounding error of up to about
+  /// (N + 1) ε max(1, |J|), and a decrease below rounding_tolerance · (N + 1) · max(1, |J|)
+  /// (default 2ε: the two errors together) cannot be measured. When the line search accepts no
+  /// step at μ ≤ mu_min and the expected reduction of a full step is below that bound, the
+  /// solve has converged at the scalar's precision (`ConvergenceTest::RoundingLimit`) instead
+  /// of raising μ. It matters for float, whose ε (1.2e-7) exceeds the default cost_tolerance;
+  /// for double the bound (2.7e-14 · max(1, |J|) at N = 60) lies below cost_tolerance, which
+  /// fires first. 0 turns the test off; finite, ≥ 0.
+  Scalar rounding_tolerance = Scalar(2) * std::numeric_limits<Scalar>::epsilon();
   Regularization regularization = Regularization::Control;  ///< where μ enters
   Scalar mu_initial = Scalar(0);  ///< μ of the first backward pass; finite, ≥ 0
   Scalar mu_min = Scalar(1e-6);   ///< smallest nonzero μ, below which μ drops to 0; > 0
@@ -302,6 +318,9 @@ class Ilqr {
       }
       if (!accepted) {
         log_.push_back(entry);
+        if (schedule_.mu <= options_.mu_min &&
+            full <= options_.rounding_tolerance * Scalar(horizon_ + 1) * scale)
+          return finish(ConvergenceTest::RoundingLimit);
         if (!schedule_.increase(options_))
           return fail(Status::NumericalFailure,
                       "no step decreased the cost up to the largest regularization");
@@ -417,6 +436,8 @@ class Ilqr {
     if (o.max_iterations < 0) return "options.max_iterations must be >= 0";
     if (!(o.cost_tolerance >= Scalar(0))) return "options.cost_tolerance must be >= 0";
     if (!(o.control_tolerance >= Scalar(0))) return "options.control_tolerance must be >= 0";
+    if (!(o.rounding_tolerance >= Scalar(0) && o.rounding_tolerance < inf))
+      return "options.rounding_tolerance must be finite and >= 0";
     if (!(o.mu_initial >= Scalar(0) && o.mu_initial < inf))
       return "options.mu_initial must be finite and >= 0";
     if (!(o.mu_min > Scalar(0))) return "options.mu_min must be > 0";
