@@ -18,7 +18,7 @@ set(EIGEN3_INCLUDE_DIR /usr/include/eigen3 CACHE PATH "Eigen 3.4's headers")
 set(CTRL_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/..")
 
 # Every object: the headers, warnings as errors, one section per function and object so that the
-# link drops what no program reaches, the call graph with stack use for embedded/report.py.
+# link drops what no program reaches, the call graph with stack use for embedded/check.py.
 add_library(ctrl_firmware_options INTERFACE)
 target_include_directories(ctrl_firmware_options SYSTEM INTERFACE "${EIGEN3_INCLUDE_DIR}")
 target_include_directories(ctrl_firmware_options INTERFACE "${CTRL_ROOT}/include"
@@ -48,7 +48,7 @@ target_link_options(ctrl_firmware_options INTERFACE
 add_library(ctrl_firmware_runtime OBJECT runtime/startup.cpp runtime/semihosting.cpp)
 target_link_libraries(ctrl_firmware_runtime PUBLIC ctrl_firmware_options)
 
-# One firmware image per controller; `extra` are sources beyond the program itself.
+# One firmware image per program: programs/<name>.cpp and the further sources given.
 function(ctrl_firmware name)
   add_executable(${name} programs/${name}.cpp ${ARGN})
   target_link_libraries(${name} PRIVATE ctrl_firmware_runtime ctrl_firmware_options)

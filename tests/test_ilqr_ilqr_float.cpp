@@ -63,6 +63,36 @@ TEST_CASE("float iLQR converges on the pendulum swing-up to the double optimum")
   CHECK(J == r->cost);
 }
 
+TEST_CASE("float iLQR and DDP, either regularization, with and without bounds") {
+  const double tolerance = 4.0 * (N + 1) * std::numeric_limits<float>::epsilon();
+  for (const bool ddp : {false, true})
+    for (const Regularization regularization : {Regularization::Control, Regularization::State})
+      for (const bool bounded : {false, true}) {
+        INFO("DDP " << ddp << ", state regularization " << (regularization == Regularization::State)
+                    << ", bounds " << bounded);
+        IlqrOptions<double> d_options;
+        IlqrOptions<float> f_options;
+        d_options.second_order = f_options.second_order = ddp;
+        d_options.regularization = f_options.regularization = regularization;
+        if (regularization == Regularization::State)
+          d_options.mu_initial = f_options.mu_initial = 1;
+        SwingUp<double> d;
+        SwingUp<float> s;
+        Ilqr<double, 2, 1> reference(N, d_options);
+        Ilqr<float, 2, 1> solver(N, f_options);
+        if (bounded) {
+          REQUIRE(reference.set_input_bounds(Vector<double, 1>(-4.0), Vector<double, 1>(4.0)).ok());
+          REQUIRE(solver.set_input_bounds(Vector<float, 1>(-4.0f), Vector<float, 1>(4.0f)).ok());
+        }
+        const auto exact = reference.solve(d.f, d.cost, d.x0);
+        REQUIRE(exact.ok());
+        const auto r = solver.solve(s.f, s.cost, s.x0);
+        INFO(r.message());
+        REQUIRE(r.ok());
+        CHECK(std::abs(static_cast<double>(r->cost) - exact->cost) <= tolerance * exact->cost);
+      }
+}
+
 TEST_CASE("With the rounding test off, float finds no decrease near the optimum") {
   SwingUp<float> s;
   IlqrOptions<float> options;

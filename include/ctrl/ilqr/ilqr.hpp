@@ -99,11 +99,11 @@ struct IlqrOptions {
   /// sums of N + 1 stage terms, so each carries a rounding error of up to about
   /// (N + 1) ε max(1, |J|), and a decrease below rounding_tolerance · (N + 1) · max(1, |J|)
   /// (default 2ε: the two errors together) cannot be measured. When the line search accepts no
-  /// step at μ ≤ mu_min and the expected reduction of a full step is below that bound, the
-  /// solve has converged at the scalar's precision (`ConvergenceTest::RoundingLimit`) instead
-  /// of raising μ. It matters for float, whose ε (1.2e-7) exceeds the default cost_tolerance;
-  /// for double the bound (2.7e-14 · max(1, |J|) at N = 60) lies below cost_tolerance, which
-  /// fires first. 0 turns the test off; finite, ≥ 0.
+  /// step and the expected reduction of a full step is below that bound, the trial costs cannot
+  /// rank the steps, and raising μ would only shorten them further: at μ ≤ mu_min the solve has
+  /// converged at the scalar's precision (`ConvergenceTest::RoundingLimit`); above mu_min μ is
+  /// lowered instead of raised, towards the unregularized step. It matters for float, whose
+  /// ε (1.2e-7) exceeds the default cost_tolerance. 0 turns the rule off; finite, ≥ 0.
   Scalar rounding_tolerance = Scalar(2) * std::numeric_limits<Scalar>::epsilon();
   Regularization regularization = Regularization::Control;  ///< where μ enters
   Scalar mu_initial = Scalar(0);  ///< μ of the first backward pass; finite, ≥ 0
@@ -318,9 +318,11 @@ class Ilqr {
       }
       if (!accepted) {
         log_.push_back(entry);
-        if (schedule_.mu <= options_.mu_min &&
-            full <= options_.rounding_tolerance * Scalar(horizon_ + 1) * scale)
-          return finish(ConvergenceTest::RoundingLimit);
+        if (full < options_.rounding_tolerance * Scalar(horizon_ + 1) * scale) {
+          if (schedule_.mu <= options_.mu_min) return finish(ConvergenceTest::RoundingLimit);
+          schedule_.decrease(options_);
+          continue;
+        }
         if (!schedule_.increase(options_))
           return fail(Status::NumericalFailure,
                       "no step decreased the cost up to the largest regularization");
