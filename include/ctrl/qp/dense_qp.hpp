@@ -268,10 +268,11 @@ class DenseQpSolver {
                                                          "zl, zu: a bound on z is NaN or crossed");
         !box.ok())
       return box;
-    // The clock is read only under a time budget (a read costs about as much as a scan).
+    // The clock is read only under a time budget (a read costs about as much as a scan); the
+    // elapsed time is compared in Scalar, so that a float program does no double arithmetic.
+    using Clock = std::chrono::steady_clock;
     const bool timed = options_.time_limit > Scalar(0);
-    const auto clock_start =
-        timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
+    const Clock::time_point clock_start = timed ? Clock::now() : Clock::time_point();
 
     if (start == QpStart::Cold) {
       reset_factorization();
@@ -381,8 +382,7 @@ class DenseQpSolver {
         if (iterations_ >= options_.max_iterations)
           return finish(Status::MaxIterations, "iteration cap reached");
         if (timed &&
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count() >
-                static_cast<double>(options_.time_limit))
+            std::chrono::duration<Scalar>(Clock::now() - clock_start).count() > options_.time_limit)
           return finish(Status::TimeLimit, "time budget spent");
         ++iterations_;
         normal_in_basis(p, p_side);  // d = Jᵀ n_p
