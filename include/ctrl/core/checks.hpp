@@ -40,6 +40,13 @@ T zero_times_sum(T x) {
   return x * T(0);
 }
 
+/// 1 when every entry of x is finite, 0 otherwise, compared in x's own scalar type.
+template <typename T>
+int finite_flag(const T& x) {
+  using Sum = decltype(zero_times_sum(x));
+  return static_cast<int>(zero_times_sum(x) == Sum(0));
+}
+
 }  // namespace detail
 
 /// True when every entry of every argument (Eigen matrices or arithmetic scalars) is finite.
@@ -50,7 +57,7 @@ T zero_times_sum(T x) {
 /// answer with a compare and an early-exit branch per entry.
 template <typename... Args>
 bool all_finite(const Args&... args) {
-  return (true & ... & (detail::zero_times_sum(args) == decltype(detail::zero_times_sum(args))(0)));
+  return (1 & ... & detail::finite_flag(args)) == 1;
 }
 
 /// Largest absolute entry of m, the scale every relative tolerance refers to; 0 for an empty
