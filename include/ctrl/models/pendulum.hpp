@@ -33,10 +33,14 @@ struct Pendulum {
   template <class T>
   Vector<T, nx> operator()(const Vector<T, nx>& x, const Vector<T, nu>& u) const {
     using std::sin;
-    const T ml2 = T(params.m * params.l * params.l);
+    // The parameters in T's plain scalar (float for float, double for double and for AutoDiff
+    // over double): a float model does no double arithmetic.
+    using Real = typename Eigen::NumTraits<T>::Literal;
+    const Real m(params.m), l(params.l), g(params.g);
+    const T ml2 = T(m * l * l);
     Vector<T, nx> dx;
     dx(0) = x(1);
-    dx(1) = T(params.g / params.l) * sin(x(0)) + u(0) / ml2;
+    dx(1) = T(g / l) * sin(x(0)) + u(0) / ml2;
     return dx;
   }
 };
