@@ -17,6 +17,7 @@
 /// `Infeasible` comes with its Farkas certificate.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -50,8 +51,12 @@ struct QpOptions {
   /// A constraint counts as violated when it misses its bound by more than primal_tolerance ·
   /// max(|bound|, min(1, terms)), distances and bounds measured along the unit row normal, and
   /// terms = Σ_j |c_ij z_j| / ‖c_i‖ the size of the terms of its value (|z_j| for a bound on
-  /// z): absolute for values of 1 or more, relative below.
-  Scalar primal_tolerance = Scalar(1e-10);
+  /// z): absolute for values of 1 or more, relative below. The default is max(1e-10, 64ε):
+  /// 1e-10 for double; for float, 64ε = 7.6e-6, since a row's value carries the rounding of a
+  /// few ε of its terms and a tolerance below that makes a row at its bound look violated
+  /// forever (the iteration cycles to `MaxIterations`).
+  Scalar primal_tolerance =
+      std::max(Scalar(1e-10), Scalar(64) * std::numeric_limits<Scalar>::epsilon());
   /// Wall-clock budget of one solve in seconds; 0 means none (status `TimeLimit` when spent).
   Scalar time_limit = Scalar(0);
   /// A constraint normal n counts as linearly dependent on the working set when its component
