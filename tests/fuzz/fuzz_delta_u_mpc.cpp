@@ -13,8 +13,6 @@
 
 namespace {
 
-using ctrl_fuzz::above;
-
 constexpr const char* kTarget = "fuzz_delta_u_mpc";
 constexpr int kStages = 5;
 using Mpc = ctrl::DeltaUMpc<double, 2, 1, 1, kStages>;
@@ -39,13 +37,13 @@ void check_plan(const Mpc::Problem& p, const Mpc::StateVector& x, double u_prev,
         1 + (p.A.cwiseAbs() * xk.cwiseAbs()).maxCoeff() + p.B.cwiseAbs().maxCoeff() * std::abs(uk);
     if ((next - plan.states.col(k + 1)).cwiseAbs().maxCoeff() > 1e-8 * model_scale)
       ctrl_fuzz::wrong_success(kTarget, "the predicted states do not follow the model");
-    if (above(uk, p.u_max(0), inputs_scale) || above(-uk, -p.u_min(0), inputs_scale))
+    if (ctrl_fuzz::outside(uk, p.u_min(0), p.u_max(0), inputs_scale))
       ctrl_fuzz::wrong_success(kTarget, "an input leaves its box");
-    if (above(du, p.du_max(0), inputs_scale) || above(-du, -p.du_min(0), inputs_scale))
+    if (ctrl_fuzz::outside(du, p.du_min(0), p.du_max(0), inputs_scale))
       ctrl_fuzz::wrong_success(kTarget, "an increment leaves its box");
     const auto xn = plan.states.col(k + 1);
     for (Eigen::Index i = 0; i < 2; ++i)
-      if (above(xn(i), p.x_max(i), states_scale) || above(-xn(i), -p.x_min(i), states_scale))
+      if (ctrl_fuzz::outside(xn(i), p.x_min(i), p.x_max(i), states_scale))
         ctrl_fuzz::wrong_success(kTarget, "a predicted state leaves its box");
     const double e = p.C.row(0).dot(xn) - r(0, k);
     cost += 0.5 * (p.Qy(0, 0) * e * e + p.R(0, 0) * du * du);

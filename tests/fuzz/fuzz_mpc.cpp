@@ -37,7 +37,7 @@ void check_plan(const typename Mpc::Problem& p, const typename Mpc::StateVector&
     if ((next - plan.states.col(k + 1)).cwiseAbs().maxCoeff() > 1e-8 * model_scale)
       ctrl_fuzz::wrong_success(kTarget, "the predicted states do not follow the model");
     for (Eigen::Index i = 0; i < uk.size(); ++i)
-      if (above(uk(i), p.u_max(i), inputs_scale) || above(-uk(i), -p.u_min(i), inputs_scale))
+      if (ctrl_fuzz::outside(uk(i), p.u_min(i), p.u_max(i), inputs_scale))
         ctrl_fuzz::wrong_success(kTarget, "an input leaves its box");
     const Eigen::VectorXd row = p.F * xk + p.G * uk;
     // The QP meets a row to a distance along its unit normal in the space of the inputs, where
@@ -53,16 +53,13 @@ void check_plan(const typename Mpc::Problem& p, const typename Mpc::StateVector&
     const auto xn = plan.states.col(k + 1);
     if (!soft)
       for (Eigen::Index i = 0; i < xn.size(); ++i)
-        if (above(xn(i), p.x_max(i), states_scale) || above(-xn(i), -p.x_min(i), states_scale))
+        if (ctrl_fuzz::outside(xn(i), p.x_min(i), p.x_max(i), states_scale))
           ctrl_fuzz::wrong_success(kTarget, "a predicted state leaves its hard box");
     cost += 0.5 * (xk.dot(p.Q * xk) + uk.dot(p.R * uk));
     scale += 0.5 * (std::abs(xk.dot(p.Q * xk)) + std::abs(uk.dot(p.R * uk)));
   }
-  const auto xN = plan.states.col(plan.states.cols() - 1);
-  if (above(xN.cwiseAbs().maxCoeff(), p.terminal_radius, states_scale))
-    ctrl_fuzz::wrong_success(kTarget, "the terminal state leaves the terminal set");
-  cost += 0.5 * xN.dot(p.Qf * xN);
-  scale += 0.5 * std::abs(xN.dot(p.Qf * xN));
+  const Eigen::Vector2d xN = plan.states.col(plan.states.cols() - 1);
+  ctrl_fuzz::check_terminal(kTarget, xN, p.terminal_radius, states_scale, p.Qf, cost, scale);
   ctrl_fuzz::check_reported_cost(kTarget, "LinearMpc: |cost - reported| / scale", cost, scale,
                                  plan.cost);
 }

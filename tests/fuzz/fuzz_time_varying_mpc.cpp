@@ -13,8 +13,6 @@
 
 namespace {
 
-using ctrl_fuzz::above;
-
 constexpr const char* kTarget = "fuzz_time_varying_mpc";
 constexpr int kStages = 4;
 using Mpc = ctrl::TimeVaryingMpc<double, 2, 1, kStages>;
@@ -56,11 +54,11 @@ void check_plan(const Mpc::Problem& p, const Horizon& h, const Vector2d& x, cons
                                s.B.cwiseAbs().maxCoeff() * std::abs(uk) + s.c.cwiseAbs().maxCoeff();
     if ((next - plan.states.col(k + 1)).cwiseAbs().maxCoeff() > 1e-8 * model_scale)
       ctrl_fuzz::wrong_success(kTarget, "the predicted states do not follow the stages");
-    if (above(uk, p.u_max(0), inputs_scale) || above(-uk, -p.u_min(0), inputs_scale))
+    if (ctrl_fuzz::outside(uk, p.u_min(0), p.u_max(0), inputs_scale))
       ctrl_fuzz::wrong_success(kTarget, "an input leaves its box");
     const Vector2d xn = plan.states.col(k + 1);
     for (int i = 0; i < 2; ++i)
-      if (above(xn(i), p.x_max(i), states_scale) || above(-xn(i), -p.x_min(i), states_scale))
+      if (ctrl_fuzz::outside(xn(i), p.x_min(i), p.x_max(i), states_scale))
         ctrl_fuzz::wrong_success(kTarget, "a predicted state leaves its box");
     const Vector2d dx = xk - s.x_ref;
     const double du = uk - s.u_ref;
@@ -68,10 +66,7 @@ void check_plan(const Mpc::Problem& p, const Horizon& h, const Vector2d& x, cons
     scale += 0.5 * (std::abs(dx.dot(s.Q * dx)) + std::abs(s.R) * du * du);
   }
   const Vector2d dN = plan.states.col(kStages) - h.x_ref_N;
-  if (above(dN.cwiseAbs().maxCoeff(), p.terminal_radius, states_scale))
-    ctrl_fuzz::wrong_success(kTarget, "the terminal state leaves the terminal set");
-  cost += 0.5 * dN.dot(h.Qf * dN);
-  scale += 0.5 * std::abs(dN.dot(h.Qf * dN));
+  ctrl_fuzz::check_terminal(kTarget, dN, p.terminal_radius, states_scale, h.Qf, cost, scale);
   ctrl_fuzz::check_reported_cost(kTarget, "TimeVaryingMpc: |cost - reported| / scale", cost, scale,
                                  plan.cost);
 }
