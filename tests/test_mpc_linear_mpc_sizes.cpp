@@ -4,7 +4,8 @@
 // cvxopt's optimal inputs of the uncondensed QP (tests/data/make_mpc_large_reference.py) and
 // against the KKT conditions of the condensed QP built here with plain Eigen products; the
 // closed-loop steps allocate nothing, and the fixed and Dynamic controllers give the same plans
-// with the same iteration counts.
+// with the same iteration counts. The third problem of the file (the float test's) is checked
+// here in double.
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -15,7 +16,7 @@
 #include <vector>
 
 #include "support/allocation_counter.hpp"
-#include "support/test_data.hpp"
+#include "support/mpc_large_reference.hpp"
 #include "test_qp_kkt.hpp"
 
 using ctrl::MpcStart;
@@ -35,49 +36,10 @@ using DoubleIntegratorMpc = ctrl::LinearMpc<double, 2, 1, 200>;
 using QuadrotorMpc = ctrl::LinearMpc<double, 12, 4, 50>;
 using DynamicMpc = ctrl::LinearMpc<double, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic>;
 
-// One problem of tests/data/mpc_large_reference.txt (format in its script's docstring).
-struct Reference {
-  Index nx = 0, nu = 0, horizon = 0;
-  MatrixXd A, B, Q, R, Qf;
-  VectorXd u_min, u_max, x_min, x_max, x0;
-  double cost = 0;   // ½-weighted J of the optimal plan
-  Index active = 0;  // input bounds active in the optimal plan
-  MatrixXd inputs;   // u_0 … u_{N−1}, one per column
-};
-
-std::vector<Reference> read_references() {
-  const std::vector<double> v = ctrl_test::read_numbers("mpc_large_reference.txt");
-  std::vector<Reference> out;
-  std::size_t at = 0;
-  auto left = [&] { return static_cast<Index>(v.size() - at); };
-  auto take = [&](Index rows, Index cols) {
-    MatrixXd m(rows, cols);
-    for (Index i = 0; i < rows; ++i)
-      for (Index j = 0; j < cols; ++j)
-        m(i, j) = v[at++];
-    return m;
-  };
-  while (left() >= 3) {
-    Reference r;
-    r.nx = static_cast<Index>(v[at]), r.nu = static_cast<Index>(v[at + 1]);
-    r.horizon = static_cast<Index>(v[at + 2]);
-    at += 3;
-    const Index nx = r.nx, nu = r.nu;
-    if (left() < 3 * nx * nx + nx * nu + nu * nu + 2 * nu + 3 * nx + 2 + r.horizon * nu) break;
-    r.A = take(nx, nx), r.B = take(nx, nu), r.Q = take(nx, nx), r.R = take(nu, nu);
-    r.Qf = take(nx, nx);
-    r.u_min = take(nu, 1), r.u_max = take(nu, 1);
-    r.x_min = take(nx, 1), r.x_max = take(nx, 1), r.x0 = take(nx, 1);
-    r.cost = v[at], r.active = static_cast<Index>(v[at + 1]);
-    at += 2;
-    r.inputs = take(r.horizon, nu).transpose();
-    out.push_back(r);
-  }
-  return out;
-}
+using ctrl_test::Reference;
 
 const std::vector<Reference>& references() {
-  static const std::vector<Reference> refs = read_references();
+  static const std::vector<Reference> refs = ctrl_test::read_references();
   return refs;
 }
 
@@ -261,29 +223,34 @@ void check_closed_loops(const Reference& r) {
 
 }  // namespace
 
-TEST_CASE("the reference data has both problems") {
-  REQUIRE(references().size() == 2);
+TEST_CASE("the reference data has the three problems") {
+  REQUIRE(references().size() == 3);
   CHECK(references()[0].nx == 2);
   CHECK(references()[0].horizon == 200);
   CHECK(references()[1].nx == 12);
   CHECK(references()[1].nu == 4);
   CHECK(references()[1].horizon == 50);
+  CHECK(references()[2].nx == 12);
+  CHECK(references()[2].horizon == 9);
 }
 
 TEST_CASE("a 200-stage double integrator matches cvxopt and its KKT conditions") {
-  REQUIRE(references().size() == 2);
+  REQUIRE(references().size() >= 2);
   check_first_step(references()[0], first_step<DoubleIntegratorMpc>(references()[0]));
   check_first_step(references()[0], first_step<DynamicMpc>(references()[0]));
 }
 
 TEST_CASE("a 12-state quadrotor over 50 stages matches cvxopt and its KKT conditions") {
-  REQUIRE(references().size() == 2);
+  REQUIRE(references().size() >= 2);
   check_first_step(references()[1], first_step<QuadrotorMpc>(references()[1]));
   check_first_step(references()[1], first_step<DynamicMpc>(references()[1]));
+  // The float test's problem (test_mpc_linear_mpc_quadrotor_float.cpp), in double.
+  REQUIRE(references().size() == 3);
+  check_first_step(references()[2], first_step<DynamicMpc>(references()[2]));
 }
 
 TEST_CASE("large closed-loop steps allocate nothing, fixed and Dynamic alike") {
-  REQUIRE(references().size() == 2);
+  REQUIRE(references().size() >= 2);
   check_closed_loops<DoubleIntegratorMpc>(references()[0]);
   check_closed_loops<QuadrotorMpc>(references()[1]);
 }
@@ -291,7 +258,7 @@ TEST_CASE("large closed-loop steps allocate nothing, fixed and Dynamic alike") {
 TEST_CASE("one Dynamic controller takes problems of different sizes in turn") {
   // The same object set up for the quadrotor after the double integrator (and back) resizes its
   // storage and gives cvxopt's plan each time.
-  REQUIRE(references().size() == 2);
+  REQUIRE(references().size() >= 2);
   DynamicMpc mpc;
   for (const std::size_t i : {std::size_t(0), std::size_t(1), std::size_t(0)}) {
     const Reference& r = references()[i];

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Optimal plans of two large MPC problems for tests/test_mpc_linear_mpc_sizes.cpp, from cvxopt.
+"""Optimal plans of large MPC problems for tests/test_mpc_linear_mpc_sizes.cpp and
+tests/test_mpc_linear_mpc_quadrotor_float.cpp, from cvxopt.
 
 Each finite-horizon problem (eqs. 3.55-3.57) is posed here in its uncondensed form: the states
 x_1..x_N and the inputs u_0..u_{N-1} are all decision variables and the dynamics are equality
@@ -27,6 +28,10 @@ scipy's DARE solution (P of eq. 3.22). One QP per problem (not a closed loop):
      hover thrust either way), |x_i| <= 5, x0 = (1, -1, 0.5, 0.3, -0.2, 0, 0, ...): a position
      offset of about 1.5 m with 17 deg of roll and 11 deg of pitch, for which the input bounds
      bind at several stages of the optimal plan (and the body-rate bounds at a few).
+  2. the same quadrotor with R = 0.001 I and N = 9, for float: its condensed Hessian
+     H = 2(Gamma' Qbar Gamma + Rbar) has a condition number near 1.3e5 (printed; the script
+     stops unless it lies between 1e4 and 5e5), above what float's input checks (1e-4) accept
+     and below 1 / QpOptions<float>::definiteness_tolerance = 5.2e5.
 
 The cost is J = 1/2 x_N' Qf x_N + sum_{k<N} 1/2 (x_k' Q x_k + u_k' R u_k) (ctrl's 1/2-weighted
 convention, half of the book's eq. 3.57). cvxopt's interior-point tolerances are tightened
@@ -96,6 +101,26 @@ def quadrotor():
                 u_max=np.full(4, 0.5), x_max=np.full(12, 5.0), x0=x0)
 
 
+def quadrotor_for_float():
+    prob = quadrotor()
+    prob.update(name="quadrotor, R = 0.001 I, N = 9", R=0.001 * np.eye(4), N=9)
+    return prob
+
+
+def condensed_hessian_condition(prob):
+    """kappa(H) of the condensed Hessian H = 2(Gamma' Qbar Gamma + Rbar) of eq. 3.55."""
+    a, b, n = prob["A"], prob["B"], prob["N"]
+    nx, nu = b.shape
+    gamma = np.zeros((n * nx, n * nu))
+    for i in range(n):
+        for j in range(i + 1):
+            gamma[i * nx:(i + 1) * nx, j * nu:(j + 1) * nu] = np.linalg.matrix_power(a, i - j) @ b
+    qbar = scipy.linalg.block_diag(*([prob["Q"]] * (n - 1) + [prob["Qf"]]))
+    rbar = scipy.linalg.block_diag(*([prob["R"]] * n))
+    eig = np.linalg.eigvalsh(2 * (gamma.T @ qbar @ gamma + rbar))
+    return eig[-1] / eig[0]
+
+
 def solve(prob):
     """Uncondensed QP in w = (x_1..x_N, u_0..u_{N-1}); returns the inputs (N x nu), the cost,
     cvxopt's solution dictionary, the polished inputs, w, and the QP's rows G w <= h and
@@ -152,13 +177,17 @@ def fmt(values):
 
 def main():
     out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "mpc_large_reference.txt")
-    lines = ["# Two large MPC problems and their optimal inputs from cvxopt (uncondensed QP, "
+    lines = ["# Three large MPC problems and their optimal inputs from cvxopt (uncondensed QP, "
              "tolerances 1e-14);",
              "# made by make_mpc_large_reference.py, whose docstring gives the format. Per "
              "problem: nx nu N; A; B; Q; R; Qf;",
              "# u_min; u_max; x_min; x_max; x0; J active; u_0 .. u_{N-1} (one line per stage)."]
-    for prob in (double_integrator(), quadrotor()):
+    for prob in (double_integrator(), quadrotor(), quadrotor_for_float()):
         prob["Qf"] = scipy.linalg.solve_discrete_are(prob["A"], prob["B"], prob["Q"], prob["R"])
+        kappa = condensed_hessian_condition(prob)
+        print(f"{prob['name']}: condition number of the condensed Hessian {kappa:.3g}")
+        if prob["N"] == 9:
+            assert 1e4 < kappa < 5e5, "the float problem must need the QP's definiteness tolerance"
         inputs, cost, sol, polished, w, gin, hin, aeq, beq = solve(prob)
         u_max = prob["u_max"]
         nx_ = prob["B"].shape[0]

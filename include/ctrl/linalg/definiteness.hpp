@@ -53,16 +53,24 @@ bool definite_by_eigenvalues(ConstMatrixMap<Real> m, Real rel_tol, bool strict,
 }
 
 /// is_positive_definite (strict) or is_positive_semidefinite of a run-time view, with the
-/// symmetry check. Workspace: 2n² + 2n scalars.
+/// symmetry check at symmetry_tol (`is_symmetric`) and the eigenvalue test at rel_tol.
+/// Workspace: 2n² + 2n scalars.
 template <typename Real>
-bool definite_view(ConstMatrixMap<Real> m, Real rel_tol, bool strict, Workspace<Real> ws) {
-  if (!is_symmetric(m, rel_tol)) return false;
+bool definite_view(ConstMatrixMap<Real> m, Real symmetry_tol, Real rel_tol, bool strict,
+                   Workspace<Real> ws) {
+  if (!is_symmetric(m, symmetry_tol)) return false;
   if (m.size() == 0) return !strict;
   const Index n = m.rows();
   Workspace<Real> certificate = ws;
   MatrixMap<Real> factor = certificate.matrix(n, n), inverse = certificate.matrix(n, n);
   if (certified_positive_definite(m, rel_tol, factor, inverse)) return true;
   return definite_by_eigenvalues(m, rel_tol, strict, ws);
+}
+
+/// definite_view with one tolerance for both tests.
+template <typename Real>
+bool definite_view(ConstMatrixMap<Real> m, Real rel_tol, bool strict, Workspace<Real> ws) {
+  return definite_view(m, rel_tol, rel_tol, strict, ws);
 }
 
 /// definite_view of any matrix expression, with fixed-size storage when its size is fixed.

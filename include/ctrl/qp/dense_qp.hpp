@@ -57,6 +57,16 @@ struct QpOptions {
   /// forever (the iteration cycles to `MaxIterations`).
   Scalar primal_tolerance =
       std::max(Scalar(1e-10), Scalar(64) * std::numeric_limits<Scalar>::epsilon());
+  /// `setup` accepts H when its smallest eigenvalue exceeds definiteness_tolerance times its
+  /// largest, i.e. when κ(H) < 1 / definiteness_tolerance. H is derived data (an MPC's
+  /// condensed Hessian), not a user's weight, so the bound is what the solve can use: a
+  /// solution carries a relative error of at most about κ(H) ε. The default is
+  /// max(1e-10, 16ε): 1e-10 for double, as the input checks (`default_check_tolerance`); for
+  /// float, 16ε = 1.9e-6 accepts κ(H) up to 5.2e5, where the input checks' 1e-4 would reject
+  /// anything above 1e4. A quadrotor MPC over 9 stages has κ(H) = 1.3e5, and float plans it
+  /// within 2.9e-5 of the double optimum (tests/test_mpc_linear_mpc_quadrotor_float.cpp).
+  Scalar definiteness_tolerance =
+      std::max(Scalar(1e-10), Scalar(16) * std::numeric_limits<Scalar>::epsilon());
   /// Wall-clock budget of one solve in seconds; 0 means none (status `TimeLimit` when spent).
   Scalar time_limit = Scalar(0);
   /// A constraint normal n counts as linearly dependent on the working set when its component
@@ -97,9 +107,9 @@ class DenseQpSolver {
 
   /// Factors H (once) and stores C. Fails with `InvalidInput` for non-finite data, a wrong
   /// size (the message names the argument) or an asymmetric H, and `NotConvex` when H is not
-  /// positive definite relative to its scale (`is_positive_definite`) or is numerically
-  /// singular: a Cholesky pivot below the smallest normal number (a denormal H), or an inverse
-  /// factor that overflows. The first setup allocates the workspace of the definiteness
+  /// positive definite relative to its scale (`QpOptions::definiteness_tolerance`) or is
+  /// numerically singular: a Cholesky pivot below the smallest normal number (a denormal H), or an
+  /// inverse factor that overflows. The first setup allocates the workspace of the definiteness
   /// certificate; a later one with the same sizes, with H and C plain matrices (not
   /// expressions), allocates nothing, so a time-varying problem can be set up at every step.
   template <class DH, class DC>
@@ -224,7 +234,8 @@ class DenseQpSolver {
     if (!is_symmetric(h)) return {Status::InvalidInput, "H is not symmetric"};
     const Index n = h.rows(), m = C.rows();
     setup_work_.resize(2 * n * n + 2 * n);  // no allocation when the size is unchanged
-    if (!detail::definite_view<Scalar>(h, default_check_tolerance<Scalar>(), true,
+    if (!detail::definite_view<Scalar>(h, default_check_tolerance<Scalar>(),
+                                       options_.definiteness_tolerance, true,
                                        {setup_work_.data(), setup_work_.size()}))
       return {Status::NotConvex, "H is not positive definite"};
     resize(n, m);
