@@ -14,7 +14,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstddef>
-#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
@@ -61,8 +60,8 @@ double closed_loop_abscissa(bool discrete, const MatrixXd& A, const MatrixXd& B,
 // here, evaluated independently (residual in long double within residual_tolerance of the
 // sum of its terms, as AreOptions<float> documents; a stabilizing gain by eigenvalues), and
 // every other result is a failure status with a message, never a poor answer reported as
-// solved. The number of cases solved and the worst relative distance to scipy's double
-// solution are printed and must meet the floors documented in docs/lqr.md.
+// solved. At least min_solved cases must be solved (the counts of docs/lqr.md, "Float on CAREX
+// and DAREX"); run with -s to see every case's residual and distance to scipy's solution.
 template <class Solve, class ResidualFn>
 void check_collection_in_float(const std::string& file, bool discrete, Solve solve,
                                ResidualFn residual, std::size_t min_solved) {
@@ -70,15 +69,12 @@ void check_collection_in_float(const std::string& file, bool discrete, Solve sol
   REQUIRE(cases.size() >= 8);
   const float tolerance = ctrl::AreOptions<float>{}.residual_tolerance;
   std::size_t solved = 0;
-  double worst_residual = 0;
   for (const Case& k : cases) {
     const Case f = rounded_to_float(k);
     const auto res = solve(f);
     INFO(file << " example " << k.group << "." << k.number << " (n = " << k.A.rows()
               << "): " << ctrl::to_string(res.status()) << " " << res.message());
     if (!res.ok()) {
-      std::printf("%s %d.%d n=%d: %s %s\n", file.c_str(), k.group, k.number, int(k.A.rows()),
-                  ctrl::to_string(res.status()), res.message());
       CHECK(res.status() != ctrl::Status::InvalidInput);
       CHECK(res.message()[0] != 0);
       continue;
@@ -87,19 +83,14 @@ void check_collection_in_float(const std::string& file, bool discrete, Solve sol
     const MatrixXd P = res.value().template cast<double>();
     REQUIRE(P.allFinite());
     const Residual r = residual(f, P);
-    INFO("float residual " << r.norm << " of terms " << r.terms);
+    INFO("float residual " << r.norm / r.terms << " of its terms, distance to scipy's solution "
+                           << (P - k.X).cwiseAbs().maxCoeff() / k.X.cwiseAbs().maxCoeff());
     CHECK(r.norm <= double(tolerance) * r.terms);
     const MatrixXd H = discrete ? MatrixXd(f.R + f.B.transpose() * P * f.B) : f.R;
     const MatrixXd F = discrete ? MatrixXd(f.B.transpose() * P * f.A + f.N.transpose())
                                 : MatrixXd(f.B.transpose() * P + f.N.transpose());
     const MatrixXd K = ctrl_test::solve_dense(H, F);
-    const double abscissa = closed_loop_abscissa(discrete, f.A, f.B, K);
-    CHECK(abscissa < (discrete ? 1.0 : 0.0));
-    worst_residual = std::max(worst_residual, r.norm / r.terms);
-    const double gap = (P - k.X).cwiseAbs().maxCoeff() / k.X.cwiseAbs().maxCoeff();
-    std::printf("%s %d.%d n=%d: %s, residual %.2e of terms, distance to scipy %.2e\n", file.c_str(),
-                k.group, k.number, int(k.A.rows()), ctrl::to_string(res.status()), r.norm / r.terms,
-                gap);
+    CHECK(closed_loop_abscissa(discrete, f.A, f.B, K) < (discrete ? 1.0 : 0.0));
   }
   CHECK(solved >= min_solved);
 }
