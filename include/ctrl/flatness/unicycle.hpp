@@ -86,10 +86,15 @@ struct UnicycleFlatness {
   }
 };
 
-/// Gains of eq. 3.7 in the layout of `FlatTracker::GainMatrix`: [[kpx, kdx], [kpy, kdy]].
-inline Matrix<double, 2, 2> unicycle_tracking_gains(double kpx, double kdx, double kpy,
-                                                    double kdy) {
-  Matrix<double, 2, 2> k;
+/// Gains of eq. 3.7 in the layout of `FlatTracker::GainMatrix`: [[kpx, kdx], [kpy, kdy]], in
+/// the tracker's scalar (`unicycle_tracking_gains<float>(…)` for a `FlatTracker<float, …>`;
+/// double when not named).
+template <typename Scalar = double>
+Matrix<Scalar, 2, 2> unicycle_tracking_gains(typename detail::NonDeduced<Scalar>::type kpx,
+                                             typename detail::NonDeduced<Scalar>::type kdx,
+                                             typename detail::NonDeduced<Scalar>::type kpy,
+                                             typename detail::NonDeduced<Scalar>::type kdy) {
+  Matrix<Scalar, 2, 2> k;
   k << kpx, kdx, kpy, kdy;
   return k;
 }
