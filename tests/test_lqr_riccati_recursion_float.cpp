@@ -1,8 +1,10 @@
 // The affine-quadratic Riccati recursion (eqs. 3.27–3.31), time-invariant finite-horizon LQR
-// (eqs. 3.19–3.20) and LQR tracking of a linear map (eq. 3.38) in single precision, all at the
-// fixed size of 2 states and 2 inputs (one instantiation of RiccatiRecursion<float, 2, 2>).
-// Every reference is computed in double from the float-rounded data: the stacked KKT optimum of
-// the problem, and eqs. 3.19–3.20 written out.
+// (eqs. 3.19–3.20), its fixed-point iteration towards the DARE (eq. 3.22), LQR tracking of a
+// linear map (eq. 3.38) and the continuous finite-horizon LQR (eqs. 3.15–3.16) in single
+// precision, all at the fixed size of 2 states and 2 inputs (one RiccatiRecursion<float, 2, 2>
+// and one ContinuousFiniteHorizonLqr<float, 2, 2>). Every reference is computed in double from
+// the float-rounded data: the stacked KKT optimum of the problem, eqs. 3.19–3.20 written out,
+// and the closed form of the scalar Riccati equation.
 //
 // What float reaches: a backward-stable solve of the stacked problem moves its optimum by about
 // κ ε relative, κ the condition number of the reduced Hessian ZᵀHZ (H the stacked cost, Z a basis
@@ -11,8 +13,11 @@
 // the sum of the magnitudes of its terms). Measured on 20 random problems with κ up to 59, the
 // largest relative gaps are 3.8e-7 for the inputs and 1.8e-7 for the cost, 3.0e-2 and 3.6e-2 of
 // their bounds. Finite-horizon gains and cost-to-go over 30 stages agree to 2.3e-7 relative,
-// 3.4e-2 of their bound 8 (N − t) κ(Huu) ε_float; tracking a feasible nominal of
-// the linear map gives bitwise the same gains as finite_horizon_lqr.
+// 3.4e-2 of their bound 8 (N − t) κ(Huu) ε_float; tracking a feasible nominal of the linear map
+// gives bitwise the same gains as finite_horizon_lqr. The Riccati iteration stopped at
+// 64 ε_float max|P| is within 1.8e-7 relative of the DARE fixed point (0.1 of its bound); asked
+// for less than float resolves it reports MaxIterations. The continuous solution by float RK4
+// stays within 1.5e-6 of max|P| of the closed form (4.4e-2 of its bound).
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -348,4 +353,99 @@ TEST_CASE("float finite-horizon LQR and tracking against eqs. 3.19-3.20 in doubl
     CHECK(ctrl::finite_horizon_lqr(N, A, B, nearly, R, Qf).ok());
     CHECK(ctrl::finite_horizon_lqr(N, A, B, skewed, R, Qf).status() == ctrl::Status::InvalidInput);
   }
+}
+
+TEST_CASE("float iterate_riccati reaches the DARE fixed point of eqs. 3.19-3.20 in double",
+          "[finite_horizon][float]") {
+  std::mt19937 rng(1);
+  const M2 A = (0.6 * gaussian(rng, 2, 2)).cast<float>();
+  const M2 B = gaussian(rng, 2, 2).cast<float>();
+  const M2 Q = M2::Identity(), R = M2::Identity();
+  // The fixed point in double: eq. 3.19 iterated until it stops changing.
+  MatrixXd P = d(Q), K;
+  for (int it = 0; it < 100000; ++it) {
+    const MatrixXd Huu = d(R) + mul(tr(d(B)), P, d(B));
+    K = mul(inverse2(Huu), mul(tr(d(B)), P, d(A)));
+    MatrixXd next = d(Q) + mul(tr(d(A)), P, d(A)) - mul(tr(d(A)), P, d(B), K);
+    next = 0.5 * (next + tr(next));
+    const bool settled = max_abs(next - P) == 0;
+    P = next;
+    if (settled) break;
+  }
+  const double scale = max_abs(P);
+  // ρ(A − BK) from the trace and determinant of the 2 × 2 closed loop.
+  const MatrixXd Acl = d(A) - mul(d(B), K);
+  const double trace = Acl.trace(), det = Acl(0, 0) * Acl(1, 1) - Acl(0, 1) * Acl(1, 0),
+               disc = trace * trace / 4 - det;
+  const double rho = disc >= 0 ? std::abs(trace / 2) + std::sqrt(disc) : std::sqrt(std::abs(det));
+  REQUIRE(rho < 1);
+  const double kappa = condition(d(R) + mul(tr(d(B)), P, d(B)));
+  // Stopping when a step changes P by less than tol leaves P within tol ρ²/(1 − ρ²) of the float
+  // fixed point, which itself lies within 8 κ(Huu) ε max|P| / (1 − ρ²) of the exact one (each
+  // step's rounding, contracted at the rate ρ²).
+  const float tol = float(64 * eps * scale);
+  const auto it = ctrl::iterate_riccati(A, B, Q, R, Q, tol);
+  REQUIRE(it.ok());
+  const double rho2 = rho * rho;
+  const double bound = (tol * rho2 + 8 * kappa * eps * scale) / (1 - rho2);
+  const double gap = max_abs(d(it->P) - P);
+  INFO("ρ " << rho << ", iterations " << it->iterations << ", gap " << gap / scale
+            << " relative, gap / bound " << gap / bound);
+  CHECK(gap <= bound);
+  CHECK(max_abs(it->K.cast<double>() - K) <= bound / scale * std::max(1.0, max_abs(K)));
+  // A tolerance below float's resolution of P: these float iterates keep changing in their last
+  // bits (no exact fixed point), so the iteration reports MaxIterations rather than convergence,
+  // and hands back its last iterate, as close as the converged one.
+  const auto fine = ctrl::iterate_riccati(A, B, Q, R, Q, float(1e-3 * eps * scale), 2000);
+  CHECK(fine.status() == ctrl::Status::MaxIterations);
+  CHECK(fine->iterations == 2000);
+  CHECK(max_abs(d(fine->P) - P) <= bound);
+}
+
+TEST_CASE("float continuous finite-horizon LQR against the scalar Riccati closed form",
+          "[finite_horizon][continuous][float]") {
+  // Two decoupled channels ẋ_i = a_i x_i + u_i (B = I): each P_ii(τ), τ = tf − t, solves
+  // dp/dτ = 2ap − p²/r + q, whose roots p± = r (a ± D), D = √(a² + q/r), give
+  // p = (p₊ − p₋ C e^{−2Dτ}) / (1 − C e^{−2Dτ}), C = (p_f − p₊)/(p_f − p₋). All data are exact in
+  // float, and the off-diagonal entries stay exactly zero.
+  const double a[2] = {1, -2}, q[2] = {1, 3}, r[2] = {0.5, 2}, qf[2] = {0, 4};
+  M2 A = M2::Zero(), Q = M2::Zero(), R = M2::Zero(), Qf = M2::Zero();
+  for (int i = 0; i < 2; ++i) {
+    A(i, i) = float(a[i]), Q(i, i) = float(q[i]), R(i, i) = float(r[i]), Qf(i, i) = float(qf[i]);
+  }
+  const float tf = 4;
+  const int steps = 1000;
+  const auto sol = ctrl::continuous_finite_horizon_lqr(A, M2(M2::Identity()), Q, R, Qf, tf, steps);
+  REQUIRE(sol.ok());
+  const auto exact = [&](int i, double tau) {
+    const double D = std::sqrt(a[i] * a[i] + q[i] / r[i]);
+    const double pp = r[i] * (a[i] + D), pm = r[i] * (a[i] - D), C = (qf[i] - pp) / (qf[i] - pm);
+    const double decay = C * std::exp(-2 * D * tau);
+    return (pp - pm * decay) / (1 - decay);
+  };
+  // RK4's truncation at h = 4e-3 is O(h⁴) ≈ 1e-10, far below float's rounding; each step rounds
+  // P by about ε|P|, and the backward equation contracts towards p₊ at the rate 2D, so the
+  // rounding settles at about ε max|P| / (2 D_min h). The bound is 4 ε max|P| (1 + 1/(2 D_min h)).
+  const double h = double(tf) / steps, D_min = std::sqrt(3.0);
+  double p_max = 0;
+  for (int i = 0; i < 2; ++i)
+    for (double tau = 0; tau <= double(tf); tau += 0.01)
+      p_max = std::max(p_max, std::abs(exact(i, tau)));
+  const double bound = 4 * eps * p_max * (1 + 1 / (2 * D_min * h));
+  double largest = 0;
+  for (int k = 0; k <= 40; ++k) {
+    const float t = 0.1f * float(k);
+    const M2 P = sol->P(t), K = sol->K(t);
+    CHECK(P(0, 1) == 0.0f);
+    CHECK(P(1, 0) == 0.0f);
+    for (int i = 0; i < 2; ++i) {
+      const double p = exact(i, double(tf) - double(t));
+      const double gap = std::abs(double(P(i, i)) - p);
+      CHECK(gap <= bound);
+      CHECK(std::abs(double(K(i, i)) - p / r[i]) <= bound / r[i]);  // K = R⁻¹BᵀP (eq. 3.16)
+      largest = std::max(largest, gap);
+    }
+  }
+  INFO("largest gap " << largest / p_max << " of max|P|, " << largest / bound << " of the bound");
+  CHECK(largest > 0);
 }
