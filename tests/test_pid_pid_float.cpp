@@ -1,7 +1,8 @@
 // Pid in single precision: a saturating PID step response on a first-order lag against the same
 // loop in double, the three anti-windup paths while the output sits at its limit against their
-// closed forms, a proportional loop on an integrator against its closed form, no heap use, and
-// the statuses of a float update whose terms overflow or whose inputs are not finite.
+// closed forms, a proportional loop on an integrator against its closed form, no heap use, the
+// statuses of a float update whose terms overflow or whose inputs are not finite, and a PD loop
+// run by simulate through make_pid_policy against the same loop in double.
 //
 // What float reaches (measured; each bound is stated where it is checked):
 // - The PID step response (backward Euler with clamping, Tustin with back-calculation): the
@@ -14,11 +15,17 @@
 //   relative.
 // - P control of ẋ = u sampled at h: x_k = r (1 − (1 − kp h)^k), reached to 9e-3 of the bound
 //   4 k ε_float (four roundings per sample, the loop contracting).
+// - PD through simulate at h = 1 ms: the sampled derivative kd Δy/h multiplies float's rounding
+//   of the measurement by kd/h = 4000, so the inputs differ from double's by up to 1.2e-4 (0.94
+//   of the bound that this amplification of the states' own difference gives), while the states
+//   differ by 2.2e-6 (1.3e-3 of their bound) and follow the book's response to 6.3e-4.
 
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 
+#include "ctrl/model/simulate.hpp"
+#include "ctrl/models/double_integrator.hpp"
 #include "ctrl/pid/pid.hpp"
 #include "support/allocation_counter.hpp"
 
@@ -193,4 +200,56 @@ TEST_CASE("float PID statuses: overflow and non-finite inputs", "[pid][float]") 
   CHECK(pid->update(1, 0, 0).status() == ctrl::Status::InvalidInput);
   p.tf = -1;
   CHECK(ctrl::Pid<float>::create(p).status() == ctrl::Status::InvalidInput);
+}
+
+TEST_CASE("a float Pid policy under simulate follows the double loop", "[pid][float]") {
+  // PD with kp = kd = 4 on ẍ = u to r = 1 (test_pid_pid_closed_loop.cpp), sampled at 1 ms.
+  const auto run = [](auto zero) {
+    using T = decltype(zero);
+    ctrl::PidParams<T> p;
+    p.kp = 4;
+    p.kd = 4;
+    auto policy = ctrl::make_pid_policy(
+        ctrl::Pid<T>::create(p).value(), T(1), [](const ctrl::Vector<T, 2>& x) { return x(0); },
+        T(1e-3));
+    auto sim = ctrl::simulate(ctrl::models::DoubleIntegrator{}, policy,
+                              ctrl::Vector<T, 2>::Zero().eval(), T(3), T(1e-3), 1);
+    REQUIRE(sim.ok());
+    return sim.value();
+  };
+  const auto sd = run(0.0);
+  const auto sf = run(0.0f);
+  REQUIRE(sf.x.size() == sd.x.size());
+  // The sampled derivative kd (y_k − y_{k−1})/h amplifies a difference δy of the measurements by
+  // kd/h = 4000, so a float input may differ from double's by (kp + kd/h)|δy_k| + (kd/h)|δy_{k−1}|
+  // for the states' own difference (the bound is nearly reached where consecutive differences
+  // have opposite signs), plus the controller's roundings (16 ε max|u|, max|u| = 4).
+  // The states round about 4 times per RK4 step, and the input's amplified rounding moves them by
+  // h (2 kd/h) ε |x| per sample: (4 + 2 kd) ε max(1, |x|) per sample, at most added up.
+  const double kp = 4, kd = 4, h = 1e-3;
+  double largest_x = 0, largest_u = 0, worst_x = 0, worst_u = 0, worst_response = 0;
+  for (std::size_t k = 0; k < sd.u.size(); ++k) {
+    const double dy = std::abs(double(sf.x[k](0)) - sd.x[k](0));
+    const double dy_prev = k == 0 ? 0.0 : std::abs(double(sf.x[k - 1](0)) - sd.x[k - 1](0));
+    const double bound_u = (kp + kd / h) * dy + kd / h * dy_prev + 16 * eps * 4;
+    const double gap_u = std::abs(double(sf.u[k](0)) - sd.u[k](0));
+    CHECK(gap_u <= bound_u);
+    const double bound_x = (4 + 2 * kd) * eps * double(k + 1);
+    const double gap_x = (sf.x[k].cast<double>() - sd.x[k]).cwiseAbs().maxCoeff();
+    CHECK(gap_x <= bound_x);
+    largest_u = std::max(largest_u, gap_u);
+    largest_x = std::max(largest_x, gap_x);
+    worst_u = std::max(worst_u, gap_u / bound_u);
+    worst_x = std::max(worst_x, gap_x / bound_x);
+    // And the float loop is the book's response x(t) = 1 − (1 + 2t) e^{−2t}, to the O(h) lag of
+    // the sampled derivative (the double test's 5e-3).
+    const double t = sd.t[k];
+    worst_response = std::max(worst_response,
+                              std::abs(double(sf.x[k](0)) - (1 - (1 + 2 * t) * std::exp(-2 * t))));
+  }
+  INFO("largest gap: inputs " << largest_u << " (" << worst_u << " of the bound), states "
+                              << largest_x << " (" << worst_x << " of the bound); response "
+                              << worst_response);
+  CHECK(worst_response < 5e-3);
+  CHECK(largest_u > 1e3 * eps);  // the amplification is real: far above the controller's ε
 }
