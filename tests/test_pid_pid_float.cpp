@@ -23,6 +23,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "ctrl/model/simulate.hpp"
 #include "ctrl/models/double_integrator.hpp"
