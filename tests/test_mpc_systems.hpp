@@ -1,11 +1,12 @@
 #pragma once
-// Systems and Riccati references shared by the LinearMpc tests: the exercise-4 problem, the
-// benchmark double integrator, and P of eq. 3.22 by iterating eq. 3.19 (an independent check of
-// any DARE solver).
+// Systems shared by the LinearMpc tests: the exercise-4 problem (test_mpc_exercise.hpp), the
+// benchmark double integrator, their dynamic-size copies and an independent condensation.
 
 #include <Eigen/Core>
 #include <ctrl/mpc/linear_mpc.hpp>
 #include <vector>
+
+#include "test_mpc_exercise.hpp"
 
 namespace ctrl_test {
 
@@ -28,27 +29,6 @@ DynamicMpc::Problem to_dynamic(const Problem& p) {
   d.F = p.F, d.G = p.G, d.h = p.h;
   d.terminal_radius = p.terminal_radius;
   return d;
-}
-
-// Riccati step of eq. 3.19 and the gain of eq. 3.20.
-inline Eigen::Matrix2d riccati_step(const Matrix2d& A, const Vector2d& B, const Matrix2d& Q,
-                                    double R, const Matrix2d& P) {
-  const double s = R + B.dot(P * B);
-  return Q + A.transpose() * P * A - (A.transpose() * P * B) * (B.transpose() * P * A) / s;
-}
-inline Eigen::RowVector2d gain(const Matrix2d& A, const Vector2d& B, double R, const Matrix2d& P) {
-  return (B.transpose() * P * A) / (R + B.dot(P * B));
-}
-// P of eq. 3.22 by iterating eq. 3.19 to its fixed point.
-inline Eigen::Matrix2d dare_by_iteration(const Matrix2d& A, const Vector2d& B, const Matrix2d& Q,
-                                         double R) {
-  Matrix2d P = Q;
-  for (int i = 0; i < 100000; ++i) {
-    const Matrix2d next = riccati_step(A, B, Q, R, P);
-    if ((next - P).norm() <= 1e-14 * next.norm()) return next;
-    P = next;
-  }
-  return P;
 }
 
 // Product of run-time sized matrices by Eigen's coefficient loop: one small instantiation serves
@@ -83,18 +63,7 @@ inline Condensation condensation(const Eigen::MatrixXd& A, const Eigen::MatrixXd
 
 template <int N>
 typename Mpc<N>::Problem exercise(const Matrix2d& Qf, double r_n) {
-  typename Mpc<N>::Problem p;
-  p.A << 1, 1, 0, 1;
-  p.B << 0, 1;
-  p.Q.setIdentity();
-  p.R << 10;
-  p.Qf = Qf;
-  p.u_min << -1;
-  p.u_max << 1;
-  p.x_min << -6, -5;
-  p.x_max << 1, 5;
-  p.terminal_radius = r_n;
-  return p;
+  return exercise_problem<typename Mpc<N>::Problem>(Qf, r_n);
 }
 
 template <int N>
