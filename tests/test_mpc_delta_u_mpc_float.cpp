@@ -86,7 +86,7 @@ TEST_CASE("float DeltaUMpc with active increment and state bounds follows the do
   const Condensed qp = condensed(pd);
   const double kappa = qp.kappa;
   const double eps = std::numeric_limits<float>::epsilon();
-  const double tolerance_f = double(ctrl::QpOptions<float>{}.primal_tolerance);
+  const double tolerance_f = 64 * eps;  // the float QP's documented primal_tolerance
   const double r = 0.8;  // the scale max(1, ‖x0‖∞, |u₋₁|, |r|) of the data is 1
   Eigen::Vector2d x(0, 0);
   Eigen::Vector2f xf(0, 0);

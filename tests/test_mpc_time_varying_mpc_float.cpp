@@ -108,8 +108,8 @@ TEST_CASE("float TimeVaryingMpc on a receding horizon follows the double closed 
   set_up(reference);
   set_up(mpc);
   const double eps = std::numeric_limits<float>::epsilon();
-  const double tolerance_f = double(ctrl::QpOptions<float>{}.primal_tolerance);
-  Eigen::Vector2d x(0.5, 0);  // the scale max(1, ‖x0‖∞) of the data is 1
+  const double tolerance_f = 64 * eps;  // the float QP's documented primal_tolerance
+  Eigen::Vector2d x(0.5, 0);            // the scale max(1, ‖x0‖∞) of the data is 1
   Eigen::Vector2f xf = x.cast<float>();
   double worst = 0, kappa_max = 0, worst_excess = 0;
   bool input_active = false, velocity_active = false;

@@ -94,7 +94,7 @@ TEST_CASE("fixed-size float solves allocate nothing and meet the KKT conditions 
     terms = std::max(terms, (p.C.row(i).cwiseAbs() * z.cwiseAbs())(0));
   }
   const double primal_bound =
-      double(solver.options().primal_tolerance) * row_norm + n * eps * terms;
+      64 * eps * row_norm + n * eps * terms;  // the documented default primal_tolerance, 64 ε
   INFO("κ(H) = " << f.kappa << "; stationarity " << kkt.stationarity / eps << " ε, primal "
                  << kkt.primal / eps << " ε, certificate " << residual / eps << " ε");
   CHECK(kkt.stationarity <= n * std::sqrt(f.kappa) * eps);

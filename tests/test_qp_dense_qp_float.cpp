@@ -96,7 +96,8 @@ TEST_CASE("float DenseQpSolver meets the KKT conditions and follows the double s
       row_norm = std::max(row_norm, p.C.row(i).norm());
       terms = std::max(terms, (p.C.row(i).cwiseAbs() * z.cwiseAbs())(0));
     }
-    const double primal_bound = double(qp.options().primal_tolerance) * row_norm + n * eps * terms;
+    // The documented default primal_tolerance, 64 ε (not read from the solver).
+    const double primal_bound = 64 * eps * row_norm + n * eps * terms;
     CHECK(kkt.stationarity <= n * std::sqrt(kappa) * eps);
     CHECK(kkt.primal <= primal_bound);
     CHECK(kkt.complementarity <= primal_bound);
