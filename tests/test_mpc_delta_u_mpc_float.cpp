@@ -1,6 +1,7 @@
 // DeltaUMpc in single precision: the damped mass of test_mpc_delta_u_mpc.cpp tracking a constant
 // reference from rest with its increment bound active at the start and a velocity bound active
-// on the way, solved in float against the double DeltaUMpc in closed loop, allocation-free.
+// on the way, solved in float against the double DeltaUMpc in closed loop, allocation-free; a
+// negative R and an unreachable input box give double's statuses.
 //
 // What float reaches (the bound of test_mpc_linear_mpc_float.cpp): a QP with a fixed active set
 // moves its solution by at most about κ(H) ε relative to its size under relative perturbations ε
@@ -132,4 +133,22 @@ TEST_CASE("float DeltaUMpc with active increment and state bounds follows the do
   // step's solve (the settled loop has forgotten the earlier ones); double to 1e-9.
   CHECK(std::abs(double(xf(0)) - r) <= 16.0 * kappa * eps);
   CHECK(std::abs(x(0) - r) <= 1e-9);
+}
+
+TEST_CASE("float DeltaUMpc failures are those of double") {
+  Mpc<float> mpc;
+  auto p = problem<float>();
+  p.R << -1.0f;
+  CHECK(mpc.setup(p).status() == ctrl::Status::NotConvex);
+  p = problem<float>();
+  p.u_min << -1.0f;
+  p.u_max << 1.0f;
+  p.du_min << -0.1f;
+  p.du_max << 0.1f;
+  REQUIRE(mpc.setup(p).ok());
+  // u₋₁ = 3 lies outside |u| ≤ 1, and |δu| ≤ 0.1 cannot bring it back in one step.
+  const Eigen::Matrix<float, 1, 1> held(3.0f), zero(0.0f);
+  CHECK(mpc.solve(Eigen::Vector2f::Zero(), held, zero).status() == ctrl::Status::Infeasible);
+  CHECK(mpc.plan().fallback);
+  CHECK(mpc.plan().u0()(0) == 3.0f);  // no plan yet: the last input held
 }

@@ -2,7 +2,7 @@
 // test_mpc_time_varying_mpc.cpp on a receding horizon (shift_stages and a new last stage at every
 // step), with its input bound and a velocity bound active, solved in float against the double
 // TimeVaryingMpc in closed loop; the float steps (condensing, factoring, solving, shifting)
-// allocate nothing.
+// allocate nothing; a negative R and an unreachable state bound give double's statuses.
 //
 // What float reaches (the bound of test_mpc_linear_mpc_float.cpp): a QP with a fixed active set
 // moves its solution by at most about κ(H) ε relative to its size under relative perturbations ε
@@ -158,4 +158,25 @@ TEST_CASE("float TimeVaryingMpc on a receding horizon follows the double closed 
   CHECK(velocity_active);  // and a state row
   CHECK((xf.cast<double>() - x).cwiseAbs().maxCoeff() <= 16.0 * steps * kappa_max * eps);
   CHECK(x.norm() < 0.1);  // regulated against the drift and the push
+}
+
+TEST_CASE("float TimeVaryingMpc failures are those of double") {
+  Tv<float> mpc;
+  set_up(mpc);
+  // A negative R at one stage makes the condensed Hessian indefinite: NotConvex, and the
+  // fall-back holds the reference input (zero).
+  const Stage s = stage(3);
+  using U = ctrl::Matrix<float, 1, 1>;
+  REQUIRE(mpc.set_stage(3, s.A.cast<float>(), s.B.cast<float>(), s.c.cast<float>(), Q.cast<float>(),
+                        U::Constant(-5.0f), Eigen::Vector2f::Zero(), U::Zero())
+              .ok());
+  CHECK(mpc.solve(Eigen::Vector2f(0.5f, 0)).status() == ctrl::Status::NotConvex);
+  CHECK(mpc.plan().fallback);
+  CHECK(mpc.plan().inputs.isZero(0));
+  REQUIRE(set_stage(mpc, 3, 3).ok());
+  CHECK(mpc.solve(Eigen::Vector2f(0.5f, 0)).ok());
+  // From x₂ = −2, far below x₂ ≥ −0.3, and |u| ≤ 0.5 cannot lift x₂ above −0.3 in one step:
+  // Infeasible, and the fall-back plan.
+  CHECK(mpc.solve(Eigen::Vector2f(0, -2)).status() == ctrl::Status::Infeasible);
+  CHECK(mpc.plan().fallback);
 }
