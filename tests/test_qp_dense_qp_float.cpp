@@ -2,8 +2,8 @@
 // rounded to float, each float solution checked against its KKT conditions evaluated in double,
 // against the double solver's solution of the same rounded data and against cvxopt's of the
 // unrounded data, and warm starts. test_qp_dense_qp_fixed_float.cpp has the fixed-size,
-// allocation-free float solves and the failure statuses (one solver type per file keeps the
-// compiler's peak memory under 600 MB).
+// allocation-free float solves and the failure statuses (the split keeps each file's peak
+// compiler memory under 600 MB).
 //
 // What float reaches. With the active set fixed, the solution of a QP moves by about κ(H) ε
 // relative to 1 + ‖z‖ under relative perturbations ε of its data (the bound of
