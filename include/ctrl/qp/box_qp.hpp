@@ -28,12 +28,18 @@ namespace ctrl {
 /// Options of the projected Newton method (the defaults of the 2014 paper).
 template <typename Scalar>
 struct BoxQpOptions {
-  Index max_iterations = 100;                  ///< Newton iterations before `MaxIterations`
-  Scalar gradient_tolerance = Scalar(1e-8);    ///< stop when ‖∇_free‖ falls below this
-  Scalar relative_improvement = Scalar(1e-8);  ///< stop when the decrease is this small
-  Scalar step_decrease = Scalar(0.6);          ///< backtracking factor
-  Scalar min_step = Scalar(1e-22);             ///< line search gives up below this step
-  Scalar armijo = Scalar(0.1);                 ///< sufficient-decrease fraction
+  Index max_iterations = 100;  ///< Newton iterations before `MaxIterations`
+  /// Stop when ‖∇_free‖ falls below this, and when a step decreases the objective by less than
+  /// relative_improvement times its magnitude. Both default to max(1e-8, 64ε): 1e-8 for
+  /// double; 7.6e-6 for float, whose rounding a gradient or a decrease below that cannot clear.
+  Scalar gradient_tolerance =
+      std::max(Scalar(1e-8), Scalar(64) * std::numeric_limits<Scalar>::epsilon());
+  /// See `gradient_tolerance`.
+  Scalar relative_improvement =
+      std::max(Scalar(1e-8), Scalar(64) * std::numeric_limits<Scalar>::epsilon());
+  Scalar step_decrease = Scalar(0.6);  ///< backtracking factor
+  Scalar min_step = Scalar(1e-22);     ///< line search gives up below this step
+  Scalar armijo = Scalar(0.1);         ///< sufficient-decrease fraction
   /// An `Ok` solution's projected gradient is at most this fraction of the gradient's scale
   /// 1 + ‖Hx‖∞ + ‖g‖∞ (ε^¼: 1.2e-4 for double, as loose as the relative-improvement stop
   /// allows and far above rounding).
