@@ -96,6 +96,30 @@ struct ConstraintMultipliers {
   }
 };
 
+namespace detail {
+
+/// g += Aᵀw (when g is not null) and G += Aᵀ diag(h) B for column-major A (nc × na), B (nc × nb)
+/// and G (na × nb): the gradient and Gauss–Newton Hessian of the augmented-Lagrangian terms.
+/// Plain loops on run-time sizes, so that it is compiled once per scalar type rather than once
+/// per block size (these products are a few dozen flops).
+template <typename Scalar>
+void add_gauss_newton(Index nc, Index na, Index nb, const Scalar* A, const Scalar* B,
+                      const Scalar* w, const Scalar* h, Scalar* g, Scalar* G) {
+  for (Index k = 0; k < nc; ++k) {
+    if (g != nullptr)
+      for (Index i = 0; i < na; ++i)
+        g[i] += A[k + i * nc] * w[k];
+    if (h[k] == Scalar(0)) continue;
+    for (Index j = 0; j < nb; ++j) {
+      const Scalar hb = h[k] * B[k + j * nc];
+      for (Index i = 0; i < na; ++i)
+        G[i + j * na] += A[k + i * nc] * hb;
+    }
+  }
+}
+
+}  // namespace detail
+
 /// The user's cost plus the augmented-Lagrangian terms of the constraints, as a cost type of
 /// `ilqr/cost.hpp` for `Ilqr` (the inner solve of `ConstrainedIlqr`):
 ///
@@ -109,149 +133,169 @@ struct ConstraintMultipliers {
 /// The expansions add the exact gradient, Cᵀ max(0, λ + ρc) and Cᵀ(ν + ρd), and the
 /// Gauss–Newton Hessian ρ CᵀC over the active inequalities and the equalities (the constraints'
 /// own curvature is left out, so the added Hessian is positive semidefinite). C is the
-/// constraint Jacobian of `ctrl/ilqr/constraints.hpp`. With no constraints every call is the
-/// user cost's own, so the inner solve is exactly `Ilqr`'s. A NaN constraint value gives a NaN
-/// cost (the inner solver rejects that step), never a silently inactive term. Holds references:
-/// the cost, constraints and multipliers must outlive it.
-template <typename Scalar, int Nx, int Nu, int Ni, int Ne, int Nti, int Nte, class Cost,
-          class Constraints>
+/// constraint Jacobian of `ctrl/ilqr/constraints.hpp`. A NaN constraint value gives a NaN cost
+/// (the inner solver rejects that step), never a silently inactive term.
+///
+/// The constraint set's type is not a template parameter: the constructor stores a pointer to
+/// the code for it, so `Ilqr::solve` is compiled once per dynamics and cost, whatever the
+/// constraints. Holds references: the cost, constraints and multipliers must outlive it.
+template <typename Scalar, int Nx, int Nu, int Ni, int Ne, int Nti, int Nte, class Cost>
 class AugmentedLagrangianCost {
  public:
   using StateVector = Vector<Scalar, Nx>;                               ///< a state x
   using InputVector = Vector<Scalar, Nu>;                               ///< an input u
   using Multipliers = ConstraintMultipliers<Scalar, Ni, Ne, Nti, Nte>;  ///< λ, ν
 
-  /// The augmented Lagrangian of `cost` and `constraints` with the given multipliers and
-  /// penalty ρ > 0.
+  /// The augmented Lagrangian of `cost` and `constraints` (a constraint set of
+  /// `ctrl/ilqr/constraints.hpp` with these counts) with the given multipliers and penalty
+  /// ρ > 0.
+  template <class Constraints>
   AugmentedLagrangianCost(const Cost& cost, const Constraints& constraints,
                           const Multipliers& multipliers, Scalar penalty)
-      : cost_(cost), constraints_(constraints), multipliers_(multipliers), rho_(penalty) {}
+      : cost_(cost),
+        constraints_(&constraints),
+        multipliers_(multipliers),
+        rho_(penalty),
+        stage_terms_(&stage_terms<Constraints>),
+        terminal_terms_(&terminal_terms<Constraints>) {
+    static_assert(detail::check_constraints<Constraints, Scalar, Nx, Nu, Ni, Ne, Nti, Nte>());
+  }
 
   /// The user cost's `validate`.
   Outcome validate(Index horizon) const { return cost_.validate(horizon); }
 
   /// g̃_t(x, u).
   Scalar stage(Index t, const StateVector& x, const InputVector& u) const {
-    Scalar value = cost_.stage(t, x, u);
-    if constexpr (Ni > 0) {
-      const Vector<Scalar, Ni> c = constraints_.inequality(t, x, u);
-      value += inequality_terms(c, multipliers_.inequality[static_cast<std::size_t>(t)]);
-    }
-    if constexpr (Ne > 0) {
-      const Vector<Scalar, Ne> d = constraints_.equality(t, x, u);
-      value += equality_terms(d, multipliers_.equality[static_cast<std::size_t>(t)]);
-    }
-    return value;
+    return cost_.stage(t, x, u) + stage_terms_(*this, t, x, u, nullptr);
   }
 
   /// h̃(x).
   Scalar terminal(const StateVector& x) const {
-    Scalar value = cost_.terminal(x);
-    if constexpr (Nti > 0) {
-      const Vector<Scalar, Nti> c = constraints_.terminal_inequality(x);
-      value += inequality_terms(c, multipliers_.terminal_inequality);
-    }
-    if constexpr (Nte > 0) {
-      const Vector<Scalar, Nte> d = constraints_.terminal_equality(x);
-      value += equality_terms(d, multipliers_.terminal_equality);
-    }
-    return value;
+    return cost_.terminal(x) + terminal_terms_(*this, x, nullptr);
   }
 
   /// The user cost's expansion plus the gradient and Gauss–Newton Hessian of the terms.
   void stage_expansion(Index t, const StateVector& x, const InputVector& u,
                        StageCostExpansion<Scalar, Nx, Nu>& e) const {
     cost_.stage_expansion(t, x, u, e);
-    const auto i = static_cast<std::size_t>(t);
-    if constexpr (Ni > 0)
-      add_stage<ConstraintKind::Inequality, Ni>(t, x, u, multipliers_.inequality[i], e);
-    if constexpr (Ne > 0)
-      add_stage<ConstraintKind::Equality, Ne>(t, x, u, multipliers_.equality[i], e);
+    e.value += stage_terms_(*this, t, x, u, &e);
   }
 
   /// The user cost's terminal expansion plus the terms of the terminal constraints.
   void terminal_expansion(const StateVector& x, TerminalCostExpansion<Scalar, Nx>& e) const {
     cost_.terminal_expansion(x, e);
-    if constexpr (Nti > 0)
-      add_terminal<ConstraintKind::TerminalInequality, Nti>(x, multipliers_.terminal_inequality, e);
-    if constexpr (Nte > 0)
-      add_terminal<ConstraintKind::TerminalEquality, Nte>(x, multipliers_.terminal_equality, e);
+    e.value += terminal_terms_(*this, x, &e);
   }
 
  private:
+  using StageTerms = Scalar (*)(const AugmentedLagrangianCost&, Index, const StateVector&,
+                                const InputVector&, StageCostExpansion<Scalar, Nx, Nu>*);
+  using TerminalTerms = Scalar (*)(const AugmentedLagrangianCost&, const StateVector&,
+                                   TerminalCostExpansion<Scalar, Nx>*);
+
   static constexpr bool is_inequality(ConstraintKind kind) {
     return kind == ConstraintKind::Inequality || kind == ConstraintKind::TerminalInequality;
   }
 
-  // Σ ψ(c_i, λ_i, ρ); the active branch is taken unless λ + ρc ≤ 0 holds, so NaN propagates.
-  template <int Nc>
-  Scalar inequality_terms(const Vector<Scalar, Nc>& c, const Vector<Scalar, Nc>& lambda) const {
+  // The terms of the stage constraints at (t, x, u); with e, their gradient and Gauss–Newton
+  // Hessian are added to it.
+  template <class C>
+  static Scalar stage_terms(const AugmentedLagrangianCost& self, Index t, const StateVector& x,
+                            const InputVector& u, StageCostExpansion<Scalar, Nx, Nu>* e) {
+    const C& constraints = *static_cast<const C*>(self.constraints_);
+    const auto i = static_cast<std::size_t>(t);
+    Scalar value = 0;
+    if constexpr (Ni > 0)
+      value += self.template stage_kind<ConstraintKind::Inequality, Ni>(
+          constraints, t, x, u, self.multipliers_.inequality[i], e);
+    if constexpr (Ne > 0)
+      value += self.template stage_kind<ConstraintKind::Equality, Ne>(
+          constraints, t, x, u, self.multipliers_.equality[i], e);
+    (void)constraints;
+    (void)i;
+    return value;
+  }
+
+  template <class C>
+  static Scalar terminal_terms(const AugmentedLagrangianCost& self, const StateVector& x,
+                               TerminalCostExpansion<Scalar, Nx>* e) {
+    const C& constraints = *static_cast<const C*>(self.constraints_);
+    Scalar value = 0;
+    if constexpr (Nti > 0)
+      value += self.template terminal_kind<ConstraintKind::TerminalInequality, Nti>(
+          constraints, x, self.multipliers_.terminal_inequality, e);
+    if constexpr (Nte > 0)
+      value += self.template terminal_kind<ConstraintKind::TerminalEquality, Nte>(
+          constraints, x, self.multipliers_.terminal_equality, e);
+    (void)constraints;
+    return value;
+  }
+
+  // Σ ψ(c_k, λ_k, ρ) of inequalities or Σ ν_k d_k + ½ρ d_k² of equalities; with w and h, also
+  // the gradient w = ∂/∂c and the Gauss–Newton weights h (ρ or 0). An inequality is inactive
+  // only when λ + ρc ≤ 0 holds, so a NaN takes the active branch and propagates.
+  template <ConstraintKind Kind, int Nc>
+  Scalar terms(const Vector<Scalar, Nc>& c, const Vector<Scalar, Nc>& m, Scalar* w,
+               Scalar* h) const {
     Scalar value = 0;
     for (Index k = 0; k < Nc; ++k) {
-      if (lambda(k) + rho_ * c(k) <= Scalar(0))
-        value -= lambda(k) * lambda(k) / (Scalar(2) * rho_);
+      const Scalar s = m(k) + rho_ * c(k);
+      const bool inactive = is_inequality(Kind) && s <= Scalar(0);
+      if (inactive)
+        value -= m(k) * m(k) / (Scalar(2) * rho_);
       else
-        value += c(k) * (lambda(k) + Scalar(0.5) * rho_ * c(k));
+        value += c(k) * (m(k) + Scalar(0.5) * rho_ * c(k));
+      if (w != nullptr) {
+        w[k] = inactive ? Scalar(0) : s;
+        h[k] = inactive ? Scalar(0) : rho_;
+      }
     }
     return value;
   }
 
-  template <int Nc>
-  Scalar equality_terms(const Vector<Scalar, Nc>& d, const Vector<Scalar, Nc>& nu) const {
-    return d.dot(nu + Scalar(0.5) * rho_ * d);
-  }
-
-  // The value, the gradient w = ∂ψ/∂c and the Gauss–Newton weights h (ρ or 0) of the terms.
-  template <ConstraintKind Kind, int Nc>
-  Scalar terms(const Vector<Scalar, Nc>& c, const Vector<Scalar, Nc>& m, Vector<Scalar, Nc>& w,
-               Vector<Scalar, Nc>& h) const {
-    if constexpr (is_inequality(Kind)) {
-      for (Index k = 0; k < Nc; ++k) {
-        const bool inactive = m(k) + rho_ * c(k) <= Scalar(0);
-        w(k) = inactive ? Scalar(0) : m(k) + rho_ * c(k);
-        h(k) = inactive ? Scalar(0) : rho_;
-      }
-      return inequality_terms(c, m);
-    } else {
-      w = m + rho_ * c;
-      h.setConstant(rho_);
-      return equality_terms(c, m);
+  template <ConstraintKind Kind, int Nc, class C>
+  Scalar stage_kind(const C& constraints, Index t, const StateVector& x, const InputVector& u,
+                    const Vector<Scalar, Nc>& m, StageCostExpansion<Scalar, Nx, Nu>* e) const {
+    if (e == nullptr) {
+      const Vector<Scalar, Nc> c = detail::stage_constraint_value<Kind>(constraints, t, x, u);
+      return terms<Kind, Nc>(c, m, nullptr, nullptr);
     }
-  }
-
-  template <ConstraintKind Kind, int Nc>
-  void add_stage(Index t, const StateVector& x, const InputVector& u, const Vector<Scalar, Nc>& m,
-                 StageCostExpansion<Scalar, Nx, Nu>& e) const {
     Vector<Scalar, Nc> c, w, h;
     Matrix<Scalar, Nc, Nx> Cx;
     Matrix<Scalar, Nc, Nu> Cu;
-    stage_constraint_jacobians<Kind>(constraints_, t, x, u, c, Cx, Cu);
-    e.value += terms<Kind>(c, m, w, h);
-    e.q.noalias() += Cx.transpose() * w;
-    e.r.noalias() += Cu.transpose() * w;
-    const Matrix<Scalar, Nc, Nx> hCx = h.asDiagonal() * Cx;
-    const Matrix<Scalar, Nc, Nu> hCu = h.asDiagonal() * Cu;
-    e.Q.noalias() += Cx.transpose() * hCx;
-    e.R.noalias() += Cu.transpose() * hCu;
-    e.S.noalias() += Cx.transpose() * hCu;
+    stage_constraint_jacobians<Kind>(constraints, t, x, u, c, Cx, Cu);
+    const Scalar value = terms<Kind, Nc>(c, m, w.data(), h.data());
+    detail::add_gauss_newton(Nc, Nx, Nx, Cx.data(), Cx.data(), w.data(), h.data(), e->q.data(),
+                             e->Q.data());
+    detail::add_gauss_newton(Nc, Nu, Nu, Cu.data(), Cu.data(), w.data(), h.data(), e->r.data(),
+                             e->R.data());
+    detail::add_gauss_newton(Nc, Nx, Nu, Cx.data(), Cu.data(), w.data(), h.data(),
+                             static_cast<Scalar*>(nullptr), e->S.data());
+    return value;
   }
 
-  template <ConstraintKind Kind, int Nc>
-  void add_terminal(const StateVector& x, const Vector<Scalar, Nc>& m,
-                    TerminalCostExpansion<Scalar, Nx>& e) const {
+  template <ConstraintKind Kind, int Nc, class C>
+  Scalar terminal_kind(const C& constraints, const StateVector& x, const Vector<Scalar, Nc>& m,
+                       TerminalCostExpansion<Scalar, Nx>* e) const {
+    if (e == nullptr) {
+      const Vector<Scalar, Nc> c = detail::terminal_constraint_value<Kind>(constraints, x);
+      return terms<Kind, Nc>(c, m, nullptr, nullptr);
+    }
     Vector<Scalar, Nc> c, w, h;
     Matrix<Scalar, Nc, Nx> Cx;
-    terminal_constraint_jacobian<Kind>(constraints_, x, c, Cx);
-    e.value += terms<Kind>(c, m, w, h);
-    e.q.noalias() += Cx.transpose() * w;
-    const Matrix<Scalar, Nc, Nx> hCx = h.asDiagonal() * Cx;
-    e.Q.noalias() += Cx.transpose() * hCx;
+    terminal_constraint_jacobian<Kind>(constraints, x, c, Cx);
+    const Scalar value = terms<Kind, Nc>(c, m, w.data(), h.data());
+    detail::add_gauss_newton(Nc, Nx, Nx, Cx.data(), Cx.data(), w.data(), h.data(), e->q.data(),
+                             e->Q.data());
+    return value;
   }
 
   const Cost& cost_;
-  const Constraints& constraints_;
+  const void* constraints_;
   const Multipliers& multipliers_;
   Scalar rho_;
+  StageTerms stage_terms_;
+  TerminalTerms terminal_terms_;
 };
 
 /// One outer iteration of `ConstrainedIlqr::solve`.
@@ -576,7 +620,7 @@ class ConstrainedIlqr {
       (void)constraints;
       return u_guess != nullptr ? inner_.solve(f, cost, x0, *u_guess) : inner_.solve(f, cost, x0);
     } else {
-      using AlCost = AugmentedLagrangianCost<Scalar, Nx, Nu, Ni, Ne, Nti, Nte, Cost, Constraints>;
+      using AlCost = AugmentedLagrangianCost<Scalar, Nx, Nu, Ni, Ne, Nti, Nte, Cost>;
       const AlCost al(cost, constraints, multipliers_, penalty_);
       return u_guess != nullptr ? inner_.solve(f, al, x0, *u_guess) : inner_.solve(f, al, x0);
     }
