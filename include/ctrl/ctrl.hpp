@@ -22,6 +22,8 @@
 #include "ctrl/flatness/flat_system.hpp"
 #include "ctrl/flatness/polynomial.hpp"
 #include "ctrl/flatness/unicycle.hpp"
+#include "ctrl/ilqr/constrained_ilqr.hpp"
+#include "ctrl/ilqr/constraints.hpp"
 #include "ctrl/ilqr/cost.hpp"
 #include "ctrl/ilqr/dynamics_curvature.hpp"
 #include "ctrl/ilqr/ilqr.hpp"
