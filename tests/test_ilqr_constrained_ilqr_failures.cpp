@@ -18,9 +18,9 @@ constexpr int N = 30;
 constexpr double dt = 0.1;
 using X = Vector<double, 2>;
 using U = Vector<double, 1>;
-// One stage inequality and two terminal equalities: every constraint set below has these counts,
-// so the file compiles one solver.
-using Solver = ConstrainedIlqr<double, 2, 1, 1, 0, 0, 2>;
+// One constraint of each kind, two terminal equalities: every constraint set below has these
+// counts, so that the file compiles one solver.
+using Solver = ConstrainedIlqr<double, 2, 1, 1, 1, 1, 2>;
 using Cost = QuadraticCost<double, 2, 1>;
 const double kNan = std::numeric_limits<double>::quiet_NaN();
 
@@ -51,8 +51,21 @@ Cost energy() {
               Matrix<double, 2, 2>::Zero(), X::Zero());
 }
 
+// The kinds a constraint set below does not need, always satisfied: the equality 0 = 0 and the
+// terminal inequality −1 ≤ 0.
+struct Unused {
+  template <class T>
+  Vector<T, 1> equality(Index, const Vector<T, 2>&, const Vector<T, 1>&) const {
+    return Vector<T, 1>(T(0));
+  }
+  template <class T>
+  Vector<T, 1> terminal_inequality(const Vector<T, 2>&) const {
+    return Vector<T, 1>(T(-1));
+  }
+};
+
 // Rest at `target` at the end (x_N − target = 0), and a force limit u ≤ limit at every stage.
-struct ReachTarget {
+struct ReachTarget : Unused {
   double limit = 100.0;
   template <class T>
   Vector<T, 1> inequality(Index, const Vector<T, 2>&, const Vector<T, 1>& u) const {
@@ -94,15 +107,98 @@ ClosedForm minimum_energy() {
   return c;
 }
 
-// A nonlinear inequality, active, and the two terminal equalities with nonzero multipliers.
+// The closed form through the waypoint: the three equalities v_10 = 0.5, v_N = 0, p_N = 0.8 are
+// linear in U, G U = e with rows g_k of G; the minimum-norm U = Gᵀw, w = (GGᵀ)⁻¹e, and
+// J = ½|U|² + ½·100·(0.8 − 1)². Stationarity of the Lagrangian, U + 100 (p_N − 1) g_p + Gᵀy = 0,
+// gives the multipliers y = −w + (0, 0, 20): ν_10 = −w_1, ν_N = −w_2, and λ_N = 20 − w_3 ≥ 0.
+struct WaypointClosedForm {
+  double cost;
+  double nu_10, nu_N, lambda_N;
+  Solver::Inputs u;
+};
+
+double det3(const double m[3][3]) {
+  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+         m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+         m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+}
+
+WaypointClosedForm waypoint() {
+  double g[3][N];
+  for (int t = 0; t < N; ++t) {
+    g[0][t] = t < 10 ? dt : 0.0;              // ∂v_10/∂u_t
+    g[1][t] = dt;                             // ∂v_N/∂u_t
+    g[2][t] = (0.5 + (N - 1 - t)) * dt * dt;  // ∂p_N/∂u_t
+  }
+  double M[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      M[i][j] = 0;
+      for (int t = 0; t < N; ++t)
+        M[i][j] += g[i][t] * g[j][t];
+    }
+  const double e[3] = {0.5, 0.0, 0.8};
+  double w[3];
+  for (int k = 0; k < 3; ++k) {  // Cramer's rule
+    double Mk[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        Mk[i][j] = j == k ? e[i] : M[i][j];
+    w[k] = det3(Mk) / det3(M);
+  }
+  WaypointClosedForm c;
+  double energy = 0;
+  for (int t = 0; t < N; ++t) {
+    c.u.push_back(U(w[0] * g[0][t] + w[1] * g[1][t] + w[2] * g[2][t]));
+    energy += c.u.back()(0) * c.u.back()(0);
+  }
+  c.cost = 0.5 * energy + 0.5 * 100 * 0.04;
+  c.nu_10 = -w[0];
+  c.nu_N = -w[1];
+  c.lambda_N = 20 - w[2];
+  return c;
+}
+
+// Every kind, nonlinear: a stage inequality and equality, a terminal inequality and two
+// terminal equalities.
 struct Curved {
   template <class T>
   Vector<T, 1> inequality(Index, const Vector<T, 2>& x, const Vector<T, 1>& u) const {
     return Vector<T, 1>(x(0) * x(0) + x(1) * u(0) - 0.1);
   }
   template <class T>
+  Vector<T, 1> equality(Index, const Vector<T, 2>& x, const Vector<T, 1>& u) const {
+    return Vector<T, 1>(x(0) * u(0) + x(1) - 0.2);
+  }
+  template <class T>
+  Vector<T, 1> terminal_inequality(const Vector<T, 2>& x) const {
+    return Vector<T, 1>(x(0) * x(0) + x(1) - 0.1);
+  }
+  template <class T>
   Vector<T, 2> terminal_equality(const Vector<T, 2>& x) const {
     return Vector<T, 2>(x(0) * x(1) - 0.2, x(1) - 0.5);
+  }
+};
+
+// Minimum energy through a waypoint: v = 0.5 at stage 10 (a stage equality, 0 = 0 at the other
+// stages), rest at the end (v_N = 0; the second terminal equality is 0 = 0), and p_N ≤ 0.8, which
+// binds under the terminal cost ½·100 (p_N − 1)² of `toward_one`.
+struct Waypoint {
+  template <class T>
+  Vector<T, 1> inequality(Index, const Vector<T, 2>&, const Vector<T, 1>& u) const {
+    return Vector<T, 1>(u(0) - 100.0);
+  }
+  template <class T>
+  Vector<T, 1> equality(Index t, const Vector<T, 2>& x, const Vector<T, 1>&) const {
+    return Vector<T, 1>(t == 10 ? T(x(1) - 0.5) : T(0));
+  }
+  template <class T>
+  Vector<T, 1> terminal_inequality(const Vector<T, 2>& x) const {
+    return Vector<T, 1>(x(0) - 0.8);
+  }
+  template <class T>
+  Vector<T, 2> terminal_equality(const Vector<T, 2>& x) const {
+    return Vector<T, 2>(x(1), T(0));
   }
 };
 
@@ -164,6 +260,34 @@ TEST_CASE("A terminal equality gives the closed-form minimum-energy control and 
     CHECK(l(0) == 0.0);
 }
 
+TEST_CASE("A stage equality and a binding terminal inequality give the closed-form waypoint") {
+  const WaypointClosedForm exact = waypoint();
+  REQUIRE(exact.lambda_N > 0);  // the terminal inequality binds
+  const Cost toward_one(Matrix<double, 2, 2>::Zero(), Matrix<double, 1, 1>::Identity(),
+                        X(100, 0).asDiagonal().toDenseMatrix(), target);
+  Solver solver(N);
+  const auto r = solver.solve(f, toward_one, Waypoint{}, x0, Solver::Inputs(N, U::Zero()));
+  INFO(to_string(r.status()) << " " << r.message() << ": " << r->outer_iterations << " outer, "
+                             << r->iterations << " inner iterations, cost " << r->cost
+                             << " (closed form " << exact.cost << "), violation " << r->violation);
+  REQUIRE(r.ok());
+  CHECK(r->cost == Approx(exact.cost).epsilon(1e-7));
+  CHECK(std::abs(solver.x_bar(10)(1) - 0.5) <= 1e-8);
+  CHECK(std::abs(solver.x_bar(N)(0) - 0.8) <= 1e-7);  // on the bound, from the feasible side
+  double du = 0;
+  for (int t = 0; t < N; ++t)
+    du = std::max(du, std::abs(solver.u_bar(t)(0) - exact.u[t](0)));
+  CHECK(du < 1e-6);
+  const auto& m = solver.multipliers();
+  INFO("nu_10 " << m.equality[10](0) << " (" << exact.nu_10 << "), nu_N " << m.terminal_equality(0)
+                << " (" << exact.nu_N << "), lambda_N " << m.terminal_inequality(0) << " ("
+                << exact.lambda_N << ")");
+  CHECK(m.equality[10](0) == Approx(exact.nu_10).epsilon(1e-5));
+  CHECK(m.terminal_equality(0) == Approx(exact.nu_N).epsilon(1e-5));
+  CHECK(m.terminal_inequality(0) == Approx(exact.lambda_N).epsilon(1e-5));
+  CHECK(m.equality[9](0) == 0.0);  // 0 = 0 elsewhere: no multiplier
+}
+
 TEST_CASE(
     "The augmented-Lagrangian cost has the gradient of its value and a Gauss-Newton Hessian") {
   const Curved curved;
@@ -171,50 +295,61 @@ TEST_CASE(
                   Matrix<double, 1, 1>::Constant(0.5), Matrix<double, 2, 2>::Identity(), target);
   Solver::Multipliers m(N);
   m.inequality[3](0) = 0.7;
+  m.equality[3](0) = -0.4;
+  m.terminal_inequality(0) = 0.9;
   m.terminal_equality = X(0.3, -1.1);
   const double rho = 2.5;
-  const AugmentedLagrangianCost<double, 2, 1, 1, 0, 0, 2, Cost> al(cost, curved, m, rho);
+  const AugmentedLagrangianCost<double, 2, 1, 1, 1, 1, 2, Cost> al(cost, curved, m, rho);
   const X x(0.4, -0.3);
   const U u(0.8);
-  StageCostExpansion<double, 2, 1> e;
-  al.stage_expansion(3, x, u, e);
-  // ψ of the active inequality by hand: c = 0.16 − 0.24 − 0.1 = −0.18, λ + ρc = 0.25 > 0.
-  const double c = -0.18;
-  CHECK(e.value == Approx(cost.stage(3, x, u) + 0.7 * c + 0.5 * rho * c * c).epsilon(1e-14));
-  CHECK(al.stage(3, x, u) == Approx(e.value).epsilon(1e-14));
   const double h = 1e-6;
-  for (int i = 0; i < 2; ++i) {
-    X xp = x, xm = x;
-    xp(i) += h;
-    xm(i) -= h;
-    CHECK(e.q(i) == Approx((al.stage(3, xp, u) - al.stage(3, xm, u)) / (2 * h)).epsilon(1e-8));
-  }
-  CHECK(
-      e.r(0) ==
-      Approx((al.stage(3, x, U(u(0) + h)) - al.stage(3, x, U(u(0) - h))) / (2 * h)).epsilon(1e-8));
-  // Gauss–Newton: the cost's Hessian diag(1, 2, 0.5) over z = (x, u) plus ρ CᵀC with
-  // C = ∂c/∂z = (2x₀, u, x₁), entry by entry.
-  const double C[3] = {2 * x(0), u(0), x(1)};
-  const double diagonal[3] = {1.0, 2.0, 0.5};
-  double gn_error = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      const double got = i < 2 && j < 2 ? e.Q(i, j)
-                         : i < 2        ? e.S(i, 0)
-                         : j < 2        ? e.S(j, 0)
-                                        : e.R(0, 0);
-      gn_error =
-          std::max(gn_error, std::abs(got - ((i == j ? diagonal[i] : 0.0) + rho * C[i] * C[j])));
+  // Value, gradient (against central differences of the value) and Hessian (against the cost's
+  // diag(Q, R) plus ρ Σ C_k C_kᵀ over z = (x, u), entry by entry) of the stage terms.
+  const auto check_stage = [&](Index t, double expected_terms, const double(*C)[3], int active) {
+    StageCostExpansion<double, 2, 1> e;
+    al.stage_expansion(t, x, u, e);
+    CHECK(e.value == Approx(cost.stage(t, x, u) + expected_terms).epsilon(1e-14));
+    CHECK(al.stage(t, x, u) == Approx(e.value).epsilon(1e-14));
+    for (int i = 0; i < 2; ++i) {
+      X xp = x, xm = x;
+      xp(i) += h;
+      xm(i) -= h;
+      CHECK(e.q(i) == Approx((al.stage(t, xp, u) - al.stage(t, xm, u)) / (2 * h)).epsilon(1e-8));
     }
-  CHECK(gn_error < 1e-14);
-  // Inactive (λ + ρc ≤ 0 at another stage with λ = 0): only the cost, and the constant −λ²/2ρ = 0.
-  StageCostExpansion<double, 2, 1> inactive;
-  al.stage_expansion(4, x, u, inactive);
-  CHECK(inactive.value == cost.stage(4, x, u));
-  CHECK(inactive.R(0, 0) == 0.5);
+    CHECK(e.r(0) == Approx((al.stage(t, x, U(u(0) + h)) - al.stage(t, x, U(u(0) - h))) / (2 * h))
+                        .epsilon(1e-8));
+    const double diagonal[3] = {1.0, 2.0, 0.5};
+    double error = 0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const double got = i < 2 && j < 2 ? e.Q(i, j)
+                           : i < 2        ? e.S(i, 0)
+                           : j < 2        ? e.S(j, 0)
+                                          : e.R(0, 0);
+        double want = i == j ? diagonal[i] : 0.0;
+        for (int k = 0; k < active; ++k)
+          want += rho * C[k][i] * C[k][j];
+        error = std::max(error, std::abs(got - want));
+      }
+    CHECK(error < 1e-14);
+  };
+  // Stage 3: the inequality c = 0.16 − 0.24 − 0.1 = −0.18 with λ + ρc = 0.25 > 0 is active,
+  // ψ = λc + ½ρc²; the equality d = 0.32 − 0.3 − 0.2 = −0.18 adds νd + ½ρd². Their gradients
+  // over (x₀, x₁, u) are (2x₀, u, x₁) and (u, 1, x₀).
+  const double both[2][3] = {{2 * x(0), u(0), x(1)}, {u(0), 1.0, x(0)}};
+  check_stage(3, 0.7 * -0.18 + 0.5 * rho * 0.0324 + -0.4 * -0.18 + 0.5 * rho * 0.0324, both, 2);
+  // Stage 4 (zero multipliers): λ + ρc = −0.45 ≤ 0, so the inequality is inactive (ψ = −λ²/2ρ =
+  // 0, no Hessian term); the equality still adds ½ρd².
+  const double equality_only[1][3] = {{u(0), 1.0, x(0)}};
+  check_stage(4, 0.5 * rho * 0.0324, equality_only, 1);
 
+  // Terminal: c_N = 0.16 − 0.3 − 0.1 = −0.24 with λ_N + ρc_N = 0.3 > 0 (active), and
+  // d_N = (−0.12 − 0.2, −0.3 − 0.5) = (−0.32, −0.8); gradients (2x₀, 1), (x₁, x₀), (0, 1).
   TerminalCostExpansion<double, 2> t;
   al.terminal_expansion(x, t);
+  const double terms = 0.9 * -0.24 + 0.5 * rho * 0.0576 + 0.3 * -0.32 + 0.5 * rho * 0.1024 +
+                       -1.1 * -0.8 + 0.5 * rho * 0.64;
+  CHECK(t.value == Approx(cost.terminal(x) + terms).epsilon(1e-14));
   CHECK(al.terminal(x) == Approx(t.value).epsilon(1e-14));
   for (int i = 0; i < 2; ++i) {
     X xp = x, xm = x;
@@ -222,14 +357,15 @@ TEST_CASE(
     xm(i) -= h;
     CHECK(t.q(i) == Approx((al.terminal(xp) - al.terminal(xm)) / (2 * h)).epsilon(1e-8));
   }
-  // Qf + ρ DᵀD with D = ∂d/∂x = [[x₁, x₀], [0, 1]].
-  const double D[2][2] = {{x(1), x(0)}, {0.0, 1.0}};
+  const double D[3][2] = {{2 * x(0), 1.0}, {x(1), x(0)}, {0.0, 1.0}};
   double terminal_error = 0;
   for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j)
-      terminal_error = std::max(
-          terminal_error, std::abs(t.Q(i, j) - ((i == j ? 1.0 : 0.0) +
-                                                rho * (D[0][i] * D[0][j] + D[1][i] * D[1][j]))));
+    for (int j = 0; j < 2; ++j) {
+      double want = i == j ? 1.0 : 0.0;
+      for (int k = 0; k < 3; ++k)
+        want += rho * D[k][i] * D[k][j];
+      terminal_error = std::max(terminal_error, std::abs(t.Q(i, j) - want));
+    }
   CHECK(terminal_error < 1e-14);
 }
 
@@ -340,7 +476,7 @@ TEST_CASE("NaN constraints are NumericalFailure, never success") {
   const auto a = solver.solve(f, cost, NanValue{}, x0, guess);
   INFO(a.message());
   CHECK(a.status() == Status::NumericalFailure);
-  CHECK(std::strlen(a.message()) > 0);
+  CHECK(std::strstr(a.message(), "constraint is not finite") != nullptr);
   const auto b = solver.solve(f, cost, NanJacobian{}, x0, guess);
   INFO(b.message());
   CHECK(b.status() == Status::NumericalFailure);

@@ -400,10 +400,12 @@ class ConstrainedIlqr {
   /// `Infeasible` when, with the penalty at penalty_max, the violation stops decreasing or a
   /// multiplier reaches multiplier_max. `MaxIterations` when max_outer_iterations outer
   /// iterations end without a feasible converged solution. `NumericalFailure` and `NotConvex`
-  /// when an inner solve fails so (a NaN constraint or Jacobian along the guess, say). On every
-  /// failure the returned trajectory (`states`, `inputs`, the summary) is the outer iterate of
-  /// smallest violation (the later one on ties), finite, or the previous contents when no inner
-  /// solve produced one; `converged_by` is then `None`.
+  /// when an inner solve fails so: a constraint value that is NaN along the trajectory ("a
+  /// constraint is not finite along the trajectory"), a NaN constraint Jacobian (the inner
+  /// solver's "the expansion about the nominal is not finite"), a NaN cost. On every failure the
+  /// returned trajectory (`states`, `inputs`, the summary) is the outer iterate of smallest
+  /// violation (the later one on ties), finite, or the previous contents when no inner solve
+  /// produced one; `converged_by` is then `None`.
   template <class Dynamics, class Cost, class Constraints>
   Result<Summary> solve(const Dynamics& f, const Cost& cost, const Constraints& constraints,
                         const StateVector& x0, const Inputs& u_guess) {
@@ -646,8 +648,13 @@ class ConstrainedIlqr {
       summary_.iterations += inner->iterations;
       summary_.penalty = penalty_;
       const Status status = inner.status();
-      if (status != Status::Ok && status != Status::MaxIterations)
+      if (status != Status::Ok && status != Status::MaxIterations) {
+        // Name the constraints when they are what broke the inner solve.
+        if (status == Status::NumericalFailure && inner_trajectory_finite() &&
+            std::isnan(max_violation(constraints, inner_.states(), inner_.inputs())))
+          return fail(status, "a constraint is not finite along the trajectory");
         return fail(status, inner.message());
+      }
       const Scalar J = user_cost(cost);
       const Scalar violation = max_violation(constraints, inner_.states(), inner_.inputs());
       if (!inner_trajectory_finite() || !all_finite(J, violation))
