@@ -45,9 +45,10 @@
 #include <type_traits>
 #include <utility>
 
-#include <unsupported/Eigen/AutoDiff>
-
 #include "ctrl/core/types.hpp"
+
+// AutoDiff needs Eigen/Core first (it does not include it); types.hpp above brings it.
+#include <unsupported/Eigen/AutoDiff>
 
 namespace ctrl {
 
