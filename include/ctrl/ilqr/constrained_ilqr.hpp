@@ -52,8 +52,8 @@ struct ConstrainedIlqrOptions {
   /// ρ grows by this factor after an outer iteration whose violation exceeds violation_ratio
   /// times the previous one; finite, > 1.
   Scalar penalty_factor = Scalar(10);
-  /// The penalty cap, 1/√ε (6.7e7 for double): beyond it the inner problems become too
-  /// ill-conditioned to solve; finite, ≥ penalty_initial.
+  /// The penalty cap, 1/√ε (6.7e7 for double), which bounds the inner problems' conditioning
+  /// (ρ·ε ≤ √ε relative to unit weights); finite, ≥ penalty_initial.
   Scalar penalty_max = Scalar(1) / std::sqrt(std::numeric_limits<Scalar>::epsilon());
   /// Multipliers are clipped to [−multiplier_max, multiplier_max] (inequalities to
   /// [0, multiplier_max]), default 1/√ε; finite, > 0.
@@ -125,8 +125,8 @@ void add_gauss_newton(Index nc, Index na, Index nb, const Scalar* A, const Scala
 ///
 ///     g̃_t = g_t + Σ_i ψ(c_t,i, λ_t,i, ρ) + Σ_j (ν_t,j d_t,j + ½ ρ d_t,j²),   h̃ likewise,
 ///
-/// with the Powell–Hestenes–Rockafellar term of an inequality c ≤ 0 (Nocedal and Wright,
-/// eq. 17.65), continuously differentiable:
+/// with the Powell–Hestenes–Rockafellar term of an inequality c ≤ 0 (Nocedal and Wright, §17.4,
+/// written for c ≤ 0 and the penalty ρ), continuously differentiable:
 ///
 ///     ψ(c, λ, ρ) = λc + ½ρc²  when λ + ρc > 0,   −λ²/(2ρ)  otherwise.
 ///
