@@ -61,8 +61,9 @@ struct ConstrainedIlqrOptions {
   /// The penalty stays when the violation fell to this fraction of the previous outer
   /// iteration's (the multiplier update is then doing the work); in (0, 1].
   Scalar violation_ratio = Scalar(0.25);
-  /// With the penalty at its cap, an outer iteration whose violation exceeds this fraction of the
-  /// previous one, or that clips a multiplier, ends the solve as `Infeasible`; in (0, 1].
+  /// With the penalty at its cap, an outer iteration whose inner solve took a step and whose
+  /// violation still exceeds this fraction of the previous one, or that clips a multiplier, ends
+  /// the solve as `Infeasible`; in (0, 1].
   Scalar infeasibility_ratio = Scalar(0.99);
 };
 
@@ -684,8 +685,11 @@ class ConstrainedIlqr {
         previous = violation;  // feasible: the next inner solve only has to converge
         continue;
       }
-      if (penalty_ >= options_.penalty_max &&
-          (clipped || violation > options_.infeasibility_ratio * previous))
+      // A stall counts only after an inner solve that moved: one that took no step stopped at
+      // its own tolerance, and the growing multipliers move the next one.
+      const bool stalled =
+          inner->iterations > 0 && violation > options_.infeasibility_ratio * previous;
+      if (penalty_ >= options_.penalty_max && (clipped || stalled))
         return fail(Status::Infeasible,
                     clipped ? "a multiplier reached options.multiplier_max: the constraints "
                               "appear infeasible"
