@@ -421,7 +421,6 @@ TEST_CASE("Bad input is InvalidInput with a message naming it") {
        "options.penalty_max"},
       {[](auto& o) { o.multiplier_max = 0; }, "options.multiplier_max"},
       {[](auto& o) { o.violation_ratio = 1.5; }, "options.violation_ratio"},
-      {[](auto& o) { o.infeasibility_ratio = 0; }, "options.infeasibility_ratio"},
       {[](auto& o) { o.inner.mu_factor = 1; }, "options.mu_factor"},
   };
   for (const Case& c : cases) {
@@ -508,4 +507,21 @@ TEST_CASE("The outer iteration cap is MaxIterations with a finite trajectory") {
   const auto more = solver.solve(f, energy(), ReachTarget{}, x0);
   CHECK(more.ok());
   CHECK(more->cost == Approx(minimum_energy().cost).epsilon(1e-7));
+}
+
+TEST_CASE("A feasible problem with a low penalty cap is MaxIterations, not Infeasible") {
+  // At ρ ≤ 10 the inner solve's cost tolerance cannot resolve violations down to 1.5e-8, and at
+  // ρ = 1 the violation rises between some outer iterations; neither is infeasibility, and the
+  // multipliers stay bounded (near the closed form's |ν| = 6.7).
+  for (const double cap : {1.0, 10.0}) {
+    ConstrainedIlqrOptions<double> options;
+    options.penalty_max = cap;
+    Solver solver(N, options);
+    const auto r = solver.solve(f, energy(), ReachTarget{}, x0, Solver::Inputs(N, U::Zero()));
+    INFO("cap " << cap << ": " << r.message() << ", violation " << r->violation);
+    CHECK(r.status() == Status::MaxIterations);
+    CHECK(r->violation < 0.1);
+    CHECK(solver.log().back().multiplier < 10);
+    CHECK(all_finite(solver));
+  }
 }

@@ -56,15 +56,14 @@ struct ConstrainedIlqrOptions {
   /// (ρ·ε ≤ √ε relative to unit weights); finite, ≥ penalty_initial.
   Scalar penalty_max = Scalar(1) / std::sqrt(std::numeric_limits<Scalar>::epsilon());
   /// Multipliers are clipped to [−multiplier_max, multiplier_max] (inequalities to
-  /// [0, multiplier_max]), default 1/√ε; finite, > 0.
+  /// [0, multiplier_max]), default 1/√ε; finite, > 0. With the penalty at its cap, a multiplier
+  /// that reaches this bound ends the solve as `Infeasible`: the multipliers of a feasible
+  /// problem converge, while those of an infeasible one grow by ρ times the violation each
+  /// outer iteration without bound.
   Scalar multiplier_max = Scalar(1) / std::sqrt(std::numeric_limits<Scalar>::epsilon());
   /// The penalty stays when the violation fell to this fraction of the previous outer
   /// iteration's (the multiplier update is then doing the work); in (0, 1].
   Scalar violation_ratio = Scalar(0.25);
-  /// With the penalty at its cap, an outer iteration whose inner solve took a step and whose
-  /// violation still exceeds this fraction of the previous one, or that clips a multiplier, ends
-  /// the solve as `Infeasible`; in (0, 1].
-  Scalar infeasibility_ratio = Scalar(0.99);
 };
 
 /// Lagrange multipliers of the constraints: λ_t ≥ 0 of the stage inequalities, ν_t of the stage
@@ -398,15 +397,14 @@ class ConstrainedIlqr {
   /// before success is reported). `InvalidInput` (an option out of range, multipliers of the
   /// wrong length, not finite or a negative inequality multiplier, and every `InvalidInput` of
   /// `Ilqr::solve`: x0, the guess, the bounds, the cost; the message names the argument).
-  /// `Infeasible` when, with the penalty at penalty_max, the violation stops decreasing or a
-  /// multiplier reaches multiplier_max. `MaxIterations` when max_outer_iterations outer
-  /// iterations end without a feasible converged solution. `NumericalFailure` and `NotConvex`
-  /// when an inner solve fails so: a constraint value that is NaN along the trajectory ("a
-  /// constraint is not finite along the trajectory"), a NaN constraint Jacobian (the inner
-  /// solver's "the expansion about the nominal is not finite"), a NaN cost. On every failure the
-  /// returned trajectory (`states`, `inputs`, the summary) is the outer iterate of smallest
-  /// violation (the later one on ties), finite, or the previous contents when no inner solve
-  /// produced one; `converged_by` is then `None`.
+  /// `Infeasible` when, with the penalty at penalty_max, a multiplier reaches multiplier_max.
+  /// `MaxIterations` when max_outer_iterations outer iterations end without a feasible converged
+  /// solution. `NumericalFailure` and `NotConvex` when an inner solve fails so: a constraint value
+  /// that is NaN along the trajectory ("a constraint is not finite along the trajectory"), a NaN
+  /// constraint Jacobian (the inner solver's "the expansion about the nominal is not finite"), a
+  /// NaN cost. On every failure the returned trajectory (`states`, `inputs`, the summary) is the
+  /// outer iterate of smallest violation (the later one on ties), finite, or the previous contents
+  /// when no inner solve produced one; `converged_by` is then `None`.
   template <class Dynamics, class Cost, class Constraints>
   Result<Summary> solve(const Dynamics& f, const Cost& cost, const Constraints& constraints,
                         const StateVector& x0, const Inputs& u_guess) {
@@ -518,8 +516,6 @@ class ConstrainedIlqr {
       return "options.multiplier_max must be finite and > 0";
     if (!(o.violation_ratio > Scalar(0) && o.violation_ratio <= Scalar(1)))
       return "options.violation_ratio must lie in (0, 1]";
-    if (!(o.infeasibility_ratio > Scalar(0) && o.infeasibility_ratio <= Scalar(1)))
-      return "options.infeasibility_ratio must lie in (0, 1]";
     return nullptr;
   }
 
@@ -685,16 +681,13 @@ class ConstrainedIlqr {
         previous = violation;  // feasible: the next inner solve only has to converge
         continue;
       }
-      // A stall counts only after an inner solve that moved: one that took no step stopped at
-      // its own tolerance, and the growing multipliers move the next one.
-      const bool stalled =
-          inner->iterations > 0 && violation > options_.infeasibility_ratio * previous;
-      if (penalty_ >= options_.penalty_max && (clipped || stalled))
+      // A stalled violation alone is no proof: with the penalty fixed the violation of a
+      // feasible problem need not decrease monotonically, and the inner solve's own tolerance
+      // bounds the violation it can still reduce. Unbounded multipliers are.
+      if (penalty_ >= options_.penalty_max && clipped)
         return fail(Status::Infeasible,
-                    clipped ? "a multiplier reached options.multiplier_max: the constraints "
-                              "appear infeasible"
-                            : "the violation stopped decreasing at the largest penalty: the "
-                              "constraints appear infeasible");
+                    "a multiplier reached options.multiplier_max at the largest penalty: the "
+                    "constraints appear infeasible");
       if (violation > options_.violation_ratio * previous)
         penalty_ = std::min(penalty_ * options_.penalty_factor, options_.penalty_max);
       previous = violation;
