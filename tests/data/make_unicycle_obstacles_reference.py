@@ -116,7 +116,11 @@ def dynamics_jacobian(w):
 def clearance(w):  # (px - cx)^2 + (py - cy)^2 - r^2 >= 0 at t = 1..N-1 (x_0 is fixed)
     xs, _ = split(w)
     return np.array(
-        [(xs[t, 0] - cx) ** 2 + (xs[t, 1] - cy) ** 2 - r * r for t in range(1, N) for cx, cy, r in OBSTACLES]
+        [
+            (xs[t, 0] - cx) ** 2 + (xs[t, 1] - cy) ** 2 - r * r
+            for t in range(1, N)
+            for cx, cy, r in OBSTACLES
+        ]
     )
 
 
@@ -149,7 +153,9 @@ def slsqp(w0):
         {"type": "eq", "fun": dynamics, "jac": dynamics_jacobian},
         {"type": "ineq", "fun": clearance, "jac": clearance_jacobian},
     ]
-    bounds = list(zip(np.where(np.isfinite(LOWER), LOWER, None), np.where(np.isfinite(UPPER), UPPER, None)))
+    bounds = list(
+        zip(np.where(np.isfinite(LOWER), LOWER, None), np.where(np.isfinite(UPPER), UPPER, None))
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return minimize(
@@ -181,11 +187,21 @@ def main():
         raise SystemExit(f"trust-constr {check.fun!r} disagrees with SLSQP {best.fun!r}")
 
     xs, us = split(best.x)
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "unicycle_obstacles_reference.txt")
+    here = os.path.dirname(os.path.abspath(__file__))
+    path = os.path.join(here, "unicycle_obstacles_reference.txt")
     with open(path, "w") as out:
-        out.write("# made by make_unicycle_obstacles_reference.py (scipy.optimize SLSQP, checked by trust-constr)\n")
-        out.write(f"# J* = {best.fun!r} (trust-constr {check.fun!r}); {same} of {len(starts)} starts reach it\n")
-        out.write("# cost, max violation, starts reaching the optimum; then u_0..u_{N-1}; then x_0..x_N\n")
+        out.write(
+            "# made by make_unicycle_obstacles_reference.py"
+            " (scipy.optimize SLSQP, checked by trust-constr)\n"
+        )
+        out.write(
+            f"# J* = {best.fun!r} (trust-constr {check.fun!r});"
+            f" {same} of {len(starts)} starts reach it\n"
+        )
+        out.write(
+            "# cost, max violation, starts reaching the optimum;"
+            " then u_0..u_{N-1}; then x_0..x_N\n"
+        )
         out.write(f"{best.fun!r} {violation(best.x)!r} {same}\n")
         for u in us:
             out.write(" ".join(repr(float(v)) for v in u) + "\n")
