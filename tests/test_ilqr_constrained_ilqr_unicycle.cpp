@@ -8,64 +8,24 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <ctrl/ilqr/constrained_ilqr.hpp>
+#include <vector>
 
 #include "support/allocation_counter.hpp"
-#include "support/test_data.hpp"
+#include "test_ilqr_unicycle_obstacles.hpp"
 
 using namespace ctrl;
 
 namespace {
 
-constexpr int N = 20;
+constexpr int N = ctrl_test::unicycle_horizon;
 using X = Vector<double, 4>;
 using U = Vector<double, 2>;
 using Solver = ConstrainedIlqr<double, 4, 2, 2>;
+using ctrl_test::Obstacles;
 
-// The unicycle of Example 3.1.2 (ctrl/models/unicycle.hpp) under forward Euler with dt = 0.5,
-// x⁺ = x + dt (v cos θ, v sin θ, a, ω), with its exact Jacobians (cheaper to compile than
-// AutoDiff of the discretized model; test_ilqr_constrained_ilqr_unconstrained runs AutoDiff).
-struct EulerUnicycle {
-  static constexpr int nx = 4;
-  static constexpr int nu = 2;
-  static constexpr double dt = 0.5;
-  template <class T>
-  Vector<T, 4> operator()(const Vector<T, 4>& x, const Vector<T, 2>& u) const {
-    using std::cos;
-    using std::sin;
-    Vector<T, 4> next = x;
-    next(0) += dt * x(2) * cos(x(3));
-    next(1) += dt * x(2) * sin(x(3));
-    next(2) += dt * u(0);
-    next(3) += dt * u(1);
-    return next;
-  }
-  void jacobians(const X& x, const U&, Matrix<double, 4, 4>& A, Matrix<double, 4, 2>& B) const {
-    A.setIdentity();
-    A(0, 2) = dt * std::cos(x(3));
-    A(0, 3) = -dt * x(2) * std::sin(x(3));
-    A(1, 2) = dt * std::sin(x(3));
-    A(1, 3) = dt * x(2) * std::cos(x(3));
-    B.setZero();
-    B(2, 0) = dt;
-    B(3, 1) = dt;
-  }
-};
-
-const EulerUnicycle unicycle;
-const X x0(0.0, 0.0, 0.0, 0.6);
-const X goal(5.0, 5.0, 0.0, M_PI / 2);
-const U u_max(0.5, 0.3);
-
-// Two discs the position must stay out of: r² − (px − cx)² − (py − cy)² ≤ 0 at every stage.
-struct Obstacles {
-  template <class T>
-  Vector<T, 2> inequality(Index, const Vector<T, 4>& x, const Vector<T, 2>&) const {
-    Vector<T, 2> c;
-    c(0) = T(0.64) - (x(0) - 1.5) * (x(0) - 1.5) - (x(1) - 1.0) * (x(1) - 1.0);
-    c(1) = T(0.64) - (x(0) - 3.5) * (x(0) - 3.5) - (x(1) - 4.2) * (x(1) - 4.2);
-    return c;
-  }
-};
+const ctrl_test::EulerUnicycle unicycle;
+const X x0 = ctrl_test::unicycle_start<double>();
+const U u_max = ctrl_test::unicycle_input_bound<double>();
 
 // The same constraints with their exact Jacobians, which the solver then uses instead of
 // AutoDiff.
@@ -84,29 +44,7 @@ struct ObstaclesWithJacobians : Obstacles {
 };
 
 QuadraticCost<double, 4, 2> make_cost() {
-  return QuadraticCost<double, 4, 2>(Matrix<double, 4, 4>::Zero(), Matrix<double, 2, 2>::Identity(),
-                                     X(100, 100, 10, 10).asDiagonal().toDenseMatrix(), goal);
-}
-
-struct Reference {
-  double cost = 0;
-  double violation = 0;
-  Solver::Inputs u;
-  Solver::States x;
-};
-
-Reference read_reference() {
-  const auto rows = ctrl_test::read_rows("unicycle_obstacles_reference.txt");
-  Reference r;
-  REQUIRE(rows.size() == 1 + N + N + 1);
-  r.cost = rows[0][0];
-  r.violation = rows[0][1];
-  for (int t = 0; t < N; ++t)
-    r.u.push_back(U(rows[1 + t][0], rows[1 + t][1]));
-  for (int t = 0; t <= N; ++t)
-    r.x.push_back(
-        X(rows[1 + N + t][0], rows[1 + N + t][1], rows[1 + N + t][2], rows[1 + N + t][3]));
-  return r;
+  return ctrl_test::unicycle_cost<double>();
 }
 
 // The violation recomputed here from the obstacles' geometry and the box, independently of the
@@ -125,7 +63,8 @@ double independent_violation(const Solver& s) {
 }  // namespace
 
 TEST_CASE("Constrained iLQR and DDP match scipy's optimum of the unicycle around two obstacles") {
-  const Reference ref = read_reference();
+  const ctrl_test::UnicycleReference ref = ctrl_test::read_unicycle_reference();
+  REQUIRE(ref.u.size() == N);
   const auto cost = make_cost();
   const Solver::Inputs guess(N, U::Zero());
   for (const bool ddp : {false, true}) {
