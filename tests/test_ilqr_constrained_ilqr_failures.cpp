@@ -421,6 +421,8 @@ TEST_CASE("Bad input is InvalidInput with a message naming it") {
        "options.penalty_max"},
       {[](auto& o) { o.multiplier_max = 0; }, "options.multiplier_max"},
       {[](auto& o) { o.violation_ratio = 1.5; }, "options.violation_ratio"},
+      {[](auto& o) { o.time_limit = -1; }, "options.time_limit"},
+      {[](auto& o) { o.time_limit = kNan; }, "options.time_limit"},
       {[](auto& o) { o.inner.mu_factor = 1; }, "options.mu_factor"},
   };
   for (const Case& c : cases) {
@@ -507,6 +509,24 @@ TEST_CASE("The outer iteration cap is MaxIterations with a finite trajectory") {
   const auto more = solver.solve(f, energy(), ReachTarget{}, x0);
   CHECK(more.ok());
   CHECK(more->cost == Approx(minimum_energy().cost).epsilon(1e-7));
+}
+
+TEST_CASE("A spent time budget is TimeLimit with a finite trajectory") {
+  ConstrainedIlqrOptions<double> options;
+  options.time_limit = 1e-9;  // spent by the first outer iteration, which always runs
+  Solver solver(N, options);
+  const auto r = solver.solve(f, energy(), ReachTarget{}, x0, Solver::Inputs(N, U::Zero()));
+  CHECK(r.status() == Status::TimeLimit);
+  CHECK(r->converged_by == ConvergenceTest::None);
+  CHECK(r->outer_iterations == 1);
+  CHECK(solver.log().size() == 1);
+  CHECK(all_finite(solver));
+  // A budget that is not spent changes nothing.
+  options.time_limit = 60;
+  REQUIRE(solver.set_options(options).ok());
+  const auto timed = solver.solve(f, energy(), ReachTarget{}, x0, Solver::Inputs(N, U::Zero()));
+  CHECK(timed.ok());
+  CHECK(timed->cost == Approx(minimum_energy().cost).epsilon(1e-7));
 }
 
 TEST_CASE("A feasible problem with a low penalty cap is MaxIterations, not Infeasible") {

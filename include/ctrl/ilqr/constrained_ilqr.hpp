@@ -20,6 +20,7 @@
 
 #include <Eigen/StdVector>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -64,6 +65,11 @@ struct ConstrainedIlqrOptions {
   /// The penalty stays when the violation fell to this fraction of the previous outer
   /// iteration's (the multiplier update is then doing the work); in (0, 1].
   Scalar violation_ratio = Scalar(0.25);
+  /// Wall-clock budget of one solve in seconds; 0 means none. It is checked after each outer
+  /// iteration, so a solve overruns it by at most one inner solve (bound that by
+  /// inner.max_iterations); the first outer iteration always runs. Status `TimeLimit` when it
+  /// is spent before convergence; finite, ≥ 0.
+  Scalar time_limit = Scalar(0);
 };
 
 /// Lagrange multipliers of the constraints: λ_t ≥ 0 of the stage inequalities, ν_t of the stage
@@ -398,6 +404,8 @@ class ConstrainedIlqr {
   /// wrong length, not finite or a negative inequality multiplier, and every `InvalidInput` of
   /// `Ilqr::solve`: x0, the guess, the bounds, the cost; the message names the argument).
   /// `Infeasible` when, with the penalty at penalty_max, a multiplier reaches multiplier_max.
+  /// `TimeLimit` when options.time_limit seconds have passed after an outer iteration that did
+  /// not converge (and before the last one).
   /// `MaxIterations` when max_outer_iterations outer iterations end without a feasible converged
   /// solution. `NumericalFailure` and `NotConvex` when an inner solve fails so: a constraint value
   /// that is NaN along the trajectory ("a constraint is not finite along the trajectory"), a NaN
@@ -516,6 +524,8 @@ class ConstrainedIlqr {
       return "options.multiplier_max must be finite and > 0";
     if (!(o.violation_ratio > Scalar(0) && o.violation_ratio <= Scalar(1)))
       return "options.violation_ratio must lie in (0, 1]";
+    if (!(o.time_limit >= Scalar(0) && o.time_limit < inf))
+      return "options.time_limit must be finite and >= 0";
     return nullptr;
   }
 
@@ -634,11 +644,18 @@ class ConstrainedIlqr {
     if (horizon_ < 1) return fail(Status::InvalidInput, "the horizon must be at least 1");
     if (const char* bad = invalid_option(options_)) return fail(Status::InvalidInput, bad);
     if (const char* bad = invalid_multipliers()) return fail(Status::InvalidInput, bad);
+    // The clock is read only under a time budget; the elapsed time is compared in Scalar.
+    using Clock = std::chrono::steady_clock;
+    const bool timed = options_.time_limit > Scalar(0);
+    const Clock::time_point clock_start = timed ? Clock::now() : Clock::time_point();
     penalty_ = options_.penalty_initial;
     summary_.penalty = penalty_;
     Scalar best = std::numeric_limits<Scalar>::infinity();
     Scalar previous = std::numeric_limits<Scalar>::infinity();
     for (Index outer = 1; outer <= options_.max_outer_iterations; ++outer) {
+      if (timed && outer > 1 &&
+          std::chrono::duration<Scalar>(Clock::now() - clock_start).count() > options_.time_limit)
+        return fail(Status::TimeLimit, "options.time_limit ran out before convergence");
       const Result<IlqrSummary<Scalar>> inner =
           inner_solve(f, cost, constraints, x0, outer == 1 ? u_guess : nullptr);
       summary_.outer_iterations = outer;
