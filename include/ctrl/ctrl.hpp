@@ -27,6 +27,7 @@
 #include "ctrl/ilqr/cost.hpp"
 #include "ctrl/ilqr/dynamics_curvature.hpp"
 #include "ctrl/ilqr/ilqr.hpp"
+#include "ctrl/ilqr/nonlinear_mpc.hpp"
 #include "ctrl/linalg/balance.hpp"
 #include "ctrl/linalg/cholesky.hpp"
 #include "ctrl/linalg/column_rank.hpp"
