@@ -42,14 +42,18 @@ struct DoubleIntegratorMap {
   }
 };
 
-// v − v_max ≤ 0 at every stage; NaN everywhere when `poison` is set (a forced failure).
+// v − v_max ≤ 0 at stage t < tight_from and v − v_tight ≤ 0 from there on (t is the problem's
+// absolute stage); NaN everywhere when `poison` is set (a forced failure).
 struct SpeedLimit {
   double v_max = 0.5;
+  Index tight_from = std::numeric_limits<Index>::max();
+  double v_tight = 0.5;
   bool poison = false;
   template <class T>
-  Vector<T, 1> inequality(Index, const Vector<T, 2>& x, const Vector<T, 1>&) const {
+  Vector<T, 1> inequality(Index t, const Vector<T, 2>& x, const Vector<T, 1>&) const {
     Vector<T, 1> c;
-    c(0) = poison ? T(std::numeric_limits<double>::quiet_NaN()) : T(x(1) - v_max);
+    c(0) = poison ? T(std::numeric_limits<double>::quiet_NaN())
+                  : T(x(1) - (t < tight_from ? v_max : v_tight));
     return c;
   }
 };
@@ -164,6 +168,25 @@ TEST_CASE("converged NMPC under simulate respects a binding speed limit and reac
   CHECK(ok == 80);  // every converged step passed the solver's certificate
   for (const auto& u : traj->u)
     CHECK(std::abs(u(0)) <= u_max(0));
+}
+
+TEST_CASE("the constraints see absolute stages: a limit that tightens at stage 10 holds from 1 s") {
+  const Cost cost = make_cost();
+  SpeedLimit limit;
+  limit.tight_from = 10;
+  limit.v_tight = 0.3;
+  Mpc mpc = make_mpc(NonlinearMpcMode::Converged);
+  const auto traj =
+      simulate(models::DoubleIntegrator{}, mpc.policy(map, cost, limit), x0, 8.0, dt, 4);
+  REQUIRE(traj.ok());
+  double v_early = 0;
+  double v_late = 0;
+  for (std::size_t k = 0; k < traj->x.size(); ++k)
+    (k < 10 ? v_early : v_late) = std::max(k < 10 ? v_early : v_late, traj->x[k](1));
+  CHECK(v_early > 0.3 + 1e-3);  // faster than the late limit before stage 10
+  CHECK(v_late <= 0.3 + 1e-6);  // a window counted from each step would never tighten
+  CHECK((traj->x.back() - goal).norm() < 1e-3);
+  CHECK(mpc.statistics().stage == 79);
 }
 
 TEST_CASE("real-time-iteration NMPC runs one iteration per step and converges in closed loop") {
