@@ -76,8 +76,8 @@ struct ReferenceCost {
 };
 
 // The nominal model discretized by one RK4 step of dt, with Jacobians by central differences of
-// the map (error about 1e-10 here), which keep the example cheap to compile: without them the
-// solver differentiates the RK4 step by AutoDiff.
+// the map (step 1e-5 relative, error O(h²)), which keep the example cheap to compile: without them
+// the solver differentiates the RK4 step by AutoDiff.
 struct Rk4Map {
   static constexpr int nx = 4;
   static constexpr int nu = 1;
