@@ -27,12 +27,12 @@ using Solver = Mpc::Solver;
 using States = Solver::States;
 using Inputs = Solver::Inputs;
 
-constexpr double dt = 0.1;          // controller and model step [s]
-constexpr std::size_t N_plan = 99;  // the offline plan: 10 s, as in exercise 3
-constexpr int N_mpc = 50;           // the NMPC look-ahead: 5 s
-constexpr double t_final = 12.0;    // closed-loop run [s]
-constexpr double u_limit = 50.0;    // |u| <= 50 N
-constexpr double push_start = 6.0;  // the push on the cart [s]
+constexpr double dt = 0.05;          // controller and model step [s]
+constexpr std::size_t N_plan = 199;  // the offline plan: 10 s
+constexpr int N_mpc = 50;            // the NMPC look-ahead: 2.5 s
+constexpr double t_final = 16.0;     // closed-loop run [s]
+constexpr double u_limit = 50.0;     // |u| <= 50 N
+constexpr double push_start = 11.0;  // the push on the cart [s]
 constexpr double push_duration = 0.5;
 constexpr double push_force = 20.0;  // [N]
 constexpr double friction = 2.0;     // viscous cart friction of the plant [N s/m]
@@ -293,7 +293,7 @@ int main(int argc, char** argv) {
   tracking.x_ref = solver.states();
   tracking.u_ref = solver.inputs();
 
-  // NMPC over 5 s, warm-started from the plan's first 5 s, converged and real-time iteration.
+  // NMPC over 2.5 s, warm-started from the plan's first 2.5 s, converged and real-time iteration.
   for (const ctrl::NonlinearMpcMode mode :
        {ctrl::NonlinearMpcMode::RealTimeIteration, ctrl::NonlinearMpcMode::Converged}) {
     ctrl::NonlinearMpcOptions<double> options;
