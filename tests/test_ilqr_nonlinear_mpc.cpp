@@ -292,6 +292,26 @@ TEST_CASE("an NMPC step allocates nothing") {
   }
 }
 
+TEST_CASE("set_guess checks its argument, reset starts over") {
+  const Cost cost = make_cost();
+  const SpeedLimit limit;
+  Mpc mpc = make_mpc(NonlinearMpcMode::Converged, 4);
+  CHECK(mpc.set_guess(Mpc::Inputs(N - 1, U::Zero())).status() == Status::InvalidInput);
+  CHECK(mpc.set_guess(Mpc::Inputs(N, U(std::nan("")))).status() == Status::InvalidInput);
+  REQUIRE(mpc.set_guess(Mpc::Inputs(N, U::Constant(0.1))).ok());
+  REQUIRE(mpc.step(map, cost, limit, 0.0, x0).ok());
+  const U first = mpc.u0();
+  REQUIRE(mpc.step(map, cost, limit, dt, map(x0, first)).ok());
+  CHECK(mpc.statistics().step == 1);
+  CHECK(mpc.log().size() == 2);
+  mpc.reset();
+  CHECK(mpc.log().empty());
+  REQUIRE(mpc.step(map, cost, limit, 0.0, x0).ok());
+  CHECK(mpc.statistics().step == 0);
+  CHECK(mpc.statistics().stage == 0);
+  CHECK(mpc.u0()(0) == Approx(first(0)).margin(1e-6));  // the same optimum again
+}
+
 TEST_CASE("the time budget stops a converged step") {
   const Cost cost = make_cost();
   const SpeedLimit limit;

@@ -230,8 +230,9 @@ class NonlinearMpc {
     return solver_.set_input_bounds(lower, upper);
   }
 
-  /// The initial guess of the next step's solve (N inputs), instead of the shifted plan.
-  /// `InvalidInput` when it has not N entries or is not finite (nothing is stored then).
+  /// The initial guess of the next step's solve (N inputs), instead of the shifted plan; it
+  /// stays pending (unshifted) through steps that fail before solving. `InvalidInput` when it
+  /// has not N entries or is not finite (nothing is stored then).
   Outcome set_guess(const Inputs& u_guess) {
     if (static_cast<Index>(u_guess.size()) != horizon_)
       return {Status::InvalidInput, "u_guess must hold N inputs"};
@@ -309,7 +310,7 @@ class NonlinearMpc {
       use_fallback(fallback_u, fallback_x);
     last_.status = outcome.status();
     last_.time = std::chrono::duration<Scalar>(Clock::now() - start).count();
-    if (log_.size() < log_.capacity()) log_.push_back(last_);
+    if (static_cast<Index>(log_.size()) < options_.log_capacity) log_.push_back(last_);
     return outcome;
   }
 
