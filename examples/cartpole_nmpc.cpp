@@ -298,6 +298,9 @@ int main(int argc, char** argv) {
        {ctrl::NonlinearMpcMode::RealTimeIteration, ctrl::NonlinearMpcMode::Converged}) {
     ctrl::NonlinearMpcOptions<double> options;
     options.mode = mode;
+    // One outer iteration per step never raises the penalty, so the real-time iteration starts
+    // it high enough to hold the track against the mismatch (at 1 the cart reaches 1.89 m).
+    if (mode == ctrl::NonlinearMpcMode::RealTimeIteration) options.solver.penalty_initial = 1e5;
     options.log_capacity = static_cast<ctrl::Index>(samples);
     Mpc mpc(N_mpc, dt, options);
     mpc.set_input_bounds(U(-u_limit), U(u_limit));
