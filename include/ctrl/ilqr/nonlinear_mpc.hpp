@@ -196,7 +196,8 @@ class StageOffsetConstraints {
 ///
 /// `policy(f, cost, constraints)` binds a problem and gives the `u = policy(t, x)` form that
 /// `simulate` runs. All storage is allocated at construction; a step allocates nothing with
-/// these fixed sizes. Not copyable while a policy refers to it (the policy holds a pointer).
+/// these fixed sizes. A policy holds a pointer to this controller: do not copy or move the
+/// controller while a policy made from it is in use.
 template <typename Scalar, int Nx, int Nu, int Ni = 0, int Ne = 0, int Nti = 0, int Nte = 0>
 class NonlinearMpc {
  public:
