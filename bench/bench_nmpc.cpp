@@ -8,9 +8,12 @@
 // - nmpc_cartpole/real_time_iteration and nmpc_cartpole/converged: each benchmark iteration is
 //   the example's whole 16 s closed loop (320 steps, a new controller warm-started from the
 //   plan). Counters over every step of every run: median_step_us (steps after the first; in the
-//   real-time iteration the first step is a converged one), first_step_us (median over the
-//   runs), worst_step_us and worst_step_pct_dt (every step, the first included),
-//   worst_later_step_us and worst_later_pct_dt (the first step left out), outer_per_step and
+//   real-time iteration the first step is a converged one), p99_step_us (their 99th
+//   percentile), first_step_us (median over the
+//   runs), worst_step_us and worst_step_pct_dt (a run's worst step, the first included, median
+//   over the runs), worst_later_step_us and worst_later_pct_dt (likewise with the first step
+//   left out), max_later_step_us (the worst later step of all runs, which on the shared machine
+//   is a preempted step more than the controller's cost), outer_per_step and
 //   inner_per_step (accepted inner iLQR steps), fallbacks, and the closed loop's final |θ − π|
 //   and max |x|. After each run, with the benchmark's timer paused, the offline solver times one
 //   iteration on the same N = 50 problem (offline_iteration_us, as below); ratio_to_offline is
@@ -57,10 +60,15 @@ double max_abs_x(const States& states) {
   return top;
 }
 
-double median(std::vector<double> v) {
+// The entry below which the fraction q of v lies (q = 0.5: the median).
+double quantile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+double median(const std::vector<double>& v) {
+  return quantile(v, 0.5);
 }
 
 // The example's plans and the states of its real-time-iteration closed loop, computed once.
@@ -180,22 +188,25 @@ void nmpc_cartpole(benchmark::State& state, ctrl::NonlinearMpcMode mode) {
   const auto options = nmpc_options(mode, samples());
   Solver offline(N_mpc, plan_options());
   offline.set_input_bounds(U(-u_limit), U(u_limit));
-  std::vector<double> later, first, offline_iteration;
-  double worst = 0, worst_later = 0, angle = 0, top = 0;
+  std::vector<double> later, first, worst, worst_later, offline_iteration;
+  double angle = 0, top = 0;
   ctrl::Index outer = 0, inner = 0, steps = 0, fallbacks = 0;
   for (auto _ : state) {
     Mpc mpc(N_mpc, dt, options);
     const auto traj = closed_loop(p, mpc);
     state.PauseTiming();
+    double run_worst = 0, run_worst_later = 0;
     for (const auto& s : mpc.log()) {
       (s.step == 0 ? first : later).push_back(s.time);
-      worst = std::max(worst, s.time);
-      if (s.step > 0) worst_later = std::max(worst_later, s.time);
+      run_worst = std::max(run_worst, s.time);
+      if (s.step > 0) run_worst_later = std::max(run_worst_later, s.time);
       outer += s.outer_iterations;
       inner += s.iterations;
       fallbacks += s.fallback ? 1 : 0;
       ++steps;
     }
+    worst.push_back(run_worst);
+    worst_later.push_back(run_worst_later);
     angle = traj.x.empty() ? NAN : std::abs(std::remainder(traj.x.back()(1) - M_PI, 2 * M_PI));
     top = max_abs_x(traj.x);
     offline_iteration.push_back(constrained_windows(p, offline).per_iteration());
@@ -205,11 +216,14 @@ void nmpc_cartpole(benchmark::State& state, ctrl::NonlinearMpcMode mode) {
   const double median_later = median(later);
   const double offline_median = median(offline_iteration);
   state.counters["median_step_us"] = 1e6 * median_later;
+  state.counters["p99_step_us"] = 1e6 * quantile(later, 0.99);
   state.counters["first_step_us"] = 1e6 * median(first);
-  state.counters["worst_step_us"] = 1e6 * worst;
-  state.counters["worst_step_pct_dt"] = 100 * worst / dt;
-  state.counters["worst_later_step_us"] = 1e6 * worst_later;
-  state.counters["worst_later_pct_dt"] = 100 * worst_later / dt;
+  state.counters["worst_step_us"] = 1e6 * median(worst);
+  state.counters["worst_step_pct_dt"] = 100 * median(worst) / dt;
+  state.counters["worst_later_step_us"] = 1e6 * median(worst_later);
+  state.counters["worst_later_pct_dt"] = 100 * median(worst_later) / dt;
+  state.counters["max_later_step_us"] =
+      1e6 * (worst_later.empty() ? NAN : *std::max_element(worst_later.begin(), worst_later.end()));
   state.counters["outer_per_step"] = static_cast<double>(outer) * per_step;
   state.counters["inner_per_step"] = static_cast<double>(inner) * per_step;
   state.counters["fallbacks"] = static_cast<double>(fallbacks);
