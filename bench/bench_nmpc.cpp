@@ -30,7 +30,7 @@
 //   hanging, each from the cheapest pumping guess of its own multi-start) by ConstrainedIlqr
 //   with the track and by Ilqr without it. Counters: outer and inner iterations,
 //   us_per_iteration, cost, violation, max |x|.
-// docs/nmpc.md (Benchmarks) quotes one run of all of them.
+// docs/nmpc.md (Benchmarks) quotes three runs of the program.
 
 #include <benchmark/benchmark.h>
 
