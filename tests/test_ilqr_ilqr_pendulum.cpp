@@ -218,3 +218,37 @@ TEST_CASE("A goal with its holding input: the optimum holds the pendulum at an a
   CHECK((from_rest.x_bar(N) - goal).norm() < 1e-3);
   CHECK(std::abs(from_rest.u_bar(N - 1)(0) - u_hold(0)) < 0.02);
 }
+
+TEST_CASE("Without refresh_gains a solve ends after its step, with that iteration's gains") {
+  // Three one-iteration solves of the swing-up from u ≡ 0, with and without the input box:
+  // `at_guess` runs no iteration (its gains are the backward pass about the guess), `fresh`
+  // one iteration with the default refresh, `kept` the same iteration without it. kept's
+  // nominal is fresh's bit for bit, and its gains are at_guess's: those of the backward pass
+  // about the nominal before the step, also as policy gains under bounds.
+  const auto cost = swing_up_cost();
+  for (const bool bounded : {false, true}) {
+    INFO((bounded ? "bounded" : "unbounded"));
+    IlqrOptions<double> none, one, one_kept;
+    none.max_iterations = 0;
+    one.max_iterations = one_kept.max_iterations = 1;
+    one_kept.refresh_gains = false;
+    Solver at_guess(N, none), fresh(N, one), kept(N, one_kept);
+    for (Solver* s : {&at_guess, &fresh, &kept})
+      if (bounded) REQUIRE(s->set_input_bounds(U(-4.0), U(4.0)).ok());
+    REQUIRE(at_guess.solve(pendulum, cost, x0).status() == Status::MaxIterations);
+    const auto a = fresh.solve(pendulum, cost, x0);
+    const auto b = kept.solve(pendulum, cost, x0);
+    REQUIRE(a.status() == Status::MaxIterations);
+    REQUIRE(b.status() == Status::MaxIterations);
+    REQUIRE(b->iterations == 1);
+    CHECK(b->cost == a->cost);
+    double moved = 0;
+    for (int t = 0; t < N; ++t) {
+      CHECK(kept.u_bar(t) == fresh.u_bar(t));
+      CHECK(kept.K(t) == at_guess.K(t));
+      CHECK(kept.policy_gain(t) == kept.K(t));
+      moved = std::max(moved, (fresh.K(t) - kept.K(t)).cwiseAbs().maxCoeff());
+    }
+    CHECK(moved > 1e-6);  // the refreshed gains belong to another nominal
+  }
+}

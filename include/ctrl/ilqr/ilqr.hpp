@@ -118,6 +118,13 @@ struct IlqrOptions {
   Scalar acceptance_ratio = Scalar(1e-4);
   Differentiation differentiation = Differentiation::AutoDiff;  ///< for Jacobians and ∇²f
   BoxQpOptions<Scalar> box_qp;  ///< settings of the control-limited gain step
+  /// After the last accepted step, expand about the returned nominal and run the backward
+  /// pass again (and, with bounds, the tracking LQR of `policy_gain`), so that K, k and the
+  /// policy's gains belong to the returned nominal. false ends the solve right after the step:
+  /// the gains are then those of the last backward pass, about the nominal before the step, and
+  /// `policy_gain` is K_t (clamped directions removed) also with bounds. That halves a
+  /// one-iteration solve, the real-time iteration of `NonlinearMpc`.
+  bool refresh_gains = true;
 };
 
 /// One entry of the per-iteration log.
@@ -404,8 +411,9 @@ class Ilqr {
   const GainMatrix& K(Index t) const { return riccati_.K(t); }
   /// Feedforward k_t of the last backward pass.
   const InputVector& k(Index t) const { return riccati_.k(t); }
-  /// Feedback gain of the tracking policy at stage t: K_t itself for an unbounded solve; for a
-  /// bounded one the gain of the time-varying LQR along the returned nominal (see `policy`).
+  /// Feedback gain of the tracking policy at stage t: K_t itself for an unbounded solve (or with
+  /// `refresh_gains` off after an accepted step); for a bounded one the gain of the
+  /// time-varying LQR along the returned nominal (see `policy`).
   const GainMatrix& policy_gain(Index t) const {
     return tracking_from_lqr_ ? tracking_.K(t) : riccati_.K(t);
   }
@@ -463,11 +471,14 @@ class Ilqr {
   // The end of a solve that returns a trajectory with its gains: with bounds, the tracking
   // gains of the policy come from the time-varying LQR along the returned nominal. `test` is
   // the convergence test that fired, None when max_iterations ran out.
-  Result<IlqrSummary<Scalar>> finish(ConvergenceTest test) {
-    if (bounded_) {
+  // The end of a solve: with bounds and `tracking`, the tracking LQR of `policy_gain` along the
+  // nominal (whose expansion `stages_` holds).
+  Result<IlqrSummary<Scalar>> finish(ConvergenceTest test, bool tracking = true) {
+    tracking = tracking && bounded_;
+    if (tracking) {
       if (const Outcome lqr = tracking_lqr(); !lqr.ok()) return fail(lqr.status(), lqr.message());
     }
-    tracking_from_lqr_ = bounded_;
+    tracking_from_lqr_ = tracking;
     summary_.regularization = schedule_.mu;
     summary_.converged_by = test;
     if (test == ConvergenceTest::None)
@@ -477,9 +488,10 @@ class Ilqr {
   }
 
   // After an accepted step: one more expansion and backward pass so that K and k belong to
-  // the returned nominal.
+  // the returned nominal (unless options.refresh_gains is off).
   template <class Dynamics, class Cost>
   Result<IlqrSummary<Scalar>> finalize(const Dynamics& f, const Cost& cost, ConvergenceTest test) {
+    if (!options_.refresh_gains) return finish(test, false);
     expand(f, cost);
     if (const Outcome back = backward(f); !back.ok()) return fail(back.status(), back.message());
     return finish(test);

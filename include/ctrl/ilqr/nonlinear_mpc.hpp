@@ -34,7 +34,9 @@ enum class NonlinearMpcMode {
   /// `solver.time_limit`.
   Converged,
   /// Real-time iteration: one outer iteration with one inner iLQR/DDP iteration per step
-  /// (`max_outer_iterations` and `inner.max_iterations` set to 1), the multipliers updated once;
+  /// (`max_outer_iterations` and `inner.max_iterations` set to 1, and `inner.refresh_gains`
+  /// off, so that K() is the gain of that iteration's backward pass, about the shifted plan,
+  /// with the directions clamped by the input bounds removed), the multipliers updated once;
   /// the plan improves from one step to the next as the warm start carries it.
   RealTimeIteration
 };
@@ -371,6 +373,7 @@ class NonlinearMpc {
   static ConstrainedIlqrOptions<Scalar> real_time_options(ConstrainedIlqrOptions<Scalar> s) {
     s.max_outer_iterations = 1;
     s.inner.max_iterations = 1;
+    s.inner.refresh_gains = false;
     return s;
   }
 
