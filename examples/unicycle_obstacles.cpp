@@ -124,6 +124,36 @@ struct Obstacles {
   }
 };
 
+// ½ 3 |p − g|² + ½ 2 v² + ½ 0.3 |u|² per stage and ½ 50 |p − g|² + ½ 2 v² at the end, toward
+// rest at g = (5, 5) with any heading, with its exact expansions (a cost type of
+// ctrl/ilqr/cost.hpp written out: cheaper to compile than QuadraticCost here).
+struct GoalCost {
+  static constexpr double q_p = 3, q_v = 2, r = 0.3, qf_p = 50, qf_v = 2;
+  ctrl::Outcome validate(ctrl::Index) const { return {}; }
+  double stage(ctrl::Index, const X& x, const U& u) const {
+    const double dx = x(0) - goal(0), dy = x(1) - goal(1);
+    return 0.5 * (q_p * (dx * dx + dy * dy) + q_v * x(2) * x(2) + r * u.squaredNorm());
+  }
+  double terminal(const X& x) const {
+    const double dx = x(0) - goal(0), dy = x(1) - goal(1);
+    return 0.5 * (qf_p * (dx * dx + dy * dy) + qf_v * x(2) * x(2));
+  }
+  void stage_expansion(ctrl::Index t, const X& x, const U& u,
+                       ctrl::StageCostExpansion<double, 4, 2>& e) const {
+    e.value = stage(t, x, u);
+    e.q = X(q_p * (x(0) - goal(0)), q_p * (x(1) - goal(1)), q_v * x(2), 0);
+    e.r = r * u;
+    e.Q = X(q_p, q_p, q_v, 0).asDiagonal();
+    e.R = U(r, r).asDiagonal();
+    e.S.setZero();
+  }
+  void terminal_expansion(const X& x, ctrl::TerminalCostExpansion<double, 4>& e) const {
+    e.value = terminal(x);
+    e.q = X(qf_p * (x(0) - goal(0)), qf_p * (x(1) - goal(1)), qf_v * x(2), 0);
+    e.Q = X(qf_p, qf_p, qf_v, 0).asDiagonal();
+  }
+};
+
 // Distance from (x, y) to the nearest obstacle's boundary (negative inside), and which one.
 double clearance(const X& s) {
   double d = std::numeric_limits<double>::infinity();
@@ -198,28 +228,29 @@ int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : ".";
   const ctrl::models::Unicycle plant;
 
-  // Exercise 5's tracker (eq. 3.7, kp = kd = 2) on the straight path: the cubic flat outputs
-  // from (0, 0, 0.5, π/4) to (5, 5, 0.5, π/4) in tf, a straight line, with the NMPC's bounds.
+  // Exercise 5's tracker (eq. 3.7, kp = kd = 2) on the straight path, with the NMPC's bounds:
+  // the cubic flat outputs from (0, 0, 0.5, π/4) to (5, 5, 0.5, π/4) in tf, a straight line,
+  // x_d(t) = y_d(t) = c0 t + (3L/tf² − 3c0/tf) t² + (2c0/tf² − 2L/tf³) t³ with L = 5 and
+  // c0 = 0.5 cos(π/4) (the cubic of flat_trajectory_between for these conditions, written out:
+  // its LU solve costs more to compile than the rest of the tracker).
   const ctrl::UnicycleFlatness flat;
-  const auto path = ctrl::flat_trajectory_between(flat, start, X(5.0, 5.0, 0.5, M_PI / 4), tf);
-  if (!path.ok()) {
-    std::printf("no flat trajectory: %s\n", path.message());
-    return 1;
-  }
-  const auto reference = ctrl::flat_reference<2>(path.value());
+  const double L = 5.0, c0 = start(2) * std::cos(start(3));
+  ctrl::Matrix<double, 4, 2> coefficients;
+  coefficients.col(0) << 0.0, c0, 3 * L / (tf * tf) - 3 * c0 / tf,
+      2 * c0 / (tf * tf) - 2 * L / (tf * tf * tf);
+  coefficients.col(1) = coefficients.col(0);
+  const auto reference =
+      ctrl::flat_reference<2>(ctrl::PolynomialTrajectory<double, 4, 2>(coefficients));
   auto tracker = ctrl::make_flat_tracker(flat, reference);
   tracker.set_gains(ctrl::unicycle_tracking_gains(2, 2, 2, 2));
   tracker.set_input_limits(U(-1, -1), U(1, 1));
 
-  // The NMPC: ½ 3 |p − g|² + ½ 2 v² + ½ 0.3 |u|² per stage, ½ 50 |p − g|² + ½ 2 v² at the end;
-  // real-time iteration (one inner iteration per step after a converged first step), the
-  // penalty started at 10⁴, since one outer iteration per step never raises it (at 10², with a
-  // 0.05 m margin, the plant enters a disc on 7 of the 100 seeds). The converged mode
+  // The NMPC: GoalCost; real-time iteration (one inner iteration per step after a converged first
+  // step), the penalty started at 10⁴, since one outer iteration per step never raises it (at 10²,
+  // with a 0.05 m margin, the plant enters a disc on 7 of the 100 seeds). The converged mode
   // (options.mode = Converged) keeps the plant out of the discs too, at about 5 times the time.
   const EulerUnicycle f;
-  const ctrl::QuadraticCost<double, 4, 2> cost(
-      X(3.0, 3.0, 2.0, 0.0).asDiagonal().toDenseMatrix(), U(0.3, 0.3).asDiagonal().toDenseMatrix(),
-      X(50.0, 50.0, 2.0, 0.0).asDiagonal().toDenseMatrix(), goal);
+  const GoalCost cost;
   Obstacles obstacles;
   ctrl::NonlinearMpcOptions<double> options;
   options.mode = ctrl::NonlinearMpcMode::RealTimeIteration;
