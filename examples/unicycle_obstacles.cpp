@@ -1,8 +1,8 @@
 // The unicycle of Example 3.1.2 from (0, 0) to (5, 5) around three circular obstacles that the
-// straight path crosses, by nonlinear MPC (receding-horizon constrained iLQR: the discs are
-// stage state constraints, |a| <= 1 and |ω| <= 1 input bounds), in closed loop under exercise
-// 5's noise over 100 seeds, against exercise 5's flatness tracker (eq. 3.7) on the straight
-// path, which ignores the obstacles.
+// straight path crosses, by nonlinear MPC (receding-horizon constrained iLQR: the discs, widened
+// by a safety margin, are stage and terminal state constraints, |a| <= 1 and |ω| <= 1 input
+// bounds), in closed loop under exercise 5's noise over 100 seeds, against exercise 5's flatness
+// tracker (eq. 3.7) on the straight path, which ignores the obstacles.
 //
 // Noise, as in examples/unicycle_tracking.cpp: Gaussian, variance 0.2, on v and on ω, drawn once
 // per sample (std::mt19937 with the run's seed, n_v then n_ω) and held over it; n_ω is added to
@@ -49,7 +49,7 @@ constexpr double margin = 0.1;       // added to the radii in the NMPC's constra
 struct Disc {
   double cx, cy, r;
 };
-// Centres near the diagonal y = x, which every one of them crosses.
+// Centres 0.14 m off the diagonal y = x, which crosses every one of them.
 constexpr std::array<Disc, 3> discs{{{1.2, 1.4, 0.5}, {2.7, 2.5, 0.6}, {3.9, 4.1, 0.5}}};
 
 const X start(0.0, 0.0, 0.5, M_PI / 4);  // heading along the straight path, v = 0.5 as exercise 5
@@ -228,7 +228,8 @@ int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : ".";
   const ctrl::models::Unicycle plant;
 
-  // Exercise 5's tracker (eq. 3.7, kp = kd = 2) on the straight path, with the NMPC's bounds:
+  // Exercise 5's tracker (eq. 3.7, kp = kd = 2, |ω| <= 1) on the straight path, with |a| <= 1
+  // added so that both controllers have the same bounds:
   // the cubic flat outputs from (0, 0, 0.5, π/4) to (5, 5, 0.5, π/4) in tf, a straight line,
   // x_d(t) = y_d(t) = c0 t + (3L/tf² − 3c0/tf) t² + (2c0/tf² − 2L/tf³) t³ with L = 5 and
   // c0 = 0.5 cos(π/4) (the cubic of flat_trajectory_between for these conditions, written out:
@@ -245,10 +246,11 @@ int main(int argc, char** argv) {
   tracker.set_gains(ctrl::unicycle_tracking_gains(2, 2, 2, 2));
   tracker.set_input_limits(U(-1, -1), U(1, 1));
 
-  // The NMPC: GoalCost; real-time iteration (one inner iteration per step after a converged first
-  // step), the penalty started at 10⁴, since one outer iteration per step never raises it (at 10²,
-  // with a 0.05 m margin, the plant enters a disc on 7 of the 100 seeds). The converged mode
-  // (options.mode = Converged) keeps the plant out of the discs too, at about 5 times the time.
+  // The NMPC on GoalCost, in real-time iteration (one inner iteration per step after a converged
+  // first step), the penalty started at 10⁴, since one outer iteration per step never raises it
+  // (at 10², with a 0.05 m margin, the plant enters a disc on 7 of the 100 seeds). The converged
+  // mode (options.mode = Converged) keeps the plant out of the discs too, at about 5 times the
+  // time.
   const EulerUnicycle f;
   const GoalCost cost;
   Obstacles obstacles;
