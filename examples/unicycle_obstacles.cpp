@@ -395,5 +395,15 @@ int main(int argc, char** argv) {
     std::fprintf(out, "%.3f,%.3f,%.3f,%.3f\n", c.cx, c.cy, c.r, margin);
   std::fclose(out);
   std::printf("wrote %s, %s, %s\n", traj_path.c_str(), seeds_path.c_str(), discs_path.c_str());
+  // The target of the design: no collision on any seed, and a final distance no larger than the
+  // tracker's (median and worst over the seeds).
+  const std::vector<double> e_nmpc = column(&SeedResult::nmpc_error),
+                            e_flat = column(&SeedResult::flat_error);
+  const bool met = collisions(&SeedResult::nmpc_clearance) == 0 &&
+                   quantile(e_nmpc, 0.5) <= quantile(e_flat, 0.5) &&
+                   *std::max_element(e_nmpc.begin(), e_nmpc.end()) <=
+                       *std::max_element(e_flat.begin(), e_flat.end());
+  std::printf("NMPC %s\n", met ? "meets the target: no collision, final distance <= the tracker's"
+                               : "misses the target");
   return 0;
 }
