@@ -212,6 +212,25 @@ TEST_CASE("real-time-iteration NMPC runs one iteration per step and converges in
   }
   CHECK(mpc.solver().inner().options().max_iterations == 1);
   CHECK(mpc.solver().options().max_outer_iterations == 1);
+  CHECK_FALSE(mpc.solver().inner().options().refresh_gains);
+}
+
+TEST_CASE("a converged step before the loop leaves every step of the loop one iteration") {
+  // The initialization a real-time loop runs before it starts: one step at t0, converged; the
+  // loop's first step at the same t0 shifts nothing and runs the one iteration.
+  const Cost cost = make_cost();
+  const SpeedLimit limit;
+  Mpc mpc = make_mpc(NonlinearMpcMode::RealTimeIteration, 3);
+  REQUIRE(mpc.step(map, cost, limit, 0.0, x0).ok());
+  const U planned = mpc.u0();
+  const ctrl::Outcome first = mpc.step(map, cost, limit, 0.0, x0);
+  CHECK((first.ok() || first.status() == Status::MaxIterations));
+  REQUIRE(mpc.log().size() == 2);
+  CHECK(mpc.log()[0].outer_iterations > 1);
+  CHECK(mpc.log()[1].outer_iterations == 1);
+  CHECK(mpc.log()[1].iterations <= 1);
+  CHECK(mpc.log()[1].stage == 0);
+  CHECK((mpc.u0() - planned).norm() <= 1e-6 * std::max(1.0, planned.norm()));
 }
 
 TEST_CASE("a failed step falls back to the previous plan's input, clamped, never NaN") {
