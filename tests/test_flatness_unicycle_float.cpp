@@ -12,7 +12,7 @@
 //   bound 4 ε_float max|x| per sample so far; the float position error follows the error
 //   dynamics to 2.9e-4 |e0| (the double test's bound, the 1 ms hold's error, is 2e-3 |e0|).
 //
-// A float tracker takes its gains from unicycle_tracking_gains<float>; the helper returned
+// A float tracker takes its gains from unicycle_tracking_gains<float>; the function returned
 // double gains only, which a FlatTracker<float> could not take (Eigen refuses mixed scalars).
 
 #include "ctrl/flatness/unicycle.hpp"
