@@ -45,7 +45,8 @@ bool plan(Solver& solver, const Map& f, const ReferenceCost& cost, const Track& 
 struct Run {
   const char* name;
   ctrl::Trajectory<double, 4, 1> traj;
-  std::vector<double> times;  // compute time per step [s]
+  std::vector<double> times;  // compute time per step of the loop [s]
+  double initialization = 0;  // the step before the loop [s] (NMPC only)
   ctrl::Index fallbacks = 0;
   ctrl::Index iterations = 0;
 };
@@ -80,7 +81,8 @@ void summarize(const Run& r, const ReferenceCost& cost, double x_max) {
       top <= x_max + 1e-6 ? "on the track" : "OFF the track", closed_loop_cost(r, cost),
       1e3 * t[t.size() / 2], 1e3 * t.back());
   if (r.iterations > 0)
-    std::printf(", %lld inner steps, %lld fall-backs", static_cast<long long>(r.iterations),
+    std::printf(" (%.3f ms before the loop), %lld inner steps, %lld fall-backs",
+                1e3 * r.initialization, static_cast<long long>(r.iterations),
                 static_cast<long long>(r.fallbacks));
   std::printf("\n");
 }
@@ -147,16 +149,21 @@ int main(int argc, char** argv) {
   // NMPC over 2.5 s, warm-started from the plan's first 2.5 s, converged and real-time iteration.
   for (const ctrl::NonlinearMpcMode mode :
        {ctrl::NonlinearMpcMode::RealTimeIteration, ctrl::NonlinearMpcMode::Converged}) {
-    const auto options = nmpc_options(mode, samples);
+    const auto options = nmpc_options(mode, samples + 1);
     Mpc mpc(N_mpc, dt, options);
     mpc.set_input_bounds(U(-u_limit), U(u_limit));
     mpc.set_guess(Mpc::Inputs(solver.inputs().begin(), solver.inputs().begin() + N_mpc));
+    // The initialization a controller runs before actuation: one converged step at t = 0, so
+    // that every step of the loop (its first at t = 0 included) is a real-time-iteration step.
+    mpc.step(f, tracking, track, 0.0, X::Zero());
     auto traj =
         ctrl::simulate(plant, mpc.policy(f, tracking, track), X::Zero(), t_final, dt, 10, Push{});
     const bool rti = mode == ctrl::NonlinearMpcMode::RealTimeIteration;
     if (!traj.ok()) std::printf("NMPC: %s\n", traj.message());
     Run r{rti ? "NMPC real-time iter." : "NMPC converged", std::move(traj.value()), {}, 0, 0};
+    r.initialization = mpc.log().front().time;
     for (const auto& s : mpc.log()) {
+      if (s.step == 0) continue;  // the initialization
       r.times.push_back(s.time);
       r.fallbacks += s.fallback ? 1 : 0;
       r.iterations += s.iterations;
