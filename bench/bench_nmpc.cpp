@@ -30,7 +30,15 @@
 //   hanging, each from the cheapest pumping guess of its own multi-start) by ConstrainedIlqr
 //   with the track and by Ilqr without it. Counters: outer and inner iterations,
 //   us_per_iteration, cost, violation, max |x|.
-// docs/nmpc.md (Benchmarks) quotes three runs of the program.
+// - nmpc_unicycle/real_time_iteration (bench/nmpc/unicycle.cpp): the controller of
+//   examples/unicycle_obstacles.cpp (problem shared through
+//   examples/unicycle_obstacles_problem.hpp) on its closed loop for seed 42 (500 steps of dt = 0.05
+//   s, N = 40), each benchmark iteration a new controller; the counters of nmpc_cartpole,
+//   ratio_to_offline against one iteration of the cold first plan with the discs.
+// - unicycle_plan/obstacles and unicycle_plan/unconstrained (same file): that first plan
+//   (N = 40 from the start, inputs and multipliers zero) by the controller's ConstrainedIlqr with
+//   the discs and by Ilqr without them: time to converge, inner iterations, us_per_iteration.
+// docs/nmpc.md (Benchmarks) quotes the runs of the program it names.
 
 #include <benchmark/benchmark.h>
 
@@ -42,6 +50,7 @@
 #include <vector>
 
 #include "../examples/cartpole_nmpc_problem.hpp"
+#include "nmpc/statistics.hpp"
 
 namespace {
 
@@ -60,16 +69,8 @@ double max_abs_x(const States& states) {
   return top;
 }
 
-// The entry below which the fraction q of v lies (q = 0.5: the median).
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-}
-
-double median(const std::vector<double>& v) {
-  return quantile(v, 0.5);
-}
+using nmpc_bench::median;
+using nmpc_bench::quantile;
 
 // The example's plans and the states of its real-time-iteration closed loop, computed once.
 struct Problem {
