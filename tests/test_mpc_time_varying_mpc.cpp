@@ -11,6 +11,7 @@
 
 #include "support/allocation_counter.hpp"
 #include "test_mpc_systems.hpp"
+#include "test_mpc_time_varying_plant.hpp"
 #include "test_qp_kkt.hpp"
 
 using ctrl::Status;
@@ -24,25 +25,13 @@ using Tv = ctrl::TimeVaryingMpc<double, 2, 1, 8>;
 using DynamicTv = ctrl::TimeVaryingMpc<double, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic>;
 using Input = Eigen::Matrix<double, 1, 1>;
 
-// Stage k of a time-varying plant: a pendulum-like oscillator whose stiffness and input gain
-// drift along the horizon, with a constant push c (an affine term).
-struct Stage {
-  Matrix2d A;
-  Vector2d B, c;
-};
-Stage stage(int k) {
-  const double w = 1.0 + 0.1 * k, b = 0.1 + 0.01 * k;
-  Stage s;
-  s.A << 1, 0.1, -0.1 * w, 0.98;
-  s.B << 0.005, b;
-  s.c << 0.002, -0.01 * std::sin(0.5 * k);
-  return s;
-}
+// The plant of test_mpc_time_varying_plant.hpp.
+using ctrl_test::time_varying_stage;
 
 template <class Mpc>
 void set_stages(Mpc& mpc, int first, int horizon, const Eigen::MatrixXd& x_ref, double u_ref) {
   for (int k = 0; k < horizon; ++k) {
-    const Stage s = stage(first + k);
+    const auto s = time_varying_stage(first + k);
     const Eigen::Matrix2d Q = Eigen::Vector2d(1 + 0.1 * k, 0.5).asDiagonal();
     REQUIRE(mpc.set_stage(k, s.A, s.B, s.c, Q, Input(0.2), x_ref.col(k), Input(u_ref)).ok());
   }
@@ -95,7 +84,7 @@ TEST_CASE("time-varying stages with affine terms match a QP condensed by simulat
     Eigen::VectorXd X(2 * N);
     Vector2d x = x0;
     for (int k = 0; k < N; ++k) {
-      const Stage s = stage(k);
+      const auto s = time_varying_stage(k);
       x = s.A * x + s.B * U(k) + s.c;
       X.segment(2 * k, 2) = x;
     }
@@ -193,7 +182,7 @@ TEST_CASE("a receding horizon with shifted stages, allocation-free at fixed and 
     allocations += ctrl_test::count_allocations([&] {
       ok = fixed.solve(x).ok() && dynamic.solve(x_dynamic).ok();
       // The next step's horizon: stages t + 1 … t + N.
-      const Stage s = stage(t + N);
+      const auto s = time_varying_stage(t + N);
       fixed.shift_stages();
       dynamic.shift_stages();
       ok = ok &&
@@ -205,7 +194,7 @@ TEST_CASE("a receding horizon with shifted stages, allocation-free at fixed and 
     CHECK((fixed.plan().inputs - dynamic.plan().inputs).lpNorm<Eigen::Infinity>() <= 1e-12);
     CHECK(std::abs(fixed.plan().u0()(0)) <= 0.5 + 1e-12);
     if (std::abs(fixed.plan().u0()(0)) >= 0.5 - 1e-12) ++saturated;
-    const Stage now = stage(t);  // the plant is the model's stage t
+    const auto now = time_varying_stage(t);  // the plant is the model's stage t
     x = now.A * x + now.B * fixed.plan().u0() + now.c;
   }
   CHECK(allocations == 0);

@@ -21,6 +21,7 @@
 #include <limits>
 
 #include "support/allocation_counter.hpp"
+#include "test_mpc_time_varying_plant.hpp"
 
 namespace {
 
@@ -30,20 +31,8 @@ constexpr int steps = 60;
 template <typename Scalar>
 using Tv = ctrl::TimeVaryingMpc<Scalar, 2, 1, N>;
 
-// Stage k of the time-varying plant of test_mpc_time_varying_mpc.cpp: an oscillator whose
-// stiffness and input gain drift along the horizon, with a push c (an affine term), in double.
-struct Stage {
-  Eigen::Matrix2d A;
-  Eigen::Vector2d B, c;
-};
-Stage stage(int k) {
-  const double w = 1.0 + 0.1 * k, b = 0.1 + 0.01 * k;
-  Stage s;
-  s.A << 1, 0.1, -0.1 * w, 0.98;
-  s.B << 0.005, b;
-  s.c << 0.002, -0.01 * std::sin(0.5 * k);
-  return s;
-}
+// The plant of test_mpc_time_varying_plant.hpp.
+using ctrl_test::time_varying_stage;
 
 // The same weights at every stage: Q = diag(1.5, 0.5), R = 0.02 (a tenth of the double test's,
 // for a less well-conditioned H), Qf = 5 I, zero references.
@@ -53,7 +42,7 @@ constexpr double R = 0.02, Qf = 5;
 // Stage `model` of the plant as stage k of the horizon of mpc, in mpc's scalar.
 template <typename Scalar>
 ctrl::Outcome set_stage(Tv<Scalar>& mpc, int k, int model) {
-  const Stage s = stage(model);
+  const auto s = time_varying_stage(model);
   using M = ctrl::Matrix<Scalar, 2, 2>;
   using V = ctrl::Vector<Scalar, 2>;
   using U = ctrl::Matrix<Scalar, 1, 1>;
@@ -87,7 +76,7 @@ Condensed condensed(int first) {
   for (int j = 0; j < N; ++j) {
     Eigen::Vector2d x = Eigen::Vector2d::Zero();
     for (int k = 0; k < N; ++k) {
-      const Stage s = stage(first + k);
+      const auto s = time_varying_stage(first + k);
       x = s.A * x + s.B * (k == j ? 1.0 : 0.0);  // the affine terms cancel in a difference
       gamma.block(2 * k, j, 2, 1) = x;
       weighted.block(2 * k, j, 2, 1) = (k + 1 < N ? Q : Qf * Eigen::Matrix2d::Identity()) * x;
@@ -147,7 +136,7 @@ TEST_CASE("float TimeVaryingMpc on a receding horizon follows the double closed 
     reference.shift_stages();
     REQUIRE(set_stage(reference, N - 1, t + N).ok());
     // The plant is the model's stage t.
-    const Stage now = stage(t);
+    const auto now = time_varying_stage(t);
     x = now.A * x + now.B * u + now.c;
     xf = now.A.cast<float>() * xf + now.B.cast<float>() * mpc.plan().u0() + now.c.cast<float>();
   }
@@ -165,7 +154,7 @@ TEST_CASE("float TimeVaryingMpc failures are those of double") {
   set_up(mpc);
   // A negative R at one stage makes the condensed Hessian indefinite: NotConvex, and the
   // fall-back holds the reference input (zero).
-  const Stage s = stage(3);
+  const auto s = time_varying_stage(3);
   using U = ctrl::Matrix<float, 1, 1>;
   REQUIRE(mpc.set_stage(3, s.A.cast<float>(), s.B.cast<float>(), s.c.cast<float>(), Q.cast<float>(),
                         U::Constant(-5.0f), Eigen::Vector2f::Zero(), U::Zero())
