@@ -30,7 +30,11 @@ Vector<typename DerivedX::Scalar, DerivedX::RowsAtCompileTime> euler_step(
   using U = Vector<Scalar, DerivedU::RowsAtCompileTime>;
   const auto& xs = detail::as_plain<X>(x);
   const auto& us = detail::as_plain<U>(u);
-  return xs + dt * f(xs, us);
+  const X dx = f(xs, us);
+  X next(xs.size());
+  for (Index i = 0; i < xs.size(); ++i)  // one scalar at a time: see `rk4_step`
+    next(i) = xs(i) + dt * dx(i);
+  return next;
 }
 
 /// Classical fourth-order Runge–Kutta step. Its local error is O(dt⁵), the global error O(dt⁴).
@@ -45,12 +49,26 @@ Vector<typename DerivedX::Scalar, DerivedX::RowsAtCompileTime> rk4_step(
   using U = Vector<Scalar, DerivedU::RowsAtCompileTime>;
   const auto& x0 = detail::as_plain<X>(x);
   const auto& us = detail::as_plain<U>(u);
-  const Scalar half = dt / Scalar(2);
+  // The combinations run one scalar at a time: with AutoDiff scalars, a vector expression
+  // instantiates Eigen's expression and evaluator types over AutoDiff coefficients for each
+  // form, where a loop instantiates only the scalar operations that the model needs anyway.
+  // The arithmetic is the same.
+  const Index n = x0.size();
+  const Scalar half = dt / Scalar(2), sixth = dt / Scalar(6);
+  const auto stage = [&](const X& k, const Scalar& h) {
+    X y(n);
+    for (Index i = 0; i < n; ++i)
+      y(i) = x0(i) + h * k(i);
+    return y;
+  };
   const X k1 = f(x0, us);
-  const X k2 = f(X(x0 + half * k1), us);
-  const X k3 = f(X(x0 + half * k2), us);
-  const X k4 = f(X(x0 + dt * k3), us);
-  return x0 + (dt / Scalar(6)) * (k1 + Scalar(2) * k2 + Scalar(2) * k3 + k4);
+  const X k2 = f(stage(k1, half), us);
+  const X k3 = f(stage(k2, half), us);
+  const X k4 = f(stage(k3, dt), us);
+  X next(n);
+  for (Index i = 0; i < n; ++i)
+    next(i) = x0(i) + sixth * (k1(i) + Scalar(2) * k2(i) + Scalar(2) * k3(i) + k4(i));
+  return next;
 }
 
 }  // namespace ctrl

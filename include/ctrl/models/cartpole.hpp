@@ -42,13 +42,36 @@ struct CartPole {
     const T mp(params.mp), mc(params.mc), l(params.l), g(params.g);
     const T st = sin(s(1));
     const T ct = cos(s(1));
+    // One operation per named value, in the order of the expressions
+    //   ds(2) = (mp st (l w² + g cos θ) + u) / den,  den = mc + mp st st,
+    //   ds(3) = −((mc + mp) g st + mp l w² st cos θ + u cos θ) / (l den):
+    // for AutoDiff each line is then one plain derivative vector, where the nested expressions
+    // instantiate a distinct expression type per subterm (about a third of the compile time
+    // of linearizing this model). For double and float the arithmetic is the same.
     const T w2 = s(3) * s(3);
-    const T den = mc + mp * st * st;
+    const T mp_st = mp * st;
+    const T den = mc + mp_st * st;
+    const T lw2 = l * w2;
+    const T gct = g * ct;
+    const T swing = lw2 + gct;
+    const T push = mp_st * swing;
+    const T force = push + u(0);
+    const T weight = mc + mp;
+    const T gravity = weight * g;
+    const T gravity_st = gravity * st;
+    const T ml = mp * l;
+    const T mlw2 = ml * w2;
+    const T mlw2_st = mlw2 * st;
+    const T centripetal = mlw2_st * ct;
+    const T uct = u(0) * ct;
+    const T torque = gravity_st + centripetal;
+    const T total = torque + uct;
+    const T lden = l * den;
     Vector<T, nx> ds;
     ds(0) = s(2);
     ds(1) = s(3);
-    ds(2) = (mp * st * (l * w2 + g * ct) + u(0)) / den;
-    ds(3) = -((mc + mp) * g * st + mp * l * w2 * st * ct + u(0) * ct) / (l * den);
+    ds(2) = force / den;
+    ds(3) = -total / lden;
     return ds;
   }
 };
