@@ -4,6 +4,7 @@
 /// that cares about build time includes only the headers it uses (see README's header map).
 
 #include "ctrl/core/checks.hpp"
+#include "ctrl/core/detection.hpp"
 #include "ctrl/core/stage_index.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/storage.hpp"

@@ -45,6 +45,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "ctrl/core/detection.hpp"
 #include "ctrl/core/types.hpp"
 
 // AutoDiff needs Eigen/Core first (it does not include it); types.hpp above brings it.
@@ -66,80 +67,37 @@ struct NoConstraints {};
 
 namespace detail {
 
-/// The value of `c.inequality(t, x, u)` and its relatives, or void when the member is missing.
-template <class C, class X, class U, class = void>
-struct inequality_result {
-  using type = void;
-};
+/// The calls a constraint set may offer (`detected_t` of one is void when the member is missing).
 template <class C, class X, class U>
-struct inequality_result<C, X, U,
-                         std::void_t<decltype(std::declval<const C&>().inequality(
-                             Index{}, std::declval<const X&>(), std::declval<const U&>()))>> {
-  using type = decltype(std::declval<const C&>().inequality(Index{}, std::declval<const X&>(),
-                                                            std::declval<const U&>()));
-};
-template <class C, class X, class U, class = void>
-struct equality_result {
-  using type = void;
-};
+using inequality_call = decltype(std::declval<const C&>().inequality(
+    Index{}, std::declval<const X&>(), std::declval<const U&>()));
 template <class C, class X, class U>
-struct equality_result<C, X, U,
-                       std::void_t<decltype(std::declval<const C&>().equality(
-                           Index{}, std::declval<const X&>(), std::declval<const U&>()))>> {
-  using type = decltype(std::declval<const C&>().equality(Index{}, std::declval<const X&>(),
-                                                          std::declval<const U&>()));
-};
-template <class C, class X, class = void>
-struct terminal_inequality_result {
-  using type = void;
-};
+using equality_call = decltype(std::declval<const C&>().equality(Index{}, std::declval<const X&>(),
+                                                                 std::declval<const U&>()));
 template <class C, class X>
-struct terminal_inequality_result<
-    C, X,
-    std::void_t<decltype(std::declval<const C&>().terminal_inequality(std::declval<const X&>()))>> {
-  using type = decltype(std::declval<const C&>().terminal_inequality(std::declval<const X&>()));
-};
-template <class C, class X, class = void>
-struct terminal_equality_result {
-  using type = void;
-};
+using terminal_inequality_call =
+    decltype(std::declval<const C&>().terminal_inequality(std::declval<const X&>()));
 template <class C, class X>
-struct terminal_equality_result<
-    C, X,
-    std::void_t<decltype(std::declval<const C&>().terminal_equality(std::declval<const X&>()))>> {
-  using type = decltype(std::declval<const C&>().terminal_equality(std::declval<const X&>()));
-};
+using terminal_equality_call =
+    decltype(std::declval<const C&>().terminal_equality(std::declval<const X&>()));
 
-/// True when the constraint set has the closed-form Jacobian member of its kind.
-template <class C, class X, class U, class Jx, class Ju, class = void>
-struct has_inequality_jacobians : std::false_type {};
+/// The closed-form Jacobian members of each kind.
 template <class C, class X, class U, class Jx, class Ju>
-struct has_inequality_jacobians<C, X, U, Jx, Ju,
-                                std::void_t<decltype(std::declval<const C&>().inequality_jacobians(
-                                    Index{}, std::declval<const X&>(), std::declval<const U&>(),
-                                    std::declval<Jx&>(), std::declval<Ju&>()))>> : std::true_type {
-};
-template <class C, class X, class U, class Jx, class Ju, class = void>
-struct has_equality_jacobians : std::false_type {};
+using inequality_jacobians_call = decltype(std::declval<const C&>().inequality_jacobians(
+    Index{}, std::declval<const X&>(), std::declval<const U&>(), std::declval<Jx&>(),
+    std::declval<Ju&>()));
 template <class C, class X, class U, class Jx, class Ju>
-struct has_equality_jacobians<C, X, U, Jx, Ju,
-                              std::void_t<decltype(std::declval<const C&>().equality_jacobians(
-                                  Index{}, std::declval<const X&>(), std::declval<const U&>(),
-                                  std::declval<Jx&>(), std::declval<Ju&>()))>> : std::true_type {};
-template <class C, class X, class Jx, class = void>
-struct has_terminal_inequality_jacobian : std::false_type {};
+using equality_jacobians_call = decltype(std::declval<const C&>().equality_jacobians(
+    Index{}, std::declval<const X&>(), std::declval<const U&>(), std::declval<Jx&>(),
+    std::declval<Ju&>()));
 template <class C, class X, class Jx>
-struct has_terminal_inequality_jacobian<
-    C, X, Jx,
-    std::void_t<decltype(std::declval<const C&>().terminal_inequality_jacobian(
-        std::declval<const X&>(), std::declval<Jx&>()))>> : std::true_type {};
-template <class C, class X, class Jx, class = void>
-struct has_terminal_equality_jacobian : std::false_type {};
+using terminal_inequality_jacobian_call =
+    decltype(std::declval<const C&>().terminal_inequality_jacobian(std::declval<const X&>(),
+                                                                   std::declval<Jx&>()));
 template <class C, class X, class Jx>
-struct has_terminal_equality_jacobian<
-    C, X, Jx,
-    std::void_t<decltype(std::declval<const C&>().terminal_equality_jacobian(
-        std::declval<const X&>(), std::declval<Jx&>()))>> : std::true_type {};
+using terminal_equality_jacobian_call =
+    decltype(std::declval<const C&>().terminal_equality_jacobian(std::declval<const X&>(),
+                                                                 std::declval<Jx&>()));
 
 /// Compile-time check that C has a value member of each kind whose count is nonzero, returning
 /// a Vector<Scalar, count>; each broken requirement is a `static_assert` naming the member.
@@ -147,10 +105,10 @@ template <class C, typename Scalar, int Nx, int Nu, int Ni, int Ne, int Nti, int
 constexpr bool check_constraints() {
   using X = Vector<Scalar, Nx>;
   using U = Vector<Scalar, Nu>;
-  using I = typename inequality_result<C, X, U>::type;
-  using E = typename equality_result<C, X, U>::type;
-  using TI = typename terminal_inequality_result<C, X>::type;
-  using TE = typename terminal_equality_result<C, X>::type;
+  using I = detected_t<inequality_call, C, X, U>;
+  using E = detected_t<equality_call, C, X, U>;
+  using TI = detected_t<terminal_inequality_call, C, X>;
+  using TE = detected_t<terminal_equality_call, C, X>;
   static_assert(Ni == 0 || std::is_convertible_v<I, Vector<Scalar, Ni>>,
                 "constraints with Ni > 0 need a const member template <class T> Vector<T, Ni> "
                 "inequality(Index t, const Vector<T, Nx>& x, const Vector<T, Nu>& u)");
@@ -197,9 +155,10 @@ void stage_constraint_jacobians(const C& constraints, Index t, const Vector<Scal
   using U = Vector<Scalar, Nu>;
   using Jx = Matrix<Scalar, Nc, Nx>;
   using Ju = Matrix<Scalar, Nc, Nu>;
-  constexpr bool closed_form = Kind == ConstraintKind::Inequality
-                                   ? detail::has_inequality_jacobians<C, X, U, Jx, Ju>::value
-                                   : detail::has_equality_jacobians<C, X, U, Jx, Ju>::value;
+  constexpr bool closed_form =
+      Kind == ConstraintKind::Inequality
+          ? is_detected_v<detail::inequality_jacobians_call, C, X, U, Jx, Ju>
+          : is_detected_v<detail::equality_jacobians_call, C, X, U, Jx, Ju>;
   if constexpr (closed_form) {
     c = detail::stage_constraint_value<Kind>(constraints, t, x, u);
     if constexpr (Kind == ConstraintKind::Inequality)
@@ -234,9 +193,10 @@ void terminal_constraint_jacobian(const C& constraints, const Vector<Scalar, Nx>
                 Kind == ConstraintKind::TerminalEquality);
   using X = Vector<Scalar, Nx>;
   using Jx = Matrix<Scalar, Nc, Nx>;
-  constexpr bool closed_form = Kind == ConstraintKind::TerminalInequality
-                                   ? detail::has_terminal_inequality_jacobian<C, X, Jx>::value
-                                   : detail::has_terminal_equality_jacobian<C, X, Jx>::value;
+  constexpr bool closed_form =
+      Kind == ConstraintKind::TerminalInequality
+          ? is_detected_v<detail::terminal_inequality_jacobian_call, C, X, Jx>
+          : is_detected_v<detail::terminal_equality_jacobian_call, C, X, Jx>;
   if constexpr (closed_form) {
     c = detail::terminal_constraint_value<Kind>(constraints, x);
     if constexpr (Kind == ConstraintKind::TerminalInequality)

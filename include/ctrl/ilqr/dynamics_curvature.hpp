@@ -28,8 +28,8 @@ Matrix<Scalar, size_sum(Nx, Nu), size_sum(Nx, Nu)> dynamics_curvature_of(
   Stacked z(nz);
   z << x, u;
   if (method == Differentiation::CentralDifference &&
-      !has_jacobians<F, StateVector, InputVector, Matrix<Scalar, Nx, Nx>,
-                     Matrix<Scalar, Nx, Nu>>::value) {
+      !is_detected_v<jacobians_call, F, StateVector, InputVector, Matrix<Scalar, Nx, Nx>,
+                     Matrix<Scalar, Nx, Nu>>) {
     const auto contracted = [&](const Stacked& zs) {
       return p.dot(
           f(StateVector(zs.template head<Nx>(nx)), InputVector(zs.template segment<Nu>(nx, nu))));

@@ -28,8 +28,8 @@ void jacobians(const F& f, const Eigen::MatrixBase<DerivedX>& x_in,
                 "jacobians: x, u, A and B must have the same scalar type");
   const auto& x = detail::as_plain<Vector<Scalar, Nx>>(x_in);
   const auto& u = detail::as_plain<Vector<Scalar, Nu>>(u_in);
-  if constexpr (detail::has_jacobians<F, Vector<Scalar, Nx>, Vector<Scalar, Nu>,
-                                      Matrix<Scalar, Nx, Nx>, Matrix<Scalar, Nx, Nu>>::value) {
+  if constexpr (is_detected_v<detail::jacobians_call, F, Vector<Scalar, Nx>, Vector<Scalar, Nu>,
+                              Matrix<Scalar, Nx, Nx>, Matrix<Scalar, Nx, Nu>>) {
     (void)method;
     f.jacobians(x, u, A, B);
   } else {

@@ -40,21 +40,18 @@
 #include <type_traits>
 #include <utility>
 
+#include "ctrl/core/detection.hpp"
 #include "ctrl/core/types.hpp"
 
 namespace ctrl {
 
 namespace detail {
 
-/// True when f has a member `f.jacobians(x, u, A, B)` filling A = ∂f/∂x and B = ∂f/∂u.
-template <class F, class X, class U, class A, class B, class = void>
-struct has_jacobians : std::false_type {};
-/// Specialization selected when `f.jacobians(x, u, A, B)` is well-formed.
+/// The call `f.jacobians(x, u, A, B)` filling A = ∂f/∂x and B = ∂f/∂u, a model's optional
+/// closed-form member (`is_detected_v` of it says whether f has one).
 template <class F, class X, class U, class A, class B>
-struct has_jacobians<F, X, U, A, B,
-                     std::void_t<decltype(std::declval<const F&>().jacobians(
-                         std::declval<const X&>(), std::declval<const U&>(), std::declval<A&>(),
-                         std::declval<B&>()))>> : std::true_type {};
+using jacobians_call = decltype(std::declval<const F&>().jacobians(
+    std::declval<const X&>(), std::declval<const U&>(), std::declval<A&>(), std::declval<B&>()));
 
 /// True when M has an integral static member `nx`.
 template <class M, class = void>
