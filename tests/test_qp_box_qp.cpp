@@ -127,6 +127,32 @@ TEST_CASE("Box QP with an inactive box is the Newton step; free-set solve zeroes
   CHECK((B.row(1) - Matrix<double, 1, 3>(4, 5, 6)).norm() < 1e-14);  // H_ff = 1
 }
 
+TEST_CASE("a step that clamps a coordinate does not end the search (fuzz finding)") {
+  // An ill-conditioned H (free-block eigenvalues 5e-4 … 238): x₃ reaches its lower bound by
+  // small steps, the last of which decreases the objective by less than the relative
+  // improvement. The search used to stop there, before the Newton step on x₄ alone, with a
+  // gradient of 7.7e-3 on the free x₄ (1.0e-4 of the gradient's scale). It must go on to the
+  // minimizer, which enumeration of the active sets gives independently.
+  Eigen::MatrixXd H(5, 5);
+  H << 49.9453125, 47.5, 54, 53.40625, 53.75,        //
+      47.5, 63.50390625, 63.75, 63.25, 63.50390625,  //
+      54, 63.75, 80, 79.25, 79.75,                   //
+      53.40625, 63.25, 79.25, 78.51171875, 79,       //
+      53.75, 63.50390625, 79.75, 79, 79.50390625;
+  const double inf = std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd g = Eigen::VectorXd::Constant(5, -4.0);
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(5, -4.0);
+  Eigen::VectorXd hi(5);
+  hi << -4, -4, inf, inf, inf;
+  const auto x = solve_box_qp(H, g, lo, hi, Eigen::VectorXd::Zero(5));
+  REQUIRE(x.ok());
+  const Eigen::VectorXd reference = enumerate_box_qp(H, g, lo, hi);
+  CHECK((x.value() - reference).cwiseAbs().maxCoeff() < 1e-9);
+  const Eigen::VectorXd gradient = H * x.value() + g;
+  CHECK(x.value()(3) > lo(3));                 // x₄ is free at the minimizer
+  CHECK(std::abs(gradient(3)) < 1e-9 * 75.0);  // and stationary (75 is the gradient's scale)
+}
+
 TEST_CASE("Box QP failure paths") {
   Matrix<double, 2, 2> H = Matrix<double, 2, 2>::Identity();
   const Vector<double, 2> g(1, 1);

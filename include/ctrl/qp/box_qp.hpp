@@ -137,9 +137,6 @@ class BoxQp {
     free_.setConstant(Scalar(-1));  // no factorization yet
     for (Index it = 0; it < options.max_iterations; ++it) {
       iterations_ = it + 1;
-      if (it > 0 && old_value - value < options.relative_improvement * std::abs(old_value))
-        return converged(options);
-      old_value = value;
       grad_.noalias() = H * x_;
       grad_ += g;
       bool changed = false;
@@ -152,6 +149,13 @@ class BoxQp {
         free_(i) = f;
         if (!clamped) ++n_free;
       }
+      // A small decrease ends the search only on an unchanged free set: after a step that
+      // clamped a coordinate, the coordinates left free are one Newton step from their
+      // minimizer, and their gradient can still be 1e-4 of its scale.
+      if (it > 0 && !changed &&
+          old_value - value < options.relative_improvement * std::abs(old_value))
+        return converged(options);
+      old_value = value;
       if (n_free == 0) return converged(options);
       if (changed && !factor(H)) return {Status::NotConvex, "the free block of H is not definite"};
       if (grad_.cwiseProduct(free_).norm() < options.gradient_tolerance) return converged(options);
