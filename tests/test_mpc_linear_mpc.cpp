@@ -5,8 +5,6 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <ctrl/lqr/are.hpp>
-#include <ctrl/lqr/lqr.hpp>
 #include <ctrl/mpc/linear_mpc.hpp>
 #include <limits>
 #include <string>
@@ -53,28 +51,23 @@ TEST_CASE("condensing matches the finite-horizon Riccati recursion without const
 }
 
 TEST_CASE("unconstrained MPC with the DARE terminal cost applies the LQR gain") {
+  // Qf is P of eq. 3.22 by the fixed-point iteration of eq. 3.19 (test_lqr_finite_horizon_are
+  // checks dare against it), so every stage's gain is K of eq. 3.20 at P, u = −Kx.
   auto p = double_integrator<20>(false);
   p.u_min << -inf;
   p.u_max << inf;
   p.x_min.setConstant(-inf);
   p.x_max.setConstant(inf);
-  const auto dare = ctrl::dare(p.A, p.B, p.Q, p.R);
-  REQUIRE(dare.ok());
-  // The library's DARE agrees with the fixed point of eq. 3.19.
-  CHECK((dare.value() - p.Qf).norm() <= 1e-9 * p.Qf.norm());
-  p.Qf = dare.value();
   Mpc<20> mpc;
   REQUIRE(mpc.setup(p).ok());
-  const auto K = ctrl::dlqr(p.A, p.B, p.Q, p.R);  // value().K, u = −Kx
-  REQUIRE(K.ok());
+  const Eigen::RowVector2d K = gain(p.A, p.B, p.R(0), p.Qf);
   for (const Vector2d& x : {Vector2d(4, 0), Vector2d(-1, 2), Vector2d(0.01, 0.02)}) {
     const ctrl::Outcome plan_step = mpc.solve(x);
     const auto& plan = mpc.plan();
     REQUIRE(plan_step.status() == Status::Ok);
-    CHECK(plan.u0()(0) == Approx(-(K.value().K * x)(0)).epsilon(1e-9).margin(1e-12));
+    CHECK(plan.u0()(0) == Approx(-K.dot(x)).epsilon(1e-9).margin(1e-12));
     for (int k = 0; k < 20; ++k)  // every predicted input is the LQR one
-      CHECK(plan.inputs(0, k) ==
-            Approx(-(K.value().K * plan.states.col(k))(0)).epsilon(1e-8).margin(1e-11));
+      CHECK(plan.inputs(0, k) == Approx(-K.dot(plan.states.col(k))).epsilon(1e-8).margin(1e-11));
   }
 }
 
