@@ -23,6 +23,17 @@ using DynamicRiccati = ctrl::RiccatiMpc<double, 2, 1, ctrl::Dynamic>;
 using DenseDynamic = ctrl::LinearMpc<double, 2, 1, ctrl::Dynamic>;
 const double inf = std::numeric_limits<double>::infinity();
 
+// The same problem for the controllers with a run-time horizon.
+template <class Problem>
+DenseDynamic::Problem at_run_time(const Problem& p) {
+  DenseDynamic::Problem d;
+  d.A = p.A, d.B = p.B, d.Q = p.Q, d.R = p.R, d.Qf = p.Qf;
+  d.u_min = p.u_min, d.u_max = p.u_max, d.x_min = p.x_min, d.x_max = p.x_max;
+  d.terminal_radius = p.terminal_radius;
+  d.horizon = p.horizon;
+  return d;
+}
+
 // Every predicted state within the problem's box (and the terminal box) up to `slack`.
 template <class Plan, class Problem>
 bool within_bounds(const Plan& plan, const Problem& p, double slack) {
@@ -39,9 +50,9 @@ TEST_CASE("the interior point plans what the active-set QP plans, along closed l
   for (const bool tight : {false, true}) {
     INFO("tight velocity bound: " << tight);
     const auto p = double_integrator<20>(tight);
-    Mpc<20> dense;
+    DenseDynamic dense;
     Riccati riccati;
-    REQUIRE(dense.setup(p).ok());
+    REQUIRE(dense.setup(at_run_time(p)).ok());
     REQUIRE(riccati.setup(p).ok());
     Vector2d x(4, 0);
     int active = 0;
@@ -64,10 +75,7 @@ TEST_CASE("the interior point plans what the active-set QP plans, along closed l
 }
 
 TEST_CASE("a long horizon at run time, and references, as the active-set QP") {
-  auto p = double_integrator<20>(true);
-  DenseDynamic::Problem d;
-  d.A = p.A, d.B = p.B, d.Q = p.Q, d.R = p.R, d.Qf = p.Qf;
-  d.u_min = p.u_min, d.u_max = p.u_max, d.x_min = p.x_min, d.x_max = p.x_max;
+  DenseDynamic::Problem d = at_run_time(double_integrator<20>(true));
   d.horizon = 200;
   DenseDynamic dense;
   DynamicRiccati riccati;
@@ -99,12 +107,7 @@ TEST_CASE("a binding terminal box") {
   Matrix2d A;
   A << 1, 1, 0, 1;
   const Matrix2d P = dare_by_iteration(A, Vector2d(0, 1), Matrix2d::Identity(), 10.0);
-  const auto e = exercise<6>(P, 0.25);
-  DenseDynamic::Problem p;
-  p.A = e.A, p.B = e.B, p.Q = e.Q, p.R = e.R, p.Qf = e.Qf;
-  p.u_min = e.u_min, p.u_max = e.u_max, p.x_min = e.x_min, p.x_max = e.x_max;
-  p.terminal_radius = e.terminal_radius;
-  p.horizon = 6;
+  const DenseDynamic::Problem p = at_run_time(exercise<6>(P, 0.25));
   DenseDynamic dense;
   DynamicRiccati riccati;
   REQUIRE(dense.setup(p).ok());
@@ -160,10 +163,7 @@ TEST_CASE("an interior-point step allocates nothing, at a fixed and a run-time h
   const auto p = double_integrator<20>(true);
   Riccati fixed;
   DynamicRiccati dynamic;
-  DenseDynamic::Problem d;
-  d.A = p.A, d.B = p.B, d.Q = p.Q, d.R = p.R, d.Qf = p.Qf;
-  d.u_min = p.u_min, d.u_max = p.u_max, d.x_min = p.x_min, d.x_max = p.x_max;
-  d.horizon = 20;
+  const DenseDynamic::Problem d = at_run_time(p);
   REQUIRE(fixed.setup(p).ok());
   REQUIRE(dynamic.setup(d).ok());
   Vector2d x(4, 0);
