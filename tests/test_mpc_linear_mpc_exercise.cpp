@@ -1,6 +1,6 @@
 // LinearMpc on exercise 4: the closed loop against cvxopt's uncondensed MPC
 // (tests/data/mpc_exercise.txt from make_mpc_reference.py), for Qf = Q, Qf = P and the terminal
-// constraint x_N = 0 with short and long enough horizons.
+// constraint x_N = 0 at horizons 2 … 10, at run-time horizons.
 
 #include <catch2/catch.hpp>
 #include <ctrl/mpc/linear_mpc.hpp>
@@ -41,11 +41,10 @@ std::vector<ExerciseCase> exercise_cases() {
   return out;
 }
 
-// Runs the exercise closed loop; returns false when some step fails.
-template <int N>
-bool run_exercise(const Matrix2d& Qf, double r_n, double& cost, std::vector<double>& inputs) {
-  Mpc<N> mpc;
-  if (!mpc.setup(exercise<N>(Qf, r_n)).ok()) return false;
+// Runs the exercise closed loop on mpc, set up with p; returns false when some step fails.
+bool run_exercise(DynamicMpc& mpc, const DynamicMpc::Problem& p, double& cost,
+                  std::vector<double>& inputs) {
+  if (!mpc.setup(p).ok()) return false;
   Vector2d x(-5.5, 3.0);
   cost = 0;
   inputs.clear();
@@ -61,38 +60,36 @@ bool run_exercise(const Matrix2d& Qf, double r_n, double& cost, std::vector<doub
   return true;
 }
 
-template <int N>
-int check_exercise_case(const ExerciseCase& c, const Matrix2d& P) {
-  if (c.n != N) return 0;
-  INFO("N=" << N << " r_N=" << c.r_n << " qf=" << c.qf_kind);
+// Checks the closed loop of problem p against the reference case c.
+void check_exercise_case(const ExerciseCase& c, const DynamicMpc::Problem& p) {
+  DynamicMpc mpc;
   double cost = 0;
   std::vector<double> inputs;
-  const bool ok =
-      run_exercise<N>(c.qf_kind ? P : Matrix2d::Identity(), c.r_n < 0 ? inf : c.r_n, cost, inputs);
+  const bool ok = run_exercise(mpc, p, cost, inputs);
   REQUIRE(ok == c.feasible);
-  if (!ok) return 1;
+  if (!ok) return;
   CHECK(cost == Approx(c.cost).epsilon(1e-7));
   for (std::size_t t = 0; t < inputs.size(); ++t)
     CHECK(inputs[t] == Approx(c.inputs[t]).margin(1e-6));
-  return 1;
 }
 
 }  // namespace
 
 TEST_CASE("exercise 4 closed loop matches cvxopt's uncondensed MPC") {
-  int checked = 0;
   Matrix2d A, Q = Matrix2d::Identity();
   A << 1, 1, 0, 1;
   const Matrix2d P = dare_by_iteration(A, Vector2d(0, 1), Q, 10.0);
   const std::vector<ExerciseCase> cases = exercise_cases();
   REQUIRE(cases.size() == 11);
   for (const ExerciseCase& c : cases) {
-    // Horizons 3 (Qf = Q, Qf = P, x_N = 0 infeasible), 4 (infeasible) and 5, 6 (feasible).
-    checked += check_exercise_case<3>(c, P);
-    checked += check_exercise_case<4>(c, P);
-    checked += check_exercise_case<5>(c, P);
-    checked += check_exercise_case<6>(c, P);
+    // N = 3 with Qf = Q and Qf = P, and x_N = 0 with N = 2 … 10 (infeasible up to N = 4), on
+    // one controller with a run-time horizon (test_mpc_linear_mpc checks fixed horizons against
+    // it).
+    INFO("N=" << c.n << " r_N=" << c.r_n << " qf=" << c.qf_kind);
+    DynamicMpc::Problem p =
+        to_dynamic(exercise<3>(c.qf_kind ? P : Matrix2d::Identity(), c.r_n < 0 ? inf : c.r_n));
+    p.horizon = c.n;
+    check_exercise_case(c, p);
   }
-  CHECK(checked == 6);
   CHECK(cases[1].cost < cases[0].cost);  // the DARE terminal cost gives the lower closed-loop cost
 }
