@@ -1,15 +1,16 @@
-// TimeVaryingMpc: constant stages against LinearMpc, time-varying stages with affine terms
-// against a QP condensed by simulation and solved by solve_qp, the terminal set, a receding
+// TimeVaryingMpc: constant stages against cvxopt's closed loop, time-varying stages with affine
+// terms against a QP condensed by simulation and solved by solve_qp, the terminal set, a receding
 // horizon with shifted stages, failures, and allocation-free steps at fixed and run-time sizes.
 
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <ctrl/mpc/linear_mpc.hpp>
+#include <cstddef>
 #include <ctrl/mpc/time_varying_mpc.hpp>
 #include <limits>
 #include <string>
 
 #include "support/allocation_counter.hpp"
+#include "support/mpc_float_reference.hpp"
 #include "test_mpc_systems.hpp"
 #include "test_mpc_time_varying_plant.hpp"
 #include "test_qp_kkt.hpp"
@@ -40,26 +41,38 @@ void set_stages(Mpc& mpc, int first, int horizon, const Eigen::MatrixXd& x_ref, 
 
 }  // namespace
 
-TEST_CASE("constant stages give LinearMpc's plans") {
-  auto p = double_integrator<8>(true);
-  Mpc<8> lti;
-  REQUIRE(lti.setup(p).ok());
-  Tv tv;
-  Tv::Problem q;
-  q.u_min = p.u_min, q.u_max = p.u_max, q.x_min = p.x_min, q.x_max = p.x_max;
+TEST_CASE("constant stages give cvxopt's closed loop of the time-invariant problem") {
+  // The double integrator of test_mpc_linear_mpc_float.cpp (Q = I, R = 0.1, Qf = 10 I, |u| ≤ 1,
+  // |x_1| ≤ 5, |x_2| ≤ 1, N = 20, x0 = (4, 0)) against cvxopt's uncondensed QPs, each step's
+  // solution certified by its KKT conditions (tests/data/mpc_float_reference.txt, from
+  // make_mpc_float_reference.py).
+  const auto reference = read_mpc_float_reference(MpcFloatCase::Linear);
+  REQUIRE(reference.size() == 60);
+  constexpr int N = 20;
+  Matrix2d A;
+  A << 1, 0.1, 0, 1;
+  const Vector2d B(0.005, 0.1);
+  DynamicTv tv;
+  DynamicTv::Problem q(2, 1, N);
+  q.u_min << -1;
+  q.u_max << 1;
+  q.x_min << -5, -1;
+  q.x_max << 5, 1;
   REQUIRE(tv.setup(q).ok());
-  for (int k = 0; k < 8; ++k)
-    REQUIRE(tv.set_stage(k, p.A, p.B, Vector2d::Zero(), p.Q, p.R, Vector2d::Zero(), Input(0)).ok());
-  REQUIRE(tv.set_terminal(p.Qf, Vector2d::Zero()).ok());
+  for (int k = 0; k < N; ++k)
+    REQUIRE(tv.set_stage(k, A, B, Vector2d::Zero(), Matrix2d::Identity(), Input(0.1),
+                         Vector2d::Zero(), Input(0))
+                .ok());
+  REQUIRE(tv.set_terminal(10 * Matrix2d::Identity(), Vector2d::Zero()).ok());
   Vector2d x(4, 0);
-  for (int t = 0; t < 40; ++t) {
-    REQUIRE(lti.solve(x).ok());
+  bool velocity_active = false;
+  for (std::size_t t = 0; t < reference.size(); ++t) {
     REQUIRE(tv.solve(x).ok());
-    CHECK((lti.plan().inputs - tv.plan().inputs).lpNorm<Eigen::Infinity>() <= 1e-9);
-    CHECK((lti.plan().states - tv.plan().states).lpNorm<Eigen::Infinity>() <= 1e-9);
-    CHECK(tv.plan().cost == Approx(lti.plan().cost).epsilon(1e-10));
-    x = p.A * x + p.B * lti.plan().u0();
+    CHECK(std::abs(tv.plan().u0()(0) - reference[t].u0) <= 1e-9);
+    velocity_active = velocity_active || reference[t].velocity >= 1 - 1e-9;
+    x = A * x + B * reference[t].u0;  // the reference's closed loop
   }
+  CHECK(velocity_active);  // a state bound shaped the plans
 }
 
 TEST_CASE("time-varying stages with affine terms match a QP condensed by simulation") {
