@@ -1,10 +1,13 @@
-// Soft state constraints of LinearMpc: the exact ℓ1 penalty recovers the hard optimum when the
-// hard problem is feasible, and keeps a solution (with positive slack) when a disturbance has
-// pushed the state outside the box, where the hard MPC is infeasible.
+// Soft state constraints of LinearMpc: the exact ℓ1 penalty recovers the hard optimum (cvxopt's)
+// when the hard problem is feasible, and keeps a solution (with positive slack) when a
+// disturbance has pushed the state outside the box, where the hard MPC is infeasible.
 
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <cstddef>
 #include <ctrl/mpc/linear_mpc.hpp>
 
+#include "support/mpc_float_reference.hpp"
 #include "test_mpc_systems.hpp"
 
 using ctrl::Status;
@@ -25,41 +28,34 @@ SoftMpc::Problem soft_version(const Mpc<20>::Problem& h) {
 }  // namespace
 
 TEST_CASE("soft constraints recover the hard optimum when it exists") {
-  const auto hard_problem = double_integrator<20>(true);
-  Mpc<20> hard;
+  // The hard optimum from cvxopt along its closed loop (tests/data/mpc_float_reference.txt,
+  // case 2: the double integrator with Q = I, R = 0.1, Qf = 10 I, |u| ≤ 1, |x_1| ≤ 5,
+  // |x_2| ≤ 1, N = 20, x0 = (4, 0); each step certified by its KKT conditions).
+  const auto reference = read_mpc_float_reference(MpcFloatCase::Linear);
+  REQUIRE(reference.size() == 60);
+  auto hard_problem = double_integrator<20>(true);
+  hard_problem.Qf = 10 * Eigen::Matrix2d::Identity();
   SoftMpc soft;
-  REQUIRE(hard.setup(hard_problem).ok());
   REQUIRE(soft.setup(soft_version(hard_problem)).ok());
   Vector2d x(4, 0);
   int active = 0;
-  for (int t = 0; t < 50; ++t) {
-    const ctrl::Outcome h_step = hard.solve(x);
-    const auto& h = hard.plan();
-    const ctrl::Outcome s_step = soft.solve(x);
-    const auto& s = soft.plan();
-    REQUIRE(h_step.status() == Status::Ok);
-    REQUIRE(s_step.status() == Status::Ok);
-    CHECK((h.inputs - s.inputs).lpNorm<Eigen::Infinity>() <= 1e-8);
-    CHECK(s.cost == Approx(h.cost).epsilon(1e-10));
+  for (std::size_t t = 0; t < reference.size(); ++t) {
+    REQUIRE(soft.solve(x).status() == Status::Ok);
+    CHECK(std::abs(soft.plan().u0()(0) - reference[t].u0) <= 1e-8);
     CHECK(soft.slack().lpNorm<Eigen::Infinity>() <= 1e-10);
-    if ((h.states.row(1).array().abs() >= 1 - 1e-9).any()) ++active;  // the box binds
-    x = hard_problem.A * x + hard_problem.B * h.u0();
+    if (reference[t].velocity >= 1 - 1e-9) ++active;  // the box binds
+    x = hard_problem.A * x + hard_problem.B * reference[t].u0;
   }
   CHECK(active > 5);
 }
 
 TEST_CASE("a disturbed state keeps a soft solution where the hard MPC is infeasible") {
   const auto hard_problem = double_integrator<20>(true);
-  Mpc<20> hard;
   SoftMpc soft;
-  REQUIRE(hard.setup(hard_problem).ok());
   REQUIRE(soft.setup(soft_version(hard_problem)).ok());
-  // A push to velocity 1.3: the bound |v| ≤ 1 fails at x_1 whatever u_0 (|Δv| ≤ 0.1).
+  // A push to velocity 1.3: the bound |v| ≤ 1 fails at x_1 whatever u_0 (|Δv| ≤ 0.1), so the
+  // hard MPC has no plan (test_mpc_linear_mpc's infeasible step).
   const Vector2d pushed(0.0, 1.3);
-  const ctrl::Outcome h_step = hard.solve(pushed);
-  const auto& h = hard.plan();
-  CHECK(h_step.status() == Status::Infeasible);
-  CHECK(h.fallback);
   const ctrl::Outcome s_step = soft.solve(pushed);
   const auto& s = soft.plan();
   REQUIRE(s_step.status() == Status::Ok);
@@ -74,7 +70,6 @@ TEST_CASE("a disturbed state keeps a soft solution where the hard MPC is infeasi
   }
   CHECK(std::abs(x(1)) <= 1.0);
   CHECK(soft.slack().lpNorm<Eigen::Infinity>() <= 1e-10);
-  CHECK(hard.solve(x).status() == Status::Ok);
 }
 
 TEST_CASE("soft prices must be positive") {
