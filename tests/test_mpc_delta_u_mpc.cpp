@@ -3,7 +3,6 @@
 // cost, constraints on u and δu in closed loop, the (t, x) policy form in closed loop with
 // ctrl::simulate, Eigen-expression arguments, and an allocation-free step.
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -91,10 +90,13 @@ TEST_CASE("tracking a constant reference is offset-free") {
   Mpc mpc;
   REQUIRE(mpc.setup(p).ok());
   const double r = 0.8;
-  // Steady state in closed form: x = A x + B u, C x = r.
-  Eigen::Matrix3d M;
-  M << Matrix2d::Identity() - p.A, -p.B, p.C, 0;
-  const Eigen::Vector3d steady = M.fullPivLu().solve(Eigen::Vector3d(0, 0, r));
+  // Steady state in closed form: x = A x + B u and C x = x_1 = r, so (x_2, u) solve the two
+  // rows (1 − a11) r − a12 x_2 − b1 u = 0 and −a21 r + (1 − a22) x_2 − b2 u = 0 (Cramer's rule).
+  const double a11 = p.A(0, 0), a12 = p.A(0, 1), a21 = p.A(1, 0), a22 = p.A(1, 1);
+  const double b1 = p.B(0), b2 = p.B(1);
+  const double rhs1 = -(1 - a11) * r, rhs2 = a21 * r, det = a12 * b2 + b1 * (1 - a22);
+  const double x2_steady = (b1 * rhs2 - b2 * rhs1) / det;
+  const double u_steady = (-a12 * rhs2 - (1 - a22) * rhs1) / det;
   Vector2d x(0, 0);
   Eigen::Matrix<double, 1, 1> u(0.0);
   double max_du = 0, max_u = 0;
@@ -108,8 +110,8 @@ TEST_CASE("tracking a constant reference is offset-free") {
     x = p.A * x + p.B * u;
   }
   CHECK((p.C * x)(0) == Approx(r).margin(1e-9));
-  CHECK(u(0) == Approx(steady(2)).margin(1e-9));
-  CHECK(x(1) == Approx(steady(1)).margin(1e-9));
+  CHECK(u(0) == Approx(u_steady).margin(1e-9));
+  CHECK(x(1) == Approx(x2_steady).margin(1e-9));
   CHECK(max_du <= 0.2 + 1e-12);
   CHECK(max_du >= 0.2 - 1e-9);  // the increment bound was active at the start
   CHECK(max_u <= 2 + 1e-12);
