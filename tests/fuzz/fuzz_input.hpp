@@ -6,7 +6,7 @@
 // smallest normal and denormal, ±DBL_MAX, 1e±300, 6.25e-17, ...); t ≥ 160 reads the next
 // eight bytes as a raw double. Missing bytes read as zero, so every input decodes.
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
