@@ -23,17 +23,6 @@ using DynamicRiccati = ctrl::RiccatiMpc<double, 2, 1, ctrl::Dynamic>;
 using DenseDynamic = ctrl::LinearMpc<double, 2, 1, ctrl::Dynamic>;
 const double inf = std::numeric_limits<double>::infinity();
 
-// The same problem for the controllers with a run-time horizon.
-template <class Problem>
-DenseDynamic::Problem at_run_time(const Problem& p) {
-  DenseDynamic::Problem d;
-  d.A = p.A, d.B = p.B, d.Q = p.Q, d.R = p.R, d.Qf = p.Qf;
-  d.u_min = p.u_min, d.u_max = p.u_max, d.x_min = p.x_min, d.x_max = p.x_max;
-  d.terminal_radius = p.terminal_radius;
-  d.horizon = p.horizon;
-  return d;
-}
-
 // Every predicted state within the problem's box (and the terminal box) up to `slack`.
 template <class Plan, class Problem>
 bool within_bounds(const Plan& plan, const Problem& p, double slack) {
@@ -52,7 +41,7 @@ TEST_CASE("the interior point plans what the active-set QP plans, along closed l
     const auto p = double_integrator<20>(tight);
     DenseDynamic dense;
     Riccati riccati;
-    REQUIRE(dense.setup(at_run_time(p)).ok());
+    REQUIRE(dense.setup(to_dynamic<DenseDynamic::Problem>(p)).ok());
     REQUIRE(riccati.setup(p).ok());
     Vector2d x(4, 0);
     int active = 0;
@@ -75,7 +64,7 @@ TEST_CASE("the interior point plans what the active-set QP plans, along closed l
 }
 
 TEST_CASE("a long horizon at run time, and references, as the active-set QP") {
-  DenseDynamic::Problem d = at_run_time(double_integrator<20>(true));
+  DenseDynamic::Problem d = to_dynamic<DenseDynamic::Problem>(double_integrator<20>(true));
   d.horizon = 200;
   DenseDynamic dense;
   DynamicRiccati riccati;
@@ -107,7 +96,7 @@ TEST_CASE("a binding terminal box") {
   Matrix2d A;
   A << 1, 1, 0, 1;
   const Matrix2d P = dare_by_iteration(A, Vector2d(0, 1), Matrix2d::Identity(), 10.0);
-  const DenseDynamic::Problem p = at_run_time(exercise<6>(P, 0.25));
+  const DenseDynamic::Problem p = to_dynamic<DenseDynamic::Problem>(exercise<6>(P, 0.25));
   DenseDynamic dense;
   DynamicRiccati riccati;
   REQUIRE(dense.setup(p).ok());
@@ -163,7 +152,7 @@ TEST_CASE("an interior-point step allocates nothing, at a fixed and a run-time h
   const auto p = double_integrator<20>(true);
   Riccati fixed;
   DynamicRiccati dynamic;
-  const DenseDynamic::Problem d = at_run_time(p);
+  const DenseDynamic::Problem d = to_dynamic<DenseDynamic::Problem>(p);
   REQUIRE(fixed.setup(p).ok());
   REQUIRE(dynamic.setup(d).ok());
   Vector2d x(4, 0);

@@ -20,10 +20,10 @@ using Mpc = ctrl::LinearMpc<double, 2, 1, N>;
 using DynamicMpc =
     ctrl::LinearMpc<double, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic>;
 
-// The same problem with every size at run time.
-template <class Problem>
-DynamicMpc::Problem to_dynamic(const Problem& p) {
-  DynamicMpc::Problem d(p.A.rows(), p.B.cols(), p.horizon, p.h.size());
+// The same problem for a controller with run-time sizes (by default every size at run time).
+template <class Target = DynamicMpc::Problem, class Problem>
+Target to_dynamic(const Problem& p) {
+  Target d(p.A.rows(), p.B.cols(), p.horizon, p.h.size());
   d.A = p.A, d.B = p.B, d.Q = p.Q, d.R = p.R, d.Qf = p.Qf;
   d.u_min = p.u_min, d.u_max = p.u_max, d.x_min = p.x_min, d.x_max = p.x_max;
   d.F = p.F, d.G = p.G, d.h = p.h;
