@@ -116,6 +116,67 @@ TEST_CASE("a given working set, even a wrong one, is only a starting guess") {
   CHECK(solver.set_working_set(Solver::WorkingSet::Zero(3)).status() == Status::InvalidInput);
 }
 
+TEST_CASE("a cold start from a given unconstrained minimizer gives the cold answer") {
+  const std::vector<Problem> problems = load_problems();
+  for (std::size_t k = 0; k < problems.size(); ++k) {
+    const Problem& p = problems[k];
+    INFO("problem " << k);
+    const Eigen::Index n = p.H.rows(), m = p.C.rows();
+    Solver plain, given;
+    REQUIRE(plain.setup(p.H, p.C).ok());
+    REQUIRE(given.setup(p.H, p.C).ok());
+    VectorXd z0(n), cz0(m);
+    REQUIRE(given.unconstrained_minimizer({p.g.data(), n, 1}, {z0.data(), n, 1}, {cz0.data(), m, 1})
+                .ok());
+    // The stationarity of the unconstrained problem and the rows' values, by plain products.
+    CHECK((p.H * z0 + p.g).lpNorm<Eigen::Infinity>() <= 1e-10 * (1 + p.g.norm()));
+    CHECK((p.C * z0 - cz0).lpNorm<Eigen::Infinity>() <= 1e-12 * (1 + cz0.norm()));
+    REQUIRE(plain.solve(p.g, p.l, p.u, p.zl, p.zu, QpStart::Cold).ok());
+    REQUIRE(given.solve_cold(p.g, p.l, p.u, p.zl, p.zu, z0, cz0).ok());
+    CHECK((given.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+    CHECK(kkt(p, given).worst() <= 1e-9);
+    CHECK((given.z() - plain.z()).lpNorm<Eigen::Infinity>() <= 1e-12 * (1 + plain.z().norm()));
+    CHECK(given.iterations() == plain.iterations());
+    CHECK(given.working_set() == plain.working_set());
+    CHECK(given.objective() == Approx(plain.objective()).epsilon(1e-12).margin(1e-12));
+    // A wrong minimizer, or a non-finite one, only changes where the iteration starts.
+    const VectorXd zero_n = VectorXd::Zero(n), zero_m = VectorXd::Zero(m);
+    REQUIRE(given.solve_cold(p.g, p.l, p.u, p.zl, p.zu, zero_n, zero_m).ok());
+    CHECK((given.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+    CHECK(kkt(p, given).worst() <= 1e-9);
+    VectorXd nan_z0 = z0;
+    nan_z0(0) = std::numeric_limits<double>::quiet_NaN();
+    REQUIRE(given.solve_cold(p.g, p.l, p.u, p.zl, p.zu, nan_z0, cz0).ok());
+    CHECK((given.z() - plain.z()).lpNorm<Eigen::Infinity>() <= 1e-12 * (1 + plain.z().norm()));
+  }
+}
+
+TEST_CASE("a given minimizer of a problem with equalities is not the start") {
+  // min ½‖z‖² s.t. z0 + z1 = 1, |z0 − z1| <= 0.2: z = (½, ½). The equality is active from the
+  // start, so the point given (z = 0) is not used: the same solve as a plain cold one.
+  const MatrixXd H = MatrixXd::Identity(2, 2);
+  MatrixXd C(2, 2);
+  C << 1, 1, 1, -1;
+  const VectorXd g = VectorXd::Zero(2), zl = VectorXd::Constant(2, -inf),
+                 zu = VectorXd::Constant(2, inf);
+  VectorXd l(2), u(2);
+  l << 1, -0.2;
+  u << 1, 0.2;
+  Solver solver, plain;
+  REQUIRE(solver.setup(H, C).ok());
+  REQUIRE(plain.setup(H, C).ok());
+  const VectorXd z0 = VectorXd::Zero(2), cz0 = VectorXd::Zero(2);
+  REQUIRE(solver.solve_cold(g, l, u, zl, zu, z0, cz0).ok());
+  REQUIRE(plain.solve(g, l, u, zl, zu, QpStart::Cold).ok());
+  CHECK(solver.z() == plain.z());
+  CHECK(solver.iterations() == plain.iterations());
+  CHECK(solver.z()(0) == Approx(0.5).margin(1e-14));
+  CHECK(solver.z()(1) == Approx(0.5).margin(1e-14));
+  CHECK(
+      ctrl_test::kkt_residuals(H, g, C, l, u, zl, zu, solver.z(), solver.y(), solver.w()).worst() <=
+      1e-12);
+}
+
 TEST_CASE("a closed-form box-constrained QP") {
   // min ½‖z − c‖² over the box [0, 1]²: z is the projection of c and, from z − c + w = 0,
   // w = c − z.
@@ -581,6 +642,23 @@ TEST_CASE("a wrong size names the argument") {
   CHECK(solver.solve(n3, n2, n2, n3, n3).ok());
   CHECK(message(solver.set_working_set(Solver::WorkingSet::Zero(4))) ==
         "ws must have nc + nz entries");
+  CHECK(message(solver.solve_cold(n3, n2, n2, n3, n3, n2, n2)) == "z0 must have nz entries");
+  CHECK(message(solver.solve_cold(n3, n2, n2, n3, n3, n3, n3)) == "cz0 must have nc entries");
+  CHECK(message(solver.solve_cold(n2, n2, n2, n3, n3, n3, n2)) == "g must have nz entries");
+  CHECK(solver.solve_cold(n3, n2, n2, n3, n3, n3, n2).ok());
+  VectorXd z(3), cz(2), z_short(2);
+  const char* minimizer_size =
+      "gradients and minimizers must have nz rows, row_values nc, all as many columns";
+  CHECK(message(solver.unconstrained_minimizer({n2.data(), 2, 1}, {z.data(), 3, 1},
+                                               {cz.data(), 2, 1})) == minimizer_size);
+  CHECK(message(solver.unconstrained_minimizer({n3.data(), 3, 1}, {z_short.data(), 2, 1},
+                                               {cz.data(), 2, 1})) == minimizer_size);
+  CHECK(message(solver.unconstrained_minimizer({n3.data(), 3, 1}, {z.data(), 3, 1},
+                                               {z.data(), 3, 1})) == minimizer_size);
+  Solver fresh;
+  CHECK(message(fresh.solve_cold(n3, n2, n2, n3, n3, n3, n2)) == "setup has not succeeded");
+  CHECK(message(fresh.unconstrained_minimizer({n3.data(), 3, 1}, {z.data(), 3, 1},
+                                              {cz.data(), 2, 1})) == "setup has not succeeded");
   const auto fixed = ctrl::solve_qp<double, 3, 2>(H, n3, C, n2, n2, n3, VectorXd::Zero(4));
   CHECK(fixed.status() == Status::InvalidInput);
   CHECK(std::string(fixed.message()) == "zu must have nz entries");

@@ -1,5 +1,6 @@
 // Dense QP solver with fixed sizes: the same cvxopt references as the run-time-size tests, and
-// solves (cold, warm, after an infeasible one) that allocate nothing on the heap.
+// solves (cold, from a given unconstrained minimizer, warm, after an infeasible one) that allocate
+// nothing on the heap.
 
 #include <catch2/catch.hpp>
 #include <ctrl/qp/dense_qp.hpp>
@@ -30,14 +31,24 @@ void check_fixed(const ctrl_test::Problem& p) {
   const typename Solver::PrimalVector g2 = g + Solver::PrimalVector::Constant(0.5);
   Solver solver;
   REQUIRE(solver.setup(H, C).ok());
-  Status cold = Status::InvalidInput, warm = cold, bad = cold, again = cold;
+  typename Solver::PrimalVector z0;
+  typename Solver::ConstraintVector cz0;
+  Status minimizer = Status::InvalidInput, given = minimizer, cold = minimizer, warm = cold,
+         bad = cold, again = cold;
   const long allocations = ctrl_test::count_allocations([&] {
+    minimizer = solver
+                    .unconstrained_minimizer(ctrl::const_view(g), ctrl::dynamic_view(z0),
+                                             ctrl::dynamic_view(cz0))
+                    .status();
+    given = solver.solve_cold(g, l, u, zl, zu, z0, cz0).status();
     cold = solver.solve(g, l, u, zl, zu, QpStart::Cold).status();
     warm = solver.solve(g2, l, u, zl, zu, QpStart::Warm).status();
     bad = solver.solve(g, l_bad, u_bad, z_pin, z_pin, QpStart::Warm).status();
     again = solver.solve(g, l, u, zl, zu, QpStart::Warm).status();
   });
   CHECK(allocations == 0);
+  CHECK(minimizer == Status::Ok);
+  CHECK(given == Status::Ok);
   CHECK(cold == Status::Ok);
   CHECK(warm == Status::Ok);
   CHECK(bad == Status::Infeasible);

@@ -1,8 +1,8 @@
-// DenseQpSolver (cold, then warm on perturbed data) and solve_box_qp on fuzzed problems of up
-// to 5 variables and 4 rows. An `Ok` must satisfy the KKT conditions of dense_qp.hpp (finite z,
-// y, w; stationarity; feasibility measured along unit row normals; multiplier signs and
-// complementarity); an `Infeasible` must carry a valid Farkas certificate; a box QP `Ok` must lie
-// in the box with a projected gradient near zero.
+// DenseQpSolver (cold, then warm on perturbed data, then cold from a given start) and
+// solve_box_qp on fuzzed problems of up to 5 variables and 4 rows. An `Ok` must satisfy the KKT
+// conditions of dense_qp.hpp (finite z, y, w; stationarity; feasibility measured along unit row
+// normals; multiplier signs and complementarity); an `Infeasible` must carry a valid Farkas
+// certificate; a box QP `Ok` must lie in the box with a projected gradient near zero.
 #include <algorithm>
 #include <cmath>
 
@@ -163,5 +163,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (box.ok()) check_box(H, g, lo, hi, box.value());
     }
   }
+  // A cold start from a given point, the unconstrained minimizer or any other (non-finite ones
+  // included): it only chooses the start, so the same certificates must hold.
+  const VectorXd g = in.matrix(n, 1);
+  const VectorXd l = bounds(in, m, -inf), u = bounds(in, m, inf);
+  const VectorXd zl = bounds(in, n, -inf), zu = bounds(in, n, inf);
+  VectorXd z0 = in.matrix(n, 1), cz0 = C * z0;
+  if (in.flag())
+    qp.unconstrained_minimizer({g.data(), n, 1}, {z0.data(), n, 1}, {cz0.data(), m, 1});
+  const ctrl::Outcome out = qp.solve_cold(g, l, u, zl, zu, z0, cz0);
+  ctrl_fuzz::Stats::get().outcome("dense QP, cold from a given start",
+                                  ctrl::to_string(out.status()));
+  if (out.ok()) check_kkt(H, g, C, l, u, zl, zu, qp);
+  if (out.status() == ctrl::Status::Infeasible) check_certificate(C, l, u, zl, zu, qp);
   return 0;
 }

@@ -165,7 +165,71 @@ class DenseQpSolver {
     const PrimalVector& zl_value = zl.derived();
     const PrimalVector& zu_value = zu.derived();
     g_ = &g_value, l_ = &l_value, u_ = &u_value, zl_ = &zl_value, zu_ = &zu_value;
+    z0_ = nullptr, cz0_ = nullptr;
     return solve_bound(start);
+  }
+
+  /// A cold solve, as `solve(g, l, u, zl, zu, QpStart::Cold)`, that takes the unconstrained
+  /// minimizer z0 = −H⁻¹g and its row values cz0 = C z0 from the caller instead of computing
+  /// them: 2 nz² + nz nc multiply-adds fewer when z0 violates a constraint (when it violates
+  /// none, the point is computed once, as by `solve`). A caller whose g is affine in a
+  /// parameter, g = G θ + g₀ (an MPC's state), maps the columns of G and g₀ once with
+  /// `unconstrained_minimizer` and combines them the same way at each step. z0 and cz0 only
+  /// choose where the iteration starts: the solution is recomputed from g and the factorization
+  /// and checked against every constraint, so a wrong z0 can cost iterations but never changes
+  /// the answer (a non-finite one is ignored, and so is z0 when the data have equalities).
+  /// Statuses as `solve`; `InvalidInput` also when z0 or cz0 has the wrong size.
+  template <class DG, class DL, class DU, class DZL, class DZU>
+  Outcome solve_cold(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DL>& l,
+                     const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DZL>& zl,
+                     const Eigen::MatrixBase<DZU>& zu, const PrimalVector& z0,
+                     const ConstraintVector& cz0) {
+    iterations_ = 0;
+    if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
+    if (z0.size() != n_) return {Status::InvalidInput, "z0 must have nz entries"};
+    if (cz0.size() != m_) return {Status::InvalidInput, "cz0 must have nc entries"};
+    if (g.size() != n_) return {Status::InvalidInput, "g must have nz entries"};
+    if (l.size() != m_) return {Status::InvalidInput, "l must have nc entries (one per row of C)"};
+    if (u.size() != m_) return {Status::InvalidInput, "u must have nc entries (one per row of C)"};
+    if (zl.size() != n_) return {Status::InvalidInput, "zl must have nz entries"};
+    if (zu.size() != n_) return {Status::InvalidInput, "zu must have nz entries"};
+    const PrimalVector& g_value = g.derived();
+    const ConstraintVector& l_value = l.derived();
+    const ConstraintVector& u_value = u.derived();
+    const PrimalVector& zl_value = zl.derived();
+    const PrimalVector& zu_value = zu.derived();
+    g_ = &g_value, l_ = &l_value, u_ = &u_value, zl_ = &zl_value, zu_ = &zu_value;
+    z0_ = &z0, cz0_ = &cz0;
+    return solve_bound(QpStart::Cold);
+  }
+
+  /// The unconstrained minimizers z = −H⁻¹b of ½ zᵀHz + bᵀz for the columns b of `gradients`
+  /// (nz rows), and their row values Cz, by the factorization of `setup`: the starts of cold
+  /// solves (`solve_cold`). `minimizers` must be nz by k and `row_values` nc by k for k columns
+  /// of `gradients`. Costs k (2 nz² + nz nc) multiply-adds and allocates nothing. `InvalidInput`
+  /// when setup has not succeeded or a size is wrong.
+  Outcome unconstrained_minimizer(ConstMatrixMap<Scalar> gradients, MatrixMap<Scalar> minimizers,
+                                  MatrixMap<Scalar> row_values) {
+    if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
+    const Index k = gradients.cols();
+    if (gradients.rows() != n_ || minimizers.rows() != n_ || minimizers.cols() != k ||
+        row_values.rows() != m_ || row_values.cols() != k)
+      return {Status::InvalidInput,
+              "gradients and minimizers must have nz rows, row_values nc, all as many columns"};
+    for (Index c = 0; c < k; ++c) {
+      for (Index i = 0; i < n_; ++i)
+        d_(i) = gradients(i, c);
+      // The products of `compute_point` with nothing active (J₀ = L⁻ᵀ, H⁻¹ = J₀J₀ᵀ), on the
+      // solver's scratch vectors.
+      vec(v_).noalias() = mat(j0_).transpose() * cvec(d_);
+      vec(step_).noalias() = mat(j0_) * vec(v_);
+      vec(cz_).noalias() = mat(c_) * vec(step_);
+      for (Index i = 0; i < n_; ++i)
+        minimizers(i, c) = -step_(i);
+      for (Index i = 0; i < m_; ++i)
+        row_values(i, c) = -cz_(i);
+    }
+    return {};
   }
 
   /// Sets the working set the next warm solve starts from (entries as in `working_set()`;
@@ -267,7 +331,8 @@ class DenseQpSolver {
   }
 
   // The solve on the bound arguments g_, l_, u_, zl_, zu_ (one instantiation per solver type,
-  // whatever expressions the caller passes).
+  // whatever expressions the caller passes); a cold start begins at the caller's unconstrained
+  // minimizer z0_ and its row values cz0_ when `solve_cold` gave them.
   Outcome solve_bound(QpStart start) {
     const Index n = n_, m = m_;
     const auto& g = *g_;
@@ -307,7 +372,12 @@ class DenseQpSolver {
       for (Index id = 0; id < m + n; ++id)
         if (state_(id) == 0 && target_(id) != 0 && std::isfinite(bound(id, target_(id))))
           add(id, target_(id));
-    compute_point();
+    // The caller's minimizer is the start only while nothing is active (no equalities). It is
+    // never the answer: until the point is computed from the factorization, `polished` stays
+    // false, which recomputes it before the solve can end.
+    const bool given = start == QpStart::Cold && take_given_point();
+    bool computed = !given;  // whether z is the factorization's point
+    if (!given) compute_point();
     bool values_current = false;  // whether cz_ holds C z for the current z
     if (start == QpStart::Cold) {
       // Rows of C that the unconstrained minimizer violates join the working set at once: in a
@@ -315,7 +385,7 @@ class DenseQpSolver {
       // usually active at the solution over the stretch where it is crossed (input bounds are
       // not: the unconstrained plan overshoots them at both ends, so they enter one by one).
       // Any independent set is a valid start once its negative multipliers are dropped below.
-      vec(cz_).noalias() = mat(c_) * vec(z_);
+      if (!given) vec(cz_).noalias() = mat(c_) * vec(z_);
       values_current = true;
       const Index before = q_;
       for (Index id = 0; id < m; ++id)
@@ -325,14 +395,14 @@ class DenseQpSolver {
           else if (cz_(id) > u(id))
             add(id, 1);
         }
-      if (q_ > before) compute_point(), values_current = false;
+      if (q_ > before) compute_point(), values_current = false, computed = true;
     }
     // Make the start dual feasible: drop inequalities with negative multipliers.
     if (drop_negative_multipliers(Scalar(0)) != 0) values_current = false;
     clamp_multipliers();
 
     const Scalar inf = std::numeric_limits<Scalar>::infinity();
-    bool polished = true, refined = false;
+    bool polished = computed, refined = false;
     for (;;) {
       // The most violated constraint, measured along its unit normal.
       Index p = -1;
@@ -456,6 +526,14 @@ class DenseQpSolver {
       }
     }
     return finish(Status::Ok, "");
+  }
+
+  // Takes the unconstrained minimizer that `solve_cold` gave as the point, when nothing is
+  // active and it is finite; returns whether it did.
+  bool take_given_point() {
+    if (z0_ == nullptr || q_ != 0 || !all_finite(cvec(*z0_), cvec(*cz0_))) return false;
+    z_ = *z0_, cz_ = *cz0_;
+    return true;
   }
 
   // The largest distance |z_j − b_j| of a variable from its active bound.
@@ -833,6 +911,8 @@ class DenseQpSolver {
   const ConstraintVector* u_ = nullptr;
   const PrimalVector* zl_ = nullptr;
   const PrimalVector* zu_ = nullptr;
+  const PrimalVector* z0_ = nullptr;
+  const ConstraintVector* cz0_ = nullptr;
 };
 
 /// One-off solve of min ½ zᵀHz + gᵀz s.t. l ≤ Cz ≤ u, zl ≤ z ≤ zu with the sizes given:
