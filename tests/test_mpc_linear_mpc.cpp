@@ -250,20 +250,23 @@ TEST_CASE("setup and step failures") {
 }
 
 TEST_CASE("an MPC step allocates nothing") {
-  Mpc<20> mpc;
-  const auto p = double_integrator<20>(true);
-  REQUIRE(mpc.setup(p).ok());
-  Vector2d x(4, 0);
-  bool all_optimal = true;
-  const long allocations = ctrl_test::count_allocations([&] {
-    for (int t = 0; t < 50; ++t) {
-      const Eigen::Matrix<double, 1, 1> u = mpc(0.1 * t, x);
-      all_optimal = all_optimal && !mpc.plan().fallback;
-      x = p.A * x + p.B * u;
-    }
-  });
-  CHECK(allocations == 0);
-  CHECK(all_optimal);
+  for (const MpcStart start : {MpcStart::Shifted, MpcStart::Cold}) {
+    Mpc<20> mpc;
+    mpc.set_start(start);
+    const auto p = double_integrator<20>(true);
+    REQUIRE(mpc.setup(p).ok());
+    Vector2d x(4, 0);
+    bool all_optimal = true;
+    const long allocations = ctrl_test::count_allocations([&] {
+      for (int t = 0; t < 50; ++t) {
+        const Eigen::Matrix<double, 1, 1> u = mpc(0.1 * t, x);
+        all_optimal = all_optimal && !mpc.plan().fallback;
+        x = p.A * x + p.B * u;
+      }
+    });
+    CHECK(allocations == 0);
+    CHECK(all_optimal);
+  }
 }
 
 TEST_CASE("LinearMpc takes Eigen expressions, and its policy form applies the fall-back") {
@@ -542,17 +545,22 @@ TEST_CASE("a setpoint by references is the regulator in deviation coordinates") 
   Mpc<20>::Problem deviation = absolute;  // δx = x − x_ref, δu = u − u_ref, shifted bounds
   deviation.u_min -= u_ref, deviation.u_max -= u_ref;
   deviation.x_min -= x_ref, deviation.x_max -= x_ref;
-  Mpc<20> mpc, shifted;
+  Mpc<20> mpc, shifted, cold;  // cold: the unconstrained plan about the references each step
   REQUIRE(mpc.setup(absolute).ok());
   REQUIRE(shifted.setup(deviation).ok());
+  REQUIRE(cold.setup(absolute).ok());
+  cold.set_start(MpcStart::Cold);
   CHECK(mpc.set_reference(x_ref, u_ref).ok());
+  CHECK(cold.set_reference(x_ref, u_ref).ok());
   Vector2d x(-1, 0);
   int saturated = 0;
   for (int t = 0; t < 300; ++t) {
     REQUIRE(mpc.solve(x).ok());
     REQUIRE(shifted.solve(x - x_ref).ok());
+    REQUIRE(cold.solve(x).ok());
     const auto& a = mpc.plan();
     const auto& b = shifted.plan();
+    CHECK((a.inputs - cold.plan().inputs).lpNorm<Eigen::Infinity>() <= 1e-10);
     CHECK((a.inputs - (b.inputs.array() + u_ref(0)).matrix()).lpNorm<Eigen::Infinity>() <= 1e-10);
     CHECK((a.states - (b.states.colwise() + x_ref)).lpNorm<Eigen::Infinity>() <= 1e-10);
     CHECK(a.cost == Approx(b.cost).epsilon(1e-10).margin(1e-12));
@@ -616,6 +624,20 @@ TEST_CASE("per-stage references match an independent condensation") {
     if (k < N) cost += p.R(0) * std::pow(mpc.plan().inputs(0, k) - v(0, k), 2);
   }
   CHECK(mpc.plan().cost == Approx(0.5 * cost).epsilon(1e-12));
+  // A cold step after the references change starts from the new unconstrained plan: the warm
+  // controller's plan for the same references.
+  DynamicMpc cold;
+  REQUIRE(cold.setup(p).ok());
+  cold.set_start(MpcStart::Cold);
+  REQUIRE(cold.set_reference(r, v).ok());
+  REQUIRE(cold.solve(Eigen::VectorXd(x0)).ok());
+  CHECK((cold.plan().inputs - mpc.plan().inputs).lpNorm<Eigen::Infinity>() <= 1e-12);
+  REQUIRE(cold.set_reference(3 * r, 3 * v).ok());
+  REQUIRE(mpc.set_reference(3 * r, 3 * v).ok());
+  REQUIRE(cold.solve(Eigen::VectorXd(x0)).ok());
+  REQUIRE(mpc.solve(Eigen::VectorXd(x0)).ok());
+  CHECK((cold.plan().inputs - mpc.plan().inputs).lpNorm<Eigen::Infinity>() <= 1e-12);
+  CHECK((cold.plan().inputs.array() >= 0.8 - 1e-12).any());  // the upper bound is active
 }
 
 TEST_CASE("reference failures, and the fall-back holds the reference input") {

@@ -99,6 +99,12 @@ class LinearMpc {
     offset_scale_ = norm_inf<Scalar>(const_view(offset_));
     const Outcome qp = qp_.setup(H, C);
     if (!qp.ok()) return qp;
+    // The unconstrained plan is affine in x: a cold step starts from its gain times x plus the
+    // plan at x = 0.
+    if (const Outcome plan = qp_.unconstrained_minimizer(
+            const_view(gx_), dynamic_view(minimizer_gain_), dynamic_view(minimizer_gain_rows_));
+        !plan.ok())
+      return plan;
     update_reference_terms();
     ready_ = true;
     return {};
@@ -180,8 +186,11 @@ class LinearMpc {
     nx_ = shape.nx, nu_ = shape.nu, horizon_ = shape.horizon;
     const Index nz = shape.variables(), nc = shape.rows();
     gx_.resize(nz, nx_), offset_.resize(nc, nx_);
+    minimizer_gain_.resize(nz, nx_), minimizer_gain_rows_.resize(nc, nx_);
     g0_.resize(nz), g_.resize(nz), g_ref_.resize(nz), zl_.resize(nz), zu_.resize(nz);
+    minimizer_at_zero_.resize(nz), cold_z_.resize(nz);
     l0_.resize(nc), u0_.resize(nc), l_.resize(nc), u_.resize(nc), shift_.resize(nc);
+    minimizer_rows_at_zero_.resize(nc), cold_cz_.resize(nc);
     ws_.resize(nz + nc);
     plan_.inputs.setZero(nu_, horizon_), plan_.states.setZero(nx_, horizon_ + 1);
     if (!same) x_ref_.setZero(nx_, horizon_ + 1), u_ref_.setZero(nu_, horizon_);
@@ -205,19 +214,38 @@ class LinearMpc {
         shape_of(problem_), data_of(problem_), const_view(x_ref_), const_view(u_ref_),
         dynamic_vector_view(g_ref_), dynamic_vector_view(l0_), dynamic_vector_view(u0_),
         dynamic_view(hold_), dynamic_view(work_));
+    minimizer_at_zero_current_ = false;  // updated at the next cold step
+  }
+
+  // The unconstrained plan and its row values at x = 0 (the references' terms included), for
+  // the cold start; cannot fail after setup (the sizes match). Uses g_ as scratch.
+  void update_minimizer_at_zero() {
+    g_ = g0_;
+    if (has_reference_) g_ += g_ref_;
+    qp_.unconstrained_minimizer(const_view(g_), dynamic_view(minimizer_at_zero_),
+                                dynamic_view(minimizer_rows_at_zero_));
+    minimizer_at_zero_current_ = true;
   }
 
   Outcome solve_state(const StateVector& x) {
     if (!all_finite(x)) return fall_back(&x, Status::InvalidInput, "x is not finite", 0);
+    const bool cold = start_ == MpcStart::Cold;
+    if (cold && !minimizer_at_zero_current_) update_minimizer_at_zero();
     g_.noalias() = gx_ * x;
     g_ += g0_;
     if (has_reference_) g_ += g_ref_;
     shift_.noalias() = offset_ * x;
     l_ = l0_ - shift_;  // ±∞ stays ±∞
     u_ = u0_ - shift_;
-    QpStart qp_start = start_ == MpcStart::Cold ? QpStart::Cold : QpStart::Warm;
     if (start_ == MpcStart::Shifted && has_plan_) shift_working_set();
-    const Outcome out = qp_.solve(g_, l_, u_, zl_, zu_, qp_start);
+    if (cold) {  // the unconstrained plan by the affine map of setup: nx (nz + nc) multiply-adds
+      cold_z_.noalias() = minimizer_gain_ * x;
+      cold_z_ += minimizer_at_zero_;
+      cold_cz_.noalias() = minimizer_gain_rows_ * x;
+      cold_cz_ += minimizer_rows_at_zero_;
+    }
+    const Outcome out = cold ? qp_.solve_cold(g_, l_, u_, zl_, zu_, cold_z_, cold_cz_)
+                             : qp_.solve(g_, l_, u_, zl_, zu_, QpStart::Warm);
     if (!out.ok()) return fall_back(&x, out.status(), out.message(), qp_.iterations());
     for (Index k = 0; k < horizon_; ++k)
       plan_.inputs.col(k) = qp_.z().template segment<Nu>(k * nu_, nu_);
@@ -318,6 +346,12 @@ class LinearMpc {
   bool ready_ = false;
   bool has_plan_ = false;
   bool has_reference_ = false;
+  bool minimizer_at_zero_current_ = false;  // whether minimizer_at_zero_ fits the references
+  // The cold start (after the members of every step, which keep their places in memory).
+  StorageMatrix<Scalar, Nz, Nx> minimizer_gain_;  // −H⁻¹ gx: the unconstrained plan's gain
+  StorageMatrix<Scalar, Nc, Nx> minimizer_gain_rows_;  // C times minimizer_gain_
+  typename Qp::PrimalVector minimizer_at_zero_, cold_z_;
+  typename Qp::ConstraintVector minimizer_rows_at_zero_, cold_cz_;
 };
 
 }  // namespace ctrl
