@@ -114,9 +114,10 @@ class LinearMpc {
   /// every stage) or an Nx × (N+1) matrix x_ref,0 … x_ref,N, u_ref an Nu-vector or an Nu × N
   /// matrix u_ref,0 … u_ref,N−1; any Eigen expressions. A steady state (A x_ref + B u_ref =
   /// x_ref) is a setpoint the closed loop settles at; a trajectory is tracked. Costs
-  /// O(N (Nx² + Nx Nu + Nu²)) and allocates nothing (with run-time sizes, when the arguments
-  /// are `StateReference` / `InputReference` or vectors of the controller's types).
-  /// `InvalidInput` when setup has not succeeded, a size is wrong or a value is not finite.
+  /// O(N (Nx² + Nx Nu + Nu²)), and with `MpcStart::Cold` also O(nz (nz + nc)) for the cold
+  /// start's unconstrained plan (nz, nc the QP's sizes); allocates nothing (with run-time sizes,
+  /// when the arguments are `StateReference` / `InputReference` or vectors of the controller's
+  /// types). `InvalidInput` when setup has not succeeded, a size is wrong or a value is not finite.
   template <class DX, class DU>
   Outcome set_reference(const Eigen::MatrixBase<DX>& x_ref, const Eigen::MatrixBase<DU>& u_ref) {
     if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
@@ -167,8 +168,13 @@ class LinearMpc {
   const StateReference& state_reference() const { return x_ref_; }
   /// The input references u_ref,0 … u_ref,N−1.
   const InputReference& input_reference() const { return u_ref_; }
-  /// How the next step warm-starts (default `Shifted`).
-  void set_start(MpcStart start) { start_ = start; }
+  /// How the next step warm-starts (default `Shifted`). Switching to `Cold` after setup maps the
+  /// cold start's unconstrained plan once, O(nz (nz + nc)).
+  void set_start(MpcStart start) {
+    start_ = start;
+    if (start_ == MpcStart::Cold && ready_ && !minimizer_at_zero_current_)
+      update_minimizer_at_zero();
+  }
   /// How the next step warm-starts.
   MpcStart start() const { return start_; }
   /// The QP solver, for its options (iteration cap, time budget) and multipliers.
@@ -214,7 +220,11 @@ class LinearMpc {
         shape_of(problem_), data_of(problem_), const_view(x_ref_), const_view(u_ref_),
         dynamic_vector_view(g_ref_), dynamic_vector_view(l0_), dynamic_vector_view(u0_),
         dynamic_view(hold_), dynamic_view(work_));
-    minimizer_at_zero_current_ = false;  // updated at the next cold step
+    // The cold start's plan at x = 0 follows the references (now, or when the start turns Cold).
+    if (start_ == MpcStart::Cold)
+      update_minimizer_at_zero();
+    else
+      minimizer_at_zero_current_ = false;
   }
 
   // The unconstrained plan and its row values at x = 0 (the references' terms included), for
@@ -230,7 +240,6 @@ class LinearMpc {
   Outcome solve_state(const StateVector& x) {
     if (!all_finite(x)) return fall_back(&x, Status::InvalidInput, "x is not finite", 0);
     const bool cold = start_ == MpcStart::Cold;
-    if (cold && !minimizer_at_zero_current_) update_minimizer_at_zero();
     g_.noalias() = gx_ * x;
     g_ += g0_;
     if (has_reference_) g_ += g_ref_;

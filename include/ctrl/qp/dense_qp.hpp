@@ -150,23 +150,8 @@ class DenseQpSolver {
   Outcome solve(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DL>& l,
                 const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DZL>& zl,
                 const Eigen::MatrixBase<DZU>& zu, QpStart start = QpStart::Warm) {
-    iterations_ = 0;
-    if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
-    if (g.size() != n_) return {Status::InvalidInput, "g must have nz entries"};
-    if (l.size() != m_) return {Status::InvalidInput, "l must have nc entries (one per row of C)"};
-    if (u.size() != m_) return {Status::InvalidInput, "u must have nc entries (one per row of C)"};
-    if (zl.size() != n_) return {Status::InvalidInput, "zl must have nz entries"};
-    if (zu.size() != n_) return {Status::InvalidInput, "zu must have nz entries"};
-    // A vector of the solver's type is read in place; an expression is evaluated into a
-    // temporary that lives until the solve returns (on the stack with fixed sizes).
-    const PrimalVector& g_value = g.derived();
-    const ConstraintVector& l_value = l.derived();
-    const ConstraintVector& u_value = u.derived();
-    const PrimalVector& zl_value = zl.derived();
-    const PrimalVector& zu_value = zu.derived();
-    g_ = &g_value, l_ = &l_value, u_ = &u_value, zl_ = &zl_value, zu_ = &zu_value;
     z0_ = nullptr, cz0_ = nullptr;
-    return solve_bound(start);
+    return solve_arguments(g, l, u, zl, zu, start);
   }
 
   /// A cold solve, as `solve(g, l, u, zl, zu, QpStart::Cold)`, that takes the unconstrained
@@ -185,22 +170,10 @@ class DenseQpSolver {
                      const Eigen::MatrixBase<DZU>& zu, const PrimalVector& z0,
                      const ConstraintVector& cz0) {
     iterations_ = 0;
-    if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
-    if (z0.size() != n_) return {Status::InvalidInput, "z0 must have nz entries"};
-    if (cz0.size() != m_) return {Status::InvalidInput, "cz0 must have nc entries"};
-    if (g.size() != n_) return {Status::InvalidInput, "g must have nz entries"};
-    if (l.size() != m_) return {Status::InvalidInput, "l must have nc entries (one per row of C)"};
-    if (u.size() != m_) return {Status::InvalidInput, "u must have nc entries (one per row of C)"};
-    if (zl.size() != n_) return {Status::InvalidInput, "zl must have nz entries"};
-    if (zu.size() != n_) return {Status::InvalidInput, "zu must have nz entries"};
-    const PrimalVector& g_value = g.derived();
-    const ConstraintVector& l_value = l.derived();
-    const ConstraintVector& u_value = u.derived();
-    const PrimalVector& zl_value = zl.derived();
-    const PrimalVector& zu_value = zu.derived();
-    g_ = &g_value, l_ = &l_value, u_ = &u_value, zl_ = &zl_value, zu_ = &zu_value;
+    if (ready_ && z0.size() != n_) return {Status::InvalidInput, "z0 must have nz entries"};
+    if (ready_ && cz0.size() != m_) return {Status::InvalidInput, "cz0 must have nc entries"};
     z0_ = &z0, cz0_ = &cz0;
-    return solve_bound(QpStart::Cold);
+    return solve_arguments(g, l, u, zl, zu, QpStart::Cold);
   }
 
   /// The unconstrained minimizers z = −H⁻¹b of ½ zᵀHz + bᵀz for the columns b of `gradients`
@@ -285,6 +258,30 @@ class DenseQpSolver {
   template <class V>
   static Eigen::Map<const DynVector> cvec(const V& v) {
     return {v.data(), v.size()};
+  }
+
+  // The checks and the binding of `solve`'s arguments, shared with `solve_cold` (one copy of
+  // the code when both are called with the same argument types, as an MPC does).
+  template <class DG, class DL, class DU, class DZL, class DZU>
+  Outcome solve_arguments(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DL>& l,
+                          const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DZL>& zl,
+                          const Eigen::MatrixBase<DZU>& zu, QpStart start) {
+    iterations_ = 0;
+    if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
+    if (g.size() != n_) return {Status::InvalidInput, "g must have nz entries"};
+    if (l.size() != m_) return {Status::InvalidInput, "l must have nc entries (one per row of C)"};
+    if (u.size() != m_) return {Status::InvalidInput, "u must have nc entries (one per row of C)"};
+    if (zl.size() != n_) return {Status::InvalidInput, "zl must have nz entries"};
+    if (zu.size() != n_) return {Status::InvalidInput, "zu must have nz entries"};
+    // A vector of the solver's type is read in place; an expression is evaluated into a
+    // temporary that lives until the solve returns (on the stack with fixed sizes).
+    const PrimalVector& g_value = g.derived();
+    const ConstraintVector& l_value = l.derived();
+    const ConstraintVector& u_value = u.derived();
+    const PrimalVector& zl_value = zl.derived();
+    const PrimalVector& zu_value = zu.derived();
+    g_ = &g_value, l_ = &l_value, u_ = &u_value, zl_ = &zl_value, zu_ = &zu_value;
+    return solve_bound(start);
   }
 
   // Matrices read in place by `setup`: column-major storage (or a single row) with direct
