@@ -151,6 +151,107 @@ TEST_CASE("a cold start from a given unconstrained minimizer gives the cold answ
   }
 }
 
+TEST_CASE("row values updated through C H^-1 [C^T I] give the computed answers") {
+  const std::vector<Problem> problems = load_problems();
+  REQUIRE(problems.size() == 40);
+  for (std::size_t k = 0; k < problems.size(); ++k) {
+    const Problem& p = problems[k];
+    INFO("problem " << k);
+    Solver plain, updating;
+    updating.set_row_value_updates(true);  // before setup: setup forms G
+    REQUIRE(plain.setup(p.H, p.C).ok());
+    REQUIRE(updating.setup(p.H, p.C).ok());
+    for (const QpStart start : {QpStart::Cold, QpStart::Warm}) {
+      // The warm start begins from the working set of a perturbed problem's solution.
+      const VectorXd g = start == QpStart::Cold ? p.g : VectorXd(p.g + VectorXd::Ones(p.g.size()));
+      if (start == QpStart::Warm) {
+        REQUIRE(plain.solve(g, p.l, p.u, p.zl, p.zu, QpStart::Cold).ok());
+        REQUIRE(updating.solve(g, p.l, p.u, p.zl, p.zu, QpStart::Cold).ok());
+      }
+      REQUIRE(plain.solve(p.g, p.l, p.u, p.zl, p.zu, start).ok());
+      REQUIRE(updating.solve(p.g, p.l, p.u, p.zl, p.zu, start).ok());
+      CHECK((updating.z() - p.z_ref).lpNorm<Eigen::Infinity>() <= 1e-7 * (1 + p.z_ref.norm()));
+      CHECK(kkt(p, updating).worst() <= 1e-9);
+      CHECK((updating.z() - plain.z()).lpNorm<Eigen::Infinity>() <= 1e-10 * (1 + plain.z().norm()));
+      CHECK(updating.working_set() == plain.working_set());
+      CHECK(updating.iterations() == plain.iterations());
+      CHECK(updating.row_evaluations() <= plain.row_evaluations());
+    }
+  }
+}
+
+TEST_CASE("with few constraints active, updated row values spare every search but the last") {
+  // 40 variables, H(i, j) = 0.3^|i − j| (positive definite), 20 rows; the upper bounds sit just
+  // above the unconstrained minimizer's row values, and four of them below it.
+  const Eigen::Index n = 40, m = 20;
+  MatrixXd H(n, n), C(m, n);
+  VectorXd g(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    g(i) = std::cos(3.0 * i);
+    for (Eigen::Index j = 0; j < n; ++j)
+      H(i, j) = std::pow(0.3, std::abs(double(i - j)));
+  }
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index j = 0; j < n; ++j)
+      C(i, j) = std::sin(0.7 * double((i + 1) * (j + 1)));
+  Solver plain, updating;
+  REQUIRE(plain.setup(H, C).ok());
+  REQUIRE(updating.setup(H, C).ok());
+  updating.set_row_value_updates(true);  // after setup: G is formed now
+  CHECK(updating.row_value_updates());
+  CHECK_FALSE(plain.row_value_updates());
+  VectorXd z0(n), cz0(m);
+  REQUIRE(
+      plain.unconstrained_minimizer({g.data(), n, 1}, {z0.data(), n, 1}, {cz0.data(), m, 1}).ok());
+  VectorXd u(m);
+  for (Eigen::Index i = 0; i < m; ++i)
+    u(i) = cz0(i) + (i % 5 == 0 ? -0.5 : 0.01);
+  const VectorXd l = VectorXd::Constant(m, -inf);
+  const VectorXd zl = VectorXd::Constant(n, -inf), zu = VectorXd::Constant(n, inf);
+  REQUIRE(plain.solve(g, l, u, zl, zu, QpStart::Cold).ok());
+  REQUIRE(updating.solve(g, l, u, zl, zu, QpStart::Cold).ok());
+  CHECK(ctrl_test::kkt_residuals(H, g, C, l, u, zl, zu, updating.z(), updating.y(), updating.w())
+            .worst() <= 1e-9);
+  CHECK((updating.z() - plain.z()).lpNorm<Eigen::Infinity>() <= 1e-10 * (1 + plain.z().norm()));
+  CHECK(updating.iterations() == plain.iterations());
+  INFO("iterations " << plain.iterations() << ", active " << plain.active_count()
+                     << ", row evaluations " << plain.row_evaluations() << " computing, "
+                     << updating.row_evaluations() << " updating");
+  CHECK(plain.iterations() >= 3);
+  CHECK(2 * (plain.active_count() + 1) <= n);
+  CHECK(plain.row_evaluations() >= plain.iterations());
+  // C z is computed in full at the unconstrained minimizer (where the four rows join), after
+  // the start's point and after the final point; the searches between take updated values. A
+  // row proposed by a wrong update would be refused by its own value, at one more evaluation
+  // each.
+  CHECK(updating.row_evaluations() == 3);
+  // Turned off, the solver computes every search's values again.
+  updating.set_row_value_updates(false);
+  REQUIRE(updating.solve(g, l, u, zl, zu, QpStart::Cold).ok());
+  CHECK(updating.row_evaluations() == plain.row_evaluations());
+  CHECK((updating.z() - plain.z()).lpNorm<Eigen::Infinity>() == 0);
+}
+
+TEST_CASE("row-value updates without rows leave the solve as it is (fuzz finding)") {
+  // No rows and a bound that enters: G is empty, and a step must not read it.
+  const Eigen::Matrix2d H = (Eigen::Matrix2d() << 2, 0.5, 0.5, 1).finished();
+  const VectorXd g = Eigen::Vector2d(1, -1), none(0);
+  const MatrixXd C(0, 2);
+  const VectorXd zl = Eigen::Vector2d(0, -inf), zu = VectorXd::Constant(2, inf);
+  Solver solver;
+  solver.set_row_value_updates(true);
+  REQUIRE(solver.setup(MatrixXd(H), C).ok());
+  REQUIRE(solver.solve(g, none, none, zl, zu, QpStart::Cold).ok());
+  // The bound z_0 ≥ 0 is active; then 0.5·0 + z_1 = 1 gives z_1 = 1.
+  CHECK(solver.z()(0) == 0);
+  CHECK(solver.z()(1) == Approx(1).epsilon(1e-14));
+  Solver plain;
+  REQUIRE(plain.setup(MatrixXd(H), C).ok());
+  REQUIRE(plain.solve(g, none, none, zl, zu, QpStart::Cold).ok());
+  CHECK(solver.z() == plain.z());
+  CHECK(solver.iterations() == plain.iterations());
+}
+
 TEST_CASE("a given minimizer of a problem with equalities is not the start") {
   // min ½‖z‖² s.t. z0 + z1 = 1, |z0 − z1| <= 0.2: z = (½, ½). The equality is active from the
   // start, so the point given (z = 0) is not used: the same solve as a plain cold one.

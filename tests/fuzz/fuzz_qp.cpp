@@ -1,8 +1,9 @@
-// DenseQpSolver (cold, then warm on perturbed data, then cold from a given start) and
-// solve_box_qp on fuzzed problems of up to 5 variables and 4 rows. An `Ok` must satisfy the KKT
-// conditions of dense_qp.hpp (finite z, y, w; stationarity; feasibility measured along unit row
-// normals; multiplier signs and complementarity); an `Infeasible` must carry a valid Farkas
-// certificate; a box QP `Ok` must lie in the box with a projected gradient near zero.
+// DenseQpSolver (cold, then warm on perturbed data, then cold from a given start; each with the
+// row values computed and updated) and solve_box_qp on fuzzed problems of up to 5 variables and
+// 4 rows. An `Ok` must satisfy the KKT conditions of dense_qp.hpp (finite z, y, w; stationarity;
+// feasibility measured along unit row normals; multiplier signs and complementarity); an
+// `Infeasible` must carry a valid Farkas certificate; a box QP `Ok` must lie in the box with a
+// projected gradient near zero.
 #include <algorithm>
 #include <cmath>
 
@@ -144,18 +145,32 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   H = (H + H.transpose()).eval() / 2;
   const MatrixXd C = in.matrix(m, n);
   constexpr double inf = std::numeric_limits<double>::infinity();
-  Solver qp;
+  // Every solve runs twice: with the row values computed, and updated through C H⁻¹ [Cᵀ I]
+  // (DenseQpSolver::set_row_value_updates); both must pass the same certificates.
+  Solver qp, updating;
+  updating.set_row_value_updates(true);
   if (!qp.setup(H, C).ok()) return 0;
+  if (!updating.setup(H, C).ok()) ctrl_fuzz::wrong_success(kTarget, "setup differs by option");
+  Solver* const solvers[2] = {&qp, &updating};
+  const char* const rounds[2][3] = {
+      {"dense QP, cold", "dense QP, warm", "dense QP, cold from a given start"},
+      {"dense QP, cold, updated rows", "dense QP, warm, updated rows",
+       "dense QP, cold from a given start, updated rows"}};
+  const auto judge = [&](int solver, int round, const ctrl::Outcome& out, const VectorXd& g,
+                         const VectorXd& l, const VectorXd& u, const VectorXd& zl,
+                         const VectorXd& zu) {
+    ctrl_fuzz::Stats::get().outcome(rounds[solver][round], ctrl::to_string(out.status()));
+    if (out.ok()) check_kkt(H, g, C, l, u, zl, zu, *solvers[solver]);
+    if (out.status() == ctrl::Status::Infeasible)
+      check_certificate(C, l, u, zl, zu, *solvers[solver]);
+  };
   for (int round = 0; round < 2; ++round) {
     const VectorXd g = in.matrix(n, 1);
     const VectorXd l = bounds(in, m, -inf), u = bounds(in, m, inf);
     const VectorXd zl = bounds(in, n, -inf), zu = bounds(in, n, inf);
     const auto start = round == 0 ? ctrl::QpStart::Cold : ctrl::QpStart::Warm;
-    const ctrl::Outcome out = qp.solve(g, l, u, zl, zu, start);
-    ctrl_fuzz::Stats::get().outcome(round == 0 ? "dense QP, cold" : "dense QP, warm",
-                                    ctrl::to_string(out.status()));
-    if (out.ok()) check_kkt(H, g, C, l, u, zl, zu, qp);
-    if (out.status() == ctrl::Status::Infeasible) check_certificate(C, l, u, zl, zu, qp);
+    for (int solver = 0; solver < 2; ++solver)
+      judge(solver, round, solvers[solver]->solve(g, l, u, zl, zu, start), g, l, u, zl, zu);
     if (round == 0) {
       const VectorXd lo = bounds(in, n, -inf), hi = bounds(in, n, inf);
       const auto box = ctrl::solve_box_qp(H, g, lo, hi, VectorXd::Zero(n));
@@ -171,10 +186,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   VectorXd z0 = in.matrix(n, 1), cz0 = C * z0;
   if (in.flag())
     qp.unconstrained_minimizer({g.data(), n, 1}, {z0.data(), n, 1}, {cz0.data(), m, 1});
-  const ctrl::Outcome out = qp.solve_cold(g, l, u, zl, zu, z0, cz0);
-  ctrl_fuzz::Stats::get().outcome("dense QP, cold from a given start",
-                                  ctrl::to_string(out.status()));
-  if (out.ok()) check_kkt(H, g, C, l, u, zl, zu, qp);
-  if (out.status() == ctrl::Status::Infeasible) check_certificate(C, l, u, zl, zu, qp);
+  for (int solver = 0; solver < 2; ++solver)
+    judge(solver, 2, solvers[solver]->solve_cold(g, l, u, zl, zu, z0, cz0), g, l, u, zl, zu);
   return 0;
 }

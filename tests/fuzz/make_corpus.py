@@ -501,6 +501,8 @@ CORPUS = {
         'tiny_norm_row': qp([[1]], [0.375], C=[[-6.25e-17]], l=[None], u=[0]),
         'infinite_multiplier': qp([[0.375]], [BIG], C=[[0.25]], l=[-0.3125], u=[0]),
         'denormal_hessian': qp([[5e-324]], [0], zl=[7.25], zu=[7.25]),
+        # No rows, a bound that enters: the row-value updates have no G to read.
+        'bounds_only_row_updates': qp([[2, 0.5], [0.5, 1]], [1, -1], zl=[0, None]),
         # Finding of the second run: overflowing dual steps claimed a feasible problem
         # infeasible with a certificate that proves nothing.
         # Finding of the campaign: the box QP's Armijo test used the unclamped step, gave up

@@ -24,6 +24,7 @@
 #include <type_traits>
 
 #include "ctrl/core/checks.hpp"
+#include "ctrl/core/inlining.hpp"
 #include "ctrl/core/status.hpp"
 #include "ctrl/core/storage.hpp"
 #include "ctrl/core/tolerance.hpp"
@@ -31,6 +32,7 @@
 #include "ctrl/linalg/cholesky.hpp"
 #include "ctrl/linalg/definiteness.hpp"
 #include "ctrl/linalg/dense_map.hpp"
+#include "ctrl/linalg/products.hpp"
 #include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/linalg/view_norms.hpp"
 #include "ctrl/qp/arguments.hpp"
@@ -216,6 +218,23 @@ class DenseQpSolver {
     return {};
   }
 
+  /// Whether a primal step updates the row values C z (nc nz multiply-adds to compute) through
+  /// G = C H⁻¹ [Cᵀ I], in nc (q + 1) multiply-adds for a working set of q, while q + 1 ≤ nz / 2.
+  /// The updated values only propose the next constraint: it enters when its own row confirms
+  /// it, and the search that ends a solve runs on computed values, so the answers are those of
+  /// computed values (tested on the cvxopt problems). Worth it where one setup serves many cold
+  /// solves; off by default. Turning it on forms G, now when set up and at every later `setup`
+  /// (nc (nc + nz) entries on the heap, about nc nz (nc + nz) multiply-adds); off frees it.
+  void set_row_value_updates(bool on) {
+    update_rows_ = on;
+    if (!on)
+      row_gram_.resize(0, 0);
+    else if (ready_ && row_gram_.cols() != m_ + n_)
+      form_row_gram();
+  }
+  /// Whether steps update the row values (`set_row_value_updates`).
+  bool row_value_updates() const { return update_rows_; }
+
   /// The working set at the end of the last solve.
   const WorkingSet& working_set() const { return state_; }
   /// Solution of the last solve (the last iterate when it did not succeed). After `Ok`, a
@@ -235,6 +254,9 @@ class DenseQpSolver {
   Scalar objective() const { return objective_; }
   /// Working-set changes made by the last solve.
   Index iterations() const { return iterations_; }
+  /// How many times the last solve computed all row values C z (nc nz multiply-adds each): for
+  /// every search for a violated constraint, fewer with `set_row_value_updates`.
+  Index row_evaluations() const { return row_evaluations_; }
   /// Number of active constraints after the last solve.
   Index active_count() const { return q_; }
   /// The options (iteration cap, time budget, tolerances), writable between solves.
@@ -266,7 +288,7 @@ class DenseQpSolver {
   Outcome solve_arguments(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DL>& l,
                           const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DZL>& zl,
                           const Eigen::MatrixBase<DZU>& zu, QpStart start) {
-    iterations_ = 0;
+    iterations_ = 0, row_evaluations_ = 0;
     if (!ready_) return {Status::InvalidInput, "setup has not succeeded"};
     if (g.size() != n_) return {Status::InvalidInput, "g must have nz entries"};
     if (l.size() != m_) return {Status::InvalidInput, "l must have nc entries (one per row of C)"};
@@ -321,6 +343,7 @@ class DenseQpSolver {
       const Scalar norm = row_norm<Scalar>(const_view(c_), i);
       row_norm_(i) = norm > Scalar(0) ? norm : Scalar(1);
     }
+    if (update_rows_) form_row_gram();
     reset_factorization();
     target_.setZero();
     ready_ = true;
@@ -376,13 +399,14 @@ class DenseQpSolver {
     bool computed = !given;  // whether z is the factorization's point
     if (!given) compute_point();
     bool values_current = false;  // whether cz_ holds C z for the current z
+    bool values_exact = true;     // whether cz_ is C z as computed, not as updated by steps
     if (start == QpStart::Cold) {
       // Rows of C that the unconstrained minimizer violates join the working set at once: in a
       // condensed MPC such a row is a state bound that the free response crosses, and it is
       // usually active at the solution over the stretch where it is crossed (input bounds are
       // not: the unconstrained plan overshoots them at both ends, so they enter one by one).
       // Any independent set is a valid start once its negative multipliers are dropped below.
-      if (!given) vec(cz_).noalias() = mat(c_) * vec(z_);
+      if (!given) evaluate_rows();
       values_current = true;
       const Index before = q_;
       for (Index id = 0; id < m; ++id)
@@ -405,8 +429,10 @@ class DenseQpSolver {
       Index p = -1;
       int p_side = 0;
       Scalar p_violation = Scalar(0);
-      if (!values_current) vec(cz_).noalias() = mat(c_) * vec(z_);
-      values_current = false;
+      if (!values_current) {
+        evaluate_rows();
+        values_current = values_exact = true;
+      }
       // Rows of C, then the bounds on z (two loops: no per-entry choice between them).
       const auto scan = [&](Index id, Scalar value, Scalar lo, Scalar hi, Scalar scale) {
         // Divisions only for a bound that is missed at all (the rare case).
@@ -424,12 +450,17 @@ class DenseQpSolver {
         if (state_(i) == 0) scan(i, cz_(i), l(i), u(i), row_norm_(i));
       for (Index j = 0; j < n; ++j)
         if (state_(m + j) == 0) scan(m + j, z_(j), zl(j), zu(j), Scalar(1));
+      if (!values_exact && !row_confirmed(p, p_side)) {
+        values_current = false;  // updated values proposed a row that its own value refuses
+        continue;
+      }
       if (p < 0) {
         // A NaN in z misses no bound: a step that overflowed must not end in Ok.
         if (!all_finite(vec(z_)))
           return finish(Status::NumericalFailure, "the iterate is not finite");
         if (!polished) {
           compute_point();  // recompute the point from the factorization, then re-check
+          values_current = false;
           // Rounding leaves recomputed multipliers slightly negative (clamped to 0); one that is
           // negative beyond √ε of the largest marks a point that is not optimal (data near the
           // overflow threshold): it leaves the working set and the iteration goes on.
@@ -447,6 +478,7 @@ class DenseQpSolver {
         const Scalar gap = active_bound_gap();
         if (std::sqrt(Scalar(n)) * gap > options_.primal_tolerance) {
           snap_active_bounds();
+          values_current = false;
           continue;
         }
         if (active_rows_met(gap)) break;
@@ -454,6 +486,7 @@ class DenseQpSolver {
           return finish(Status::NumericalFailure,
                         "an active constraint is not met to the rounding of its own terms");
         refine_active_set();  // then re-check every constraint once more
+        values_current = values_exact = true;
         refined = true;
         continue;
       }
@@ -508,6 +541,9 @@ class DenseQpSolver {
         const Scalar t = t1 < t2 ? t1 : t2;
         vec(step_).noalias() = mat(j_).rightCols(free) * vec(d_).tail(free);
         vec(z_) += t * vec(step_);
+        if (values_current)
+          values_current = row_gram_.cols() == m + n && update_row_values(p, p_side, t),
+          values_exact = false;
         for (Index k = 0; k < q_; ++k)
           mult_(k) -= t * r_(k);
         mult_p += t;
@@ -523,6 +559,60 @@ class DenseQpSolver {
       }
     }
     return finish(Status::Ok, "");
+  }
+
+  // cz_ = C z, counted by `row_evaluations`.
+  CTRL_SPEED_INLINE void evaluate_rows() {
+    vec(cz_).noalias() = mat(c_) * vec(z_);
+    ++row_evaluations_;
+  }
+
+  // G = C H⁻¹ [Cᵀ I] = (C J0)(C J0)ᵀ beside (C J0) J0ᵀ, by the shared product kernel. Without
+  // rows there is nothing to update: G stays empty, and steps take no update.
+  void form_row_gram() {
+    if (m_ == 0) {
+      row_gram_.resize(0, 0);
+      return;
+    }
+    DynMatrix cj(m_, n_);
+    row_gram_.resize(m_, m_ + n_);
+    view_product<Scalar>(strided_view(c_), false, strided_view(j0_), false,
+                         writable_strided_view(cj));
+    view_product<Scalar>(strided_view(cj), false, strided_view(cj), true,
+                         writable_strided_view(row_gram_.leftCols(m_)));
+    view_product<Scalar>(strided_view(cj), false, strided_view(j0_), true,
+                         writable_strided_view(row_gram_.rightCols(n_)));
+  }
+
+  // cz_ += t C J₂d₂ for the step of length t towards constraint (p, side), G formed, while
+  // q + 1 ≤ nz / 2 (an update costs nc (q + 1), C z once more nc nz, and one search may
+  // take several steps); returns whether it did. C J₂d₂ = C H⁻¹(n_p − N r) with
+  // n_k = −side_k a_k, from the columns of G = C H⁻¹ [Cᵀ I] for p and the working set
+  // (r = R⁻¹d₁ of the current working set).
+  CTRL_NOINLINE bool update_row_values(Index p, int side, Scalar t) {
+    if (2 * (q_ + 1) > n_) return false;
+    for (Index k = -1; k < q_; ++k) {
+      const bool entering = k < 0;
+      const Scalar weight = entering ? Scalar(-side) * t : active_side_(k) * r_(k) * t;
+      const Scalar* column = &row_gram_.coeffRef(0, entering ? p : active_id_(k));
+      for (Index i = 0; i < m_; ++i)
+        cz_(i) += weight * column[i];
+    }
+    return true;
+  }
+
+  // Whether the constraint (p, side) that updated row values proposed is violated: a bound on
+  // z or no proposal as it stands, a row of C by its own value c_p z (which replaces the
+  // updated one).
+  CTRL_NOINLINE bool row_confirmed(Index p, int side) {
+    if (p < 0 || p >= m_) return true;
+    Scalar value = Scalar(0);
+    for (Index j = 0; j < n_; ++j)
+      value += c_(p, j) * z_(j);
+    cz_(p) = value;
+    const Scalar b = bound(p, side), scale = row_norm_(p);
+    const Scalar miss = side * (value - b) / scale;
+    return missed(p, miss, b / scale, scale);  // false for miss ≤ 0 or NaN
   }
 
   // Takes the unconstrained minimizer that `solve_cold` gave as the point, when nothing is
@@ -576,7 +666,7 @@ class DenseQpSolver {
   // scale. Leaves cz_ = C z.
   void refine_active_set() {
     snap_active_bounds();
-    vec(cz_).noalias() = mat(c_) * vec(z_);
+    evaluate_rows();
     for (int step = 0; step < 3 && !active_rows_met(Scalar(0)); ++step) {
       for (Index i = 0; i < q_; ++i) {  // forward substitution Rᵀ r = b − Nᵀz
         const Index id = active_id_(i);
@@ -588,7 +678,7 @@ class DenseQpSolver {
       }
       vec(z_).noalias() += mat(j_).leftCols(q_) * vec(r_).head(q_);
       snap_active_bounds();
-      vec(cz_).noalias() = mat(c_) * vec(z_);
+      evaluate_rows();
     }
   }
 
@@ -890,6 +980,7 @@ class DenseQpSolver {
   HessianMatrix j0_, j_, r_mat_, upper_;
   ConstraintMatrix c_;
   ConstraintVector row_norm_, cz_;
+  DynMatrix row_gram_;                  // C H⁻¹ [Cᵀ I], nc by nc + nz, with row-value updates
   Vector<Scalar, Dynamic> setup_work_;  // the definiteness certificate's workspace
   StorageVector<Index, Nz> active_id_;
   StorageVector<int, Nz> active_side_;
@@ -900,8 +991,10 @@ class DenseQpSolver {
   WorkingSet state_, target_;
   Index q_ = 0;
   Index iterations_ = 0;
+  Index row_evaluations_ = 0;
   Scalar objective_ = Scalar(0);
   bool ready_ = false;
+  bool update_rows_ = false;  // set_row_value_updates
   // The arguments of the running solve (valid only during `solve`).
   const PrimalVector* g_ = nullptr;
   const ConstraintVector* l_ = nullptr;
