@@ -253,6 +253,8 @@ TEST_CASE("an MPC step allocates nothing") {
   for (const MpcStart start : {MpcStart::Shifted, MpcStart::Cold}) {
     Mpc<20> mpc;
     mpc.set_start(start);
+    // Cold steps update the QP's row values (G formed by setup), the others compute them.
+    CHECK(mpc.qp().row_value_updates() == (start == MpcStart::Cold));
     const auto p = double_integrator<20>(true);
     REQUIRE(mpc.setup(p).ok());
     Vector2d x(4, 0);

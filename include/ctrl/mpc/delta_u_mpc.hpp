@@ -240,8 +240,12 @@ class DeltaUMpc {
   const Reference& reference() const { return policy_reference_; }
   /// The plan of the last step (the fall-back when it failed).
   const Plan& plan() const { return plan_; }
-  /// How the next step warm-starts (default `Shifted`).
-  void set_start(MpcStart start) { start_ = start; }
+  /// How the next step warm-starts (default `Shifted`). `Cold` also turns on the QP's row-value
+  /// updates, the others turn them off (as `LinearMpc::set_start`).
+  void set_start(MpcStart start) {
+    start_ = start;
+    qp_.set_row_value_updates(start == MpcStart::Cold);
+  }
   /// How the next step warm-starts.
   MpcStart start() const { return start_; }
   /// The QP solver, for its options (iteration cap, time budget) and multipliers.

@@ -169,9 +169,14 @@ class LinearMpc {
   /// The input references u_ref,0 … u_ref,N−1.
   const InputReference& input_reference() const { return u_ref_; }
   /// How the next step warm-starts (default `Shifted`). Switching to `Cold` after setup maps the
-  /// cold start's unconstrained plan once, O(nz (nz + nc)).
+  /// cold start's unconstrained plan once, O(nz (nz + nc)). `Cold` also turns on the QP's
+  /// row-value updates (`DenseQpSolver::set_row_value_updates`: a cold step's iterations take
+  /// nc (q + 1) multiply-adds for the row values instead of nc nz), which form C H⁻¹ [Cᵀ I] on
+  /// the heap, now when set up and at each later setup (setup then takes 1.35–1.55 times as long,
+  /// docs/mpc.md); the other starts turn them off.
   void set_start(MpcStart start) {
     start_ = start;
+    qp_.set_row_value_updates(start == MpcStart::Cold);
     if (start_ == MpcStart::Cold && ready_ && !minimizer_at_zero_current_)
       update_minimizer_at_zero();
   }
