@@ -180,7 +180,7 @@ TEST_CASE("row values updated through C H^-1 [C^T I] give the computed answers")
   }
 }
 
-TEST_CASE("with few constraints active, updated row values spare every search but the last") {
+TEST_CASE("with few constraints active, only recomputed points need all row values") {
   // 40 variables, H(i, j) = 0.3^|i − j| (positive definite), 20 rows; the upper bounds sit just
   // above the unconstrained minimizer's row values, and four of them below it.
   const Eigen::Index n = 40, m = 20;
