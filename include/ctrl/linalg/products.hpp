@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// The matrix products and the norm of the doubling iterations (Riccati, Lyapunov, stability
-/// certificate), chosen for the small fixed sizes of control problems.
+/// certificate) and the products of the active-set QP's iterations, chosen for the small sizes
+/// of control problems.
 
 #include <Eigen/Core>
 
@@ -38,6 +39,77 @@ void multiply(Dst& dst, const Lhs& a, const Rhs& b) {
   } else {
     dst.noalias() = a * b;
   }
+}
+
+namespace detail {
+
+/// Eigen's SIMD packet of Scalar for this target (one Scalar where there is none), from the
+/// packet layer that Eigen's own kernels are written in (`Eigen::internal`, unchanged since 3.3).
+template <typename Scalar>
+using Packet = typename Eigen::internal::packet_traits<Scalar>::type;
+template <typename Scalar>
+inline constexpr Index packet_width = Eigen::internal::unpacket_traits<Packet<Scalar>>::size;
+
+/// How many of `rows` entries the packet loops take: whole packets, none without SIMD.
+template <typename Scalar>
+constexpr Index packed_rows(Index rows) {
+  constexpr Index width = packet_width<Scalar>;
+  return width > 1 ? rows / width * width : 0;
+}
+
+}  // namespace detail
+
+/// y += α x over `rows` entries, in Eigen's SIMD packets. With `combine_columns`, the products
+/// of the active-set QP's iterations, a few dozen entries long at an MPC's sizes: Eigen's
+/// general matrix-vector and outer-product kernels spend more on dispatch and blocking there
+/// than on the multiply-adds, and GCC vectorizes a plain loop of run-time length only at -O3.
+/// y must not overlap x.
+template <typename Scalar>
+inline void add_scaled(Index rows, Scalar alpha, const Scalar* x, Scalar* y) {
+  namespace simd = Eigen::internal;
+  using P = detail::Packet<Scalar>;
+  constexpr Index width = detail::packet_width<Scalar>;
+  const Index packed = detail::packed_rows<Scalar>(rows);
+  if constexpr (width > 1) {
+    const P a = simd::pset1<P>(alpha);
+    for (Index i = 0; i < packed; i += width)
+      simd::pstoreu(y + i, simd::pmadd(a, simd::ploadu<P>(x + i), simd::ploadu<P>(y + i)));
+  }
+  for (Index i = packed; i < rows; ++i)
+    y[i] += alpha * x[i];
+}
+
+/// y = Σ_j x_j a_j over the k columns a_0 … a_{k−1} of the column-major array a (column j at
+/// a + j·ld, `rows` entries each), four columns per pass over y, in SIMD packets as
+/// `add_scaled`. y must not overlap a or x.
+template <typename Scalar>
+inline void combine_columns(const Scalar* a, Index ld, Index rows, Index k, const Scalar* x,
+                            Scalar* y) {
+  namespace simd = Eigen::internal;
+  using P = detail::Packet<Scalar>;
+  constexpr Index width = detail::packet_width<Scalar>;
+  const Index packed = detail::packed_rows<Scalar>(rows);
+  for (Index i = 0; i < rows; ++i)
+    y[i] = Scalar(0);
+  Index j = 0;
+  for (; j + 4 <= k; j += 4) {
+    const Scalar *a0 = a + j * ld, *a1 = a0 + ld, *a2 = a1 + ld, *a3 = a2 + ld;
+    if constexpr (width > 1) {
+      const P x0 = simd::pset1<P>(x[j]), x1 = simd::pset1<P>(x[j + 1]);
+      const P x2 = simd::pset1<P>(x[j + 2]), x3 = simd::pset1<P>(x[j + 3]);
+      for (Index i = 0; i < packed; i += width) {
+        const P low = simd::pmadd(x1, simd::ploadu<P>(a1 + i),
+                                  simd::pmadd(x0, simd::ploadu<P>(a0 + i), simd::ploadu<P>(y + i)));
+        const P high =
+            simd::pmadd(x3, simd::ploadu<P>(a3 + i), simd::pmul(x2, simd::ploadu<P>(a2 + i)));
+        simd::pstoreu(y + i, simd::padd(low, high));
+      }
+    }
+    for (Index i = packed; i < rows; ++i)
+      y[i] += (x[j] * a0[i] + x[j + 1] * a1[i]) + (x[j + 2] * a2[i] + x[j + 3] * a3[i]);
+  }
+  for (; j < k; ++j)
+    add_scaled(rows, x[j], a + j * ld, y);
 }
 
 /// C = α·op(A)·op(B) + β·C on strided views, op(X) = Xᵀ when its flag is set, by plain loops

@@ -197,8 +197,8 @@ class DenseQpSolver {
       // The products of `compute_point` with nothing active (J₀ = L⁻ᵀ, H⁻¹ = J₀J₀ᵀ), on the
       // solver's scratch vectors.
       vec(v_).noalias() = mat(j0_).transpose() * cvec(d_);
-      vec(step_).noalias() = mat(j0_) * vec(v_);
-      vec(cz_).noalias() = mat(c_) * vec(step_);
+      combine_columns<Scalar>(j0_.data(), j0_.rows(), j0_.rows(), n_, v_.data(), step_.data());
+      combine_columns<Scalar>(c_.data(), c_.rows(), c_.rows(), n_, step_.data(), cz_.data());
       for (Index i = 0; i < n_; ++i)
         minimizers(i, c) = -step_(i);
       for (Index i = 0; i < m_; ++i)
@@ -539,7 +539,7 @@ class DenseQpSolver {
           continue;
         }
         const Scalar t = t1 < t2 ? t1 : t2;
-        vec(step_).noalias() = mat(j_).rightCols(free) * vec(d_).tail(free);
+        free_step();
         vec(z_) += t * vec(step_);
         if (values_current)
           values_current = row_gram_.cols() == m + n && update_row_values(p, p_side, t),
@@ -563,7 +563,7 @@ class DenseQpSolver {
 
   // cz_ = C z, counted by `row_evaluations`.
   CTRL_SPEED_INLINE void evaluate_rows() {
-    vec(cz_).noalias() = mat(c_) * vec(z_);
+    combine_columns<Scalar>(c_.data(), c_.rows(), c_.rows(), n_, z_.data(), cz_.data());
     ++row_evaluations_;
   }
 
@@ -676,7 +676,9 @@ class DenseQpSolver {
           s -= r_mat_(k, i) * r_(k);
         r_(i) = s * inverse_diagonal_(i);
       }
-      vec(z_).noalias() += mat(j_).leftCols(q_) * vec(r_).head(q_);
+      // z += J₁ r
+      combine_columns<Scalar>(j_.data(), j_.rows(), j_.rows(), q_, r_.data(), step_.data());
+      vec(z_) += vec(step_);
       snap_active_bounds();
       evaluate_rows();
     }
@@ -749,10 +751,11 @@ class DenseQpSolver {
       const Scalar head = d_(q_), norm = std::sqrt(head * head + below2);
       const Scalar signed_norm = head < Scalar(0) ? -norm : norm;
       d_(q_) = head + signed_norm;
-      const Scalar beta = Scalar(1) / (norm * (norm + std::abs(head)));  // 2 / vᵀv
-      vec(step_) += signed_norm * mat(j_).col(q_);                       // J₂v
-      mat(j_).middleCols(q_, rest + 1).noalias() -=
-          (beta * vec(step_)) * vec(d_).segment(q_, rest + 1).transpose();
+      const Scalar beta = Scalar(1) / (norm * (norm + std::abs(head)));       // 2 / vᵀv
+      add_scaled(j_.rows(), signed_norm, &j_.coeffRef(0, q_), step_.data());  // J₂v
+      vec(step_) *= beta;
+      for (Index j = q_; j < n_; ++j)  // J₂ −= (β J₂v) vᵀ, column by column
+        add_scaled(j_.rows(), -d_(j), step_.data(), &j_.coeffRef(0, j));
       d_(q_) = -signed_norm;
     }
     for (Index i = 0; i <= q_; ++i)
@@ -764,6 +767,12 @@ class DenseQpSolver {
     ++q_;
   }
 
+  // step = J₂d₂, the columns of J from q on combined by d[q..n).
+  void free_step() {
+    combine_columns<Scalar>(&j_.coeffRef(0, q_), j_.rows(), j_.rows(), n_ - q_, &d_.coeffRef(q_),
+                            step_.data());
+  }
+
   // Adds (id, side) unless its normal depends on the working set; returns whether it did.
   bool add(Index id, int side) {
     normal_in_basis(id, side);
@@ -771,7 +780,7 @@ class DenseQpSolver {
     if (q_ >= n_ ||
         !(vec(d_).tail(n_ - q_).squaredNorm() > dependence_tol2() * vec(d_).squaredNorm()))
       return false;
-    vec(step_).noalias() = mat(j_).rightCols(n_ - q_) * vec(d_).tail(n_ - q_);
+    free_step();
     append(id, side, Scalar(0));
     return true;
   }
@@ -847,7 +856,7 @@ class DenseQpSolver {
       v_(i) = r_(i);
     for (Index i = q_; i < n_; ++i)
       v_(i) = -v_(i);
-    vec(z_).noalias() = mat(j_) * vec(v_);
+    combine_columns<Scalar>(j_.data(), j_.rows(), j_.rows(), n_, v_.data(), z_.data());
   }
 
   // Drops the inequality with the most negative multiplier, recomputes the point, and repeats
