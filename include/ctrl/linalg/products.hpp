@@ -59,7 +59,8 @@ constexpr Index packed_rows(Index rows) {
 
 }  // namespace detail
 
-/// y += α x over `rows` entries, in Eigen's SIMD packets. With `combine_columns`, the products
+/// y += α x over `rows` entries, in Eigen's SIMD packets. With `combine_columns` and
+/// `dot_columns`, the products
 /// of the active-set QP's iterations, a few dozen entries long at an MPC's sizes: Eigen's
 /// general matrix-vector and outer-product kernels spend more on dispatch and blocking there
 /// than on the multiply-adds, and GCC vectorizes a plain loop of run-time length only at -O3.
@@ -110,6 +111,74 @@ inline void combine_columns(const Scalar* a, Index ld, Index rows, Index k, cons
   }
   for (; j < k; ++j)
     add_scaled(rows, x[j], a + j * ld, y);
+}
+
+/// aᵀx over `rows` entries, in SIMD packets as `add_scaled`.
+template <typename Scalar>
+inline Scalar dot(Index rows, const Scalar* a, const Scalar* x) {
+  namespace simd = Eigen::internal;
+  using P = detail::Packet<Scalar>;
+  constexpr Index width = detail::packet_width<Scalar>;
+  const Index packed = detail::packed_rows<Scalar>(rows);
+  Scalar sum = Scalar(0);
+  if constexpr (width > 1) {
+    P acc = simd::pset1<P>(Scalar(0));
+    for (Index i = 0; i < packed; i += width)
+      acc = simd::pmadd(simd::ploadu<P>(a + i), simd::ploadu<P>(x + i), acc);
+    sum = simd::predux(acc);
+  }
+  for (Index i = packed; i < rows; ++i)
+    sum += a[i] * x[i];
+  return sum;
+}
+
+/// y_j = a_jᵀ x for the k columns a_0 … a_{k−1} of the column-major array a (as in
+/// `combine_columns`), four columns per pass over x, in SIMD packets. y must not overlap a or x.
+template <typename Scalar>
+inline void dot_columns(const Scalar* a, Index ld, Index rows, Index k, const Scalar* x,
+                        Scalar* y) {
+  namespace simd = Eigen::internal;
+  using P = detail::Packet<Scalar>;
+  constexpr Index width = detail::packet_width<Scalar>;
+  const Index packed = detail::packed_rows<Scalar>(rows);
+  Index j = 0;
+  for (; j + 4 <= k; j += 4) {
+    const Scalar *a0 = a + j * ld, *a1 = a0 + ld, *a2 = a1 + ld, *a3 = a2 + ld;
+    Scalar s0 = Scalar(0), s1 = Scalar(0), s2 = Scalar(0), s3 = Scalar(0);
+    if constexpr (width > 1) {
+      // Two accumulators per column: eight independent chains of multiply-adds.
+      P p0 = simd::pset1<P>(Scalar(0)), p1 = p0, p2 = p0, p3 = p0;
+      P q0 = p0, q1 = p0, q2 = p0, q3 = p0;
+      Index i = 0;
+      for (; i + 2 * width <= packed; i += 2 * width) {
+        const P xi = simd::ploadu<P>(x + i), xn = simd::ploadu<P>(x + i + width);
+        p0 = simd::pmadd(simd::ploadu<P>(a0 + i), xi, p0);
+        p1 = simd::pmadd(simd::ploadu<P>(a1 + i), xi, p1);
+        p2 = simd::pmadd(simd::ploadu<P>(a2 + i), xi, p2);
+        p3 = simd::pmadd(simd::ploadu<P>(a3 + i), xi, p3);
+        q0 = simd::pmadd(simd::ploadu<P>(a0 + i + width), xn, q0);
+        q1 = simd::pmadd(simd::ploadu<P>(a1 + i + width), xn, q1);
+        q2 = simd::pmadd(simd::ploadu<P>(a2 + i + width), xn, q2);
+        q3 = simd::pmadd(simd::ploadu<P>(a3 + i + width), xn, q3);
+      }
+      if (i < packed) {
+        const P xi = simd::ploadu<P>(x + i);
+        p0 = simd::pmadd(simd::ploadu<P>(a0 + i), xi, p0);
+        p1 = simd::pmadd(simd::ploadu<P>(a1 + i), xi, p1);
+        p2 = simd::pmadd(simd::ploadu<P>(a2 + i), xi, p2);
+        p3 = simd::pmadd(simd::ploadu<P>(a3 + i), xi, p3);
+      }
+      s0 = simd::predux(simd::padd(p0, q0)), s1 = simd::predux(simd::padd(p1, q1));
+      s2 = simd::predux(simd::padd(p2, q2)), s3 = simd::predux(simd::padd(p3, q3));
+    }
+    for (Index i = packed; i < rows; ++i) {
+      s0 += a0[i] * x[i], s1 += a1[i] * x[i];
+      s2 += a2[i] * x[i], s3 += a3[i] * x[i];
+    }
+    y[j] = s0, y[j + 1] = s1, y[j + 2] = s2, y[j + 3] = s3;
+  }
+  for (; j < k; ++j)
+    y[j] = dot(rows, a + j * ld, x);
 }
 
 /// C = α·op(A)·op(B) + β·C on strided views, op(X) = Xᵀ when its flag is set, by plain loops

@@ -196,7 +196,7 @@ class DenseQpSolver {
         d_(i) = gradients(i, c);
       // The products of `compute_point` with nothing active (J₀ = L⁻ᵀ, H⁻¹ = J₀J₀ᵀ), on the
       // solver's scratch vectors.
-      vec(v_).noalias() = mat(j0_).transpose() * cvec(d_);
+      dot_columns<Scalar>(j0_.data(), j0_.rows(), j0_.rows(), n_, d_.data(), v_.data());
       combine_columns<Scalar>(j0_.data(), j0_.rows(), j0_.rows(), n_, v_.data(), step_.data());
       combine_columns<Scalar>(c_.data(), c_.rows(), c_.rows(), n_, step_.data(), cz_.data());
       for (Index i = 0; i < n_; ++i)
@@ -732,10 +732,13 @@ class DenseQpSolver {
 
   // d = Jᵀ n for the normal n = −side · (row id of C or unit vector e_j).
   void normal_in_basis(Index id, int side) {
-    if (id < m_)
-      vec(d_).noalias() = mat(j_).transpose() * mat(c_).row(id).transpose();
-    else
+    if (id < m_) {
+      for (Index i = 0; i < n_; ++i)  // the row, contiguous (step_ is free until J₂d₂)
+        step_(i) = c_(id, i);
+      dot_columns<Scalar>(j_.data(), j_.rows(), j_.rows(), n_, step_.data(), d_.data());
+    } else {
       vec(d_) = mat(j_).row(id - m_).transpose();
+    }
     if (side > 0) vec(d_) = -vec(d_);
   }
 
@@ -840,8 +843,8 @@ class DenseQpSolver {
   // Minimizer of the objective on the working set (as equalities) and its multipliers:
   // z = J [R⁻ᵀ b_A; −J₂ᵀg], multipliers R⁻¹(R⁻ᵀ b_A + J₁ᵀg).
   void compute_point() {
-    vec(v_).noalias() = mat(j_).transpose() * cvec(*g_);  // Jᵀg
-    for (Index i = 0; i < q_; ++i) {                      // forward substitution Rᵀ x = b_A
+    dot_columns<Scalar>(j_.data(), j_.rows(), j_.rows(), n_, g_->data(), v_.data());  // Jᵀg
+    for (Index i = 0; i < q_; ++i) {  // forward substitution Rᵀ x = b_A
       const Index id = active_id_(i);
       const int side = active_side_(i);
       Scalar s = -side * bound(id, side);
