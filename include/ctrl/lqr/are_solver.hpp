@@ -229,9 +229,11 @@ class AreSolver {
     bool stable = false;
     if constexpr (!continuous) {
       if (dare_residual(d_, B_, R_, P, closed, residual, terms)) {
-        refine_dare(d_, B_, R_, P, closed, residual, terms, max_steps_, options_.tolerance);
+        // An unrefined P keeps the residual just evaluated; a refined one is evaluated again.
+        const bool refined =
+            refine_dare(d_, B_, R_, P, closed, residual, terms, max_steps_, options_.tolerance);
         stable = certified_schur_stable(closed, options_.stability_margin) &&
-                 dare_residual(d_, B_, R_, P, closed, residual, terms);
+                 (!refined || dare_residual(d_, B_, R_, P, closed, residual, terms));
         // With an ill-conditioned R the residual in the reduced data carries cond(R)·ε; the
         // contract is judged on the original data's, in the wider type.
         if (stable && d_.wide && !dare_residual_accurate(d_, B_, R_, P, residual, terms))

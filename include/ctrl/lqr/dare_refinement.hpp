@@ -20,21 +20,6 @@
 
 namespace ctrl::detail {
 
-/// The pieces both residual forms share: S = R + BᵀPB, overwritten with its Cholesky factor,
-/// and F = BᵀPĀ. False when S is not numerically positive definite.
-template <typename Scalar, int Nx, int Nu>
-bool factor_gain_system(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar, Nx, Nu>& B,
-                        const SquareMatrix<Scalar, Nu>& R, const SquareMatrix<Scalar, Nx>& P,
-                        SquareMatrix<Scalar, Nu>& S, Matrix<Scalar, Nu, Nx>& F) {
-  Matrix<Scalar, Nx, Nu> PB(P.rows(), B.cols());
-  multiply(PB, P, B);
-  S = R;
-  multiply<true>(S, B.transpose(), PB);
-  if (!cholesky_in_place(S)) return false;
-  multiply(F, PB.transpose(), d.A);
-  return true;
-}
-
 /// The DARE residual ĀᵀP A_c + Q̄ − P with the closed loop A_c = A − BK = Ā − B(R + BᵀPB)⁻¹BᵀPĀ
 /// (the cross term is folded into Ā): an m × m Cholesky factorization instead of an n × n
 /// inverse. `terms` is the sum of the 1-norms of the residual's terms. False when R + BᵀPB is not
@@ -45,10 +30,14 @@ bool dare_residual(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar,
                    SquareMatrix<Scalar, Nx>& closed, SquareMatrix<Scalar, Nx>& residual,
                    Scalar& terms) {
   const Index n = P.rows(), m = B.cols();
-  SquareMatrix<Scalar, Nu> S(m, m);
+  Matrix<Scalar, Nx, Nu> PB(n, m);
+  multiply(PB, P, B);
+  SquareMatrix<Scalar, Nu> S = R;
+  multiply<true>(S, B.transpose(), PB);  // S = R + BᵀPB
+  if (!cholesky_in_place(S)) return false;
   Matrix<Scalar, Nu, Nx> K(m, n);
-  if (!factor_gain_system(d, B, R, P, S, K)) return false;
-  cholesky_solve_in_place(S, K);  // K = S⁻¹F
+  multiply(K, PB.transpose(), d.A);
+  cholesky_solve_in_place(S, K);  // K = S⁻¹F, F = BᵀPĀ
   SquareMatrix<Scalar, Nx> BK(n, n), PAc(n, n);
   multiply(BK, B, K);
   closed = d.A - BK;
@@ -59,35 +48,11 @@ bool dare_residual(const ReducedRiccati<Scalar, Nx, Nu>& d, const Matrix<Scalar,
   return true;
 }
 
-/// The DARE residual in its standard form ĀᵀPĀ − FᵀS⁻¹F + Q̄ − P, F = BᵀPĀ, S = R + BᵀPB
-/// (S⁻¹ through its Cholesky factor L: FᵀS⁻¹F = ZᵀZ with Z = L⁻¹F), and the sum of the 1-norms
-/// of its terms. Costlier than dare_residual, but its terms bound its rounding error honestly:
-/// the closed loop A_c = Ā − BK of the other form can lose digits to cancellation (when K
-/// nearly cancels Ā), which that residual does not show in its terms. False when S is not
-/// numerically positive definite.
-template <typename Scalar, int Nx, int Nu>
-bool dare_residual_standard(const ReducedRiccati<Scalar, Nx, Nu>& d,
-                            const Matrix<Scalar, Nx, Nu>& B, const SquareMatrix<Scalar, Nu>& R,
-                            const SquareMatrix<Scalar, Nx>& P, SquareMatrix<Scalar, Nx>& residual,
-                            Scalar& terms) {
-  const Index n = P.rows(), m = B.cols();
-  SquareMatrix<Scalar, Nu> S(m, m);
-  Matrix<Scalar, Nu, Nx> Z(m, n);
-  if (!factor_gain_system(d, B, R, P, S, Z)) return false;
-  lower_solve_in_place(S, Z);  // Z = L⁻¹F
-  SquareMatrix<Scalar, Nx> PA(n, n), ZZ(n, n);
-  multiply(PA, P, d.A);
-  multiply(residual, d.A.transpose(), PA);  // ĀᵀPĀ
-  multiply(ZZ, Z.transpose(), Z);
-  terms = norm1(residual) + norm1(ZZ) + norm1(d.Q) + norm1(P);
-  residual += d.Q - P - ZZ;
-  return true;
-}
-
-/// The DARE residual AᵀPA − FᵀH⁻¹F + Q − P, F = BᵀPA + Nᵀ, H = R + BᵀPB, of the original data
-/// in the type T (the wider type, for an ill-conditioned R, where forming Ā = A − BR⁻¹Nᵀ,
-/// Q̄ = Q − NR⁻¹Nᵀ or H in working precision costs about cond(R)·ε), with H⁻¹ through its
-/// Cholesky factor L: FᵀH⁻¹F = ZᵀZ, Z = L⁻¹F. N is empty (0 × 0) without a cross term. The terms
+/// The DARE residual AᵀPA − FᵀH⁻¹F + Q − P, F = BᵀPA + Nᵀ, H = R + BᵀPB, of data in the type T:
+/// the original data in the wider type, for an ill-conditioned R, where forming Ā = A − BR⁻¹Nᵀ,
+/// Q̄ = Q − NR⁻¹Nᵀ or H in working precision costs about cond(R)·ε; otherwise the reduced data
+/// (Ā, B, Q̄, R, no N) in working precision. H⁻¹ goes through its Cholesky factor L:
+/// FᵀH⁻¹F = ZᵀZ, Z = L⁻¹F. N is empty (0 × 0) without a cross term. The terms
 /// cancel in T; only the residual is rounded to Scalar. Plain loops on run-time views, compiled
 /// once per pair of types; workspace: 2n² + 2nm + m² entries of T. False when H is not
 /// numerically positive definite; `terms` is the sum of the 1-norms of the residual's terms.
@@ -151,19 +116,29 @@ bool dare_residual_factored(ConstMatrixMap<T> A, ConstMatrixMap<T> B, ConstMatri
   return true;
 }
 
-/// The DARE residual in its standard form and its terms, in the wider type from the original
-/// data when d.wide is set (dare_residual_factored), else in working precision
-/// (dare_residual_standard). False when R + BᵀPB is not numerically positive definite.
+/// The DARE residual in its standard form ĀᵀPĀ − FᵀS⁻¹F + Q̄ − P, F = BᵀPĀ, S = R + BᵀPB, and
+/// the sum of the 1-norms of its terms, by dare_residual_factored: from the original data in the
+/// wider type when d.wide is set, else from the reduced data in working precision. Costlier than
+/// dare_residual, but its terms bound its rounding error honestly: the closed loop A_c = Ā − BK
+/// of the other form can lose digits to cancellation (when K nearly cancels Ā), which that
+/// residual does not show in its terms. It runs only to refine P or with an ill-conditioned R,
+/// so it runs on views, compiled once per scalar type. False when R + BᵀPB is not numerically
+/// positive definite.
 template <typename Scalar, int Nx, int Nu>
 bool dare_residual_accurate(const ReducedRiccati<Scalar, Nx, Nu>& d,
                             const Matrix<Scalar, Nx, Nu>& B, const SquareMatrix<Scalar, Nu>& R,
                             const SquareMatrix<Scalar, Nx>& P, SquareMatrix<Scalar, Nx>& residual,
                             Scalar& terms) {
-  if (!d.wide) return dare_residual_standard(d, B, R, P, residual, terms);
-  using Wide = typename ReducedRiccati<Scalar, Nx, Nu>::Wide;
   const Index n = P.rows(), m = B.cols();
   constexpr int K = Nx == Dynamic || Nu == Dynamic ? Dynamic : (Nx > Nu ? Nx : Nu);
   const Index k = n > m ? n : m;
+  if (!d.wide) {
+    WorkspaceBuffer<Scalar, workspace_capacity(K, 5, 0)> buffer(5 * k * k);
+    return dare_residual_factored<Scalar, Scalar>(
+        const_view(d.A), const_view(B), const_view(d.Q), ConstMatrixMap<Scalar>(nullptr, 0, 0),
+        const_view(R), const_view(P), dynamic_view(residual), terms, buffer.workspace());
+  }
+  using Wide = typename ReducedRiccati<Scalar, Nx, Nu>::Wide;
   WorkspaceBuffer<Wide, workspace_capacity(K, 5, 0)> buffer(5 * k * k);
   const ConstMatrixMap<Wide> N =
       d.S_data != nullptr ? const_view(d.S_wide) : ConstMatrixMap<Wide>(nullptr, 0, 0);

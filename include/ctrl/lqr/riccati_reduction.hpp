@@ -9,6 +9,7 @@
 
 #include "ctrl/core/types.hpp"
 #include "ctrl/linalg/cholesky.hpp"
+#include "ctrl/linalg/dense_map.hpp"
 #include "ctrl/linalg/symmetric.hpp"
 #include "ctrl/lqr/are_options.hpp"
 
@@ -89,6 +90,37 @@ void fold_in(const SquareMatrix<Real, Nx>& A, const Matrix<Real, Nx, Nu>& B,
   symmetrize(Qbar);
 }
 
+/// dst = src entry by entry in dst's (wider) type; dst has src's size.
+template <typename Wide, typename Scalar>
+void widen(ConstMatrixMap<Scalar> src, MatrixMap<Wide> dst) {
+  for (Index j = 0; j < src.cols(); ++j)
+    for (Index i = 0; i < src.rows(); ++i)
+      dst(i, j) = Wide(src(i, j));
+}
+
+/// The copies of A, B, Q, S and R in the wider type, with the Cholesky factor L of R in it, on
+/// views: they run once per solve, so they are compiled once per pair of types. S is empty
+/// (0 × 0) without a cross term, and S_wide is then zero. False when R is not numerically
+/// positive definite in the wider type.
+template <typename Wide, typename Scalar>
+bool widen_riccati_data(ConstMatrixMap<Scalar> A, ConstMatrixMap<Scalar> B,
+                        ConstMatrixMap<Scalar> Q, ConstMatrixMap<Scalar> S,
+                        ConstMatrixMap<Scalar> R, MatrixMap<Wide> A_wide, MatrixMap<Wide> B_wide,
+                        MatrixMap<Wide> Q_wide, MatrixMap<Wide> S_wide, MatrixMap<Wide> R_wide,
+                        MatrixMap<Wide> L_wide) {
+  widen<Wide, Scalar>(R, R_wide);
+  L_wide = R_wide;
+  if (!cholesky_in_place(L_wide)) return false;
+  widen<Wide, Scalar>(A, A_wide);
+  widen<Wide, Scalar>(B, B_wide);
+  widen<Wide, Scalar>(Q, Q_wide);
+  if (S.size() != 0)
+    widen<Wide, Scalar>(S, S_wide);
+  else
+    S_wide.setZero();
+  return true;
+}
+
 /// Folds R and S into d (see fold_in) and records the data for the residuals; also keeps the
 /// data in the wider type when the Cholesky factor of R shows cond(R) ≥ (max Lᵢᵢ / min Lᵢᵢ)² >
 /// AreConstants::wide_residual_condition (10⁴), from where the residuals' rounding in working
@@ -98,7 +130,7 @@ bool reduce_riccati(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, 
                     const SquareMatrix<Scalar, Nx>& Q, const SquareMatrix<Scalar, Nu>& R,
                     const Matrix<Scalar, Nx, Nu>* S, ReducedRiccati<Scalar, Nx, Nu>& d) {
   using Wide = typename ReducedRiccati<Scalar, Nx, Nu>::Wide;
-  const Index n = A.rows();
+  const Index n = A.rows(), m = B.cols();
   d.L = R;
   if (!cholesky_in_place(d.L)) return false;
   d.A.resize(n, n), d.Q.resize(n, n), d.G.resize(n, n);
@@ -108,16 +140,15 @@ bool reduce_riccati(const SquareMatrix<Scalar, Nx>& A, const Matrix<Scalar, Nx, 
   if constexpr (std::numeric_limits<Wide>::digits <= std::numeric_limits<Scalar>::digits) {
     return true;
   } else {
-    d.R_wide = R.template cast<Wide>();
-    d.L_wide = d.R_wide;
-    if (!cholesky_in_place(d.L_wide)) return true;
-    d.A_wide = A.template cast<Wide>();
-    d.B_wide = B.template cast<Wide>();
-    d.Q_wide = Q.template cast<Wide>();
-    if (S != nullptr)
-      d.S_wide = S->template cast<Wide>();
-    else
-      d.S_wide.setZero(n, B.cols());
+    d.A_wide.resize(n, n), d.Q_wide.resize(n, n), d.B_wide.resize(n, m), d.S_wide.resize(n, m);
+    d.R_wide.resize(m, m), d.L_wide.resize(m, m);
+    const ConstMatrixMap<Scalar> cross =
+        S != nullptr ? const_view(*S) : ConstMatrixMap<Scalar>(nullptr, 0, 0);
+    if (!widen_riccati_data<Wide, Scalar>(
+            const_view(A), const_view(B), const_view(Q), cross, const_view(R),
+            dynamic_view(d.A_wide), dynamic_view(d.B_wide), dynamic_view(d.Q_wide),
+            dynamic_view(d.S_wide), dynamic_view(d.R_wide), dynamic_view(d.L_wide)))
+      return true;
     d.wide_ready = true;
     const auto diagonal = d.L.diagonal().cwiseAbs();
     const Scalar ratio = diagonal.maxCoeff() / diagonal.minCoeff();
