@@ -20,6 +20,11 @@ foreach(source IN LISTS CTRL_TEST_SOURCES)
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
 
+# The two slowest tests under the sanitizers' -O0 (80 s and 52 s in the ASan build, about 1 s
+# at -O2) start first, so that ctest -j2 runs the others beside them instead of after them.
+set_tests_properties(test_mpc_linear_mpc_sizes test_ilqr_constrained_ilqr_unconstrained
+  PROPERTIES COST 100)
+
 # The fuzz targets, replaying their seed corpora (regression inputs included) as tests.
 if(CTRL_FUZZ_REPLAY AND NOT CTRL_FUZZ)
   add_subdirectory(fuzz)
