@@ -7,6 +7,11 @@
 # holds the regression inputs of every finding.
 
 file(GLOB CTRL_FUZZ_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp")
+if(NOT CTRL_FUZZ)
+  # The replay driver, compiled once for every target.
+  add_library(ctrl_fuzz_replay_main OBJECT replay_main.cpp)
+  ctrl_set_warnings(ctrl_fuzz_replay_main)
+endif()
 foreach(source IN LISTS CTRL_FUZZ_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
   string(REPLACE "fuzz_" "" corpus "${name}")
@@ -16,7 +21,8 @@ foreach(source IN LISTS CTRL_FUZZ_SOURCES)
                                            -fno-sanitize-recover=all)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   else()
-    add_executable(${name} "${source}" replay_main.cpp)
+    add_executable(${name} "${source}")
+    target_link_libraries(${name} PRIVATE ctrl_fuzz_replay_main)
     add_test(NAME ${name}_corpus
              COMMAND ${name} "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}")
   endif()
