@@ -20,10 +20,13 @@ foreach(source IN LISTS CTRL_TEST_SOURCES)
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
 
-# The two slowest tests under the sanitizers' -O0 (80 s and 52 s in the ASan build, about 1 s
-# at -O2) start first, so that ctest -j2 runs the others beside them instead of after them.
-set_tests_properties(test_mpc_linear_mpc_sizes test_ilqr_constrained_ilqr_unconstrained
-  PROPERTIES COST 100)
+# The two slowest tests of an unoptimized build (the sanitizers' -O0: 83 s and 51 s, about 1 s at
+# -O2) build at -O1 there, which the sanitizers support in full: 9 s and 3 s, for 11 s and 5 s
+# more of compiling. They still start first, so that ctest -j2 runs the others beside them.
+foreach(slow test_mpc_linear_mpc_sizes test_ilqr_constrained_ilqr_unconstrained)
+  target_compile_options(${slow} PRIVATE $<$<CONFIG:Debug>:-O1>)
+  set_tests_properties(${slow} PROPERTIES COST 100)
+endforeach()
 
 # The fuzz targets, replaying their seed corpora (regression inputs included) as tests.
 if(CTRL_FUZZ_REPLAY AND NOT CTRL_FUZZ)
