@@ -1,8 +1,16 @@
 # One executable per tests/test_<folder>_<header>[_<part>].cpp, all linked with a shared Catch2
-# main and the allocation counter. Heavy suites are split into parts so that -j2 builds them in
-# parallel.
+# main, the allocation counter and the reference helpers of support/ (compiled once here instead
+# of in every test that includes them). Heavy suites are split into parts so that -j2 builds them
+# in parallel.
 
-add_library(ctrl_test_support STATIC support/catch_main.cpp support/allocation_counter.cpp)
+add_library(ctrl_test_support STATIC
+  support/allocation_counter.cpp
+  support/catch_main.cpp
+  support/condensation.cpp
+  support/lqr_random_matrices.cpp
+  support/lqr_reference.cpp
+  support/qp_kkt.cpp
+  support/riccati_iteration.cpp)
 target_link_libraries(ctrl_test_support PUBLIC ctrl::ctrl Catch2::Catch2)
 target_include_directories(ctrl_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(ctrl_test_support PUBLIC

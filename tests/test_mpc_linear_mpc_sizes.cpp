@@ -17,7 +17,7 @@
 
 #include "support/allocation_counter.hpp"
 #include "support/mpc_large_reference.hpp"
-#include "test_qp_kkt.hpp"
+#include "support/qp_kkt.hpp"
 
 using ctrl::MpcStart;
 using ctrl::Status;

@@ -4,8 +4,8 @@
 
 #include <Eigen/Core>
 #include <ctrl/mpc/linear_mpc.hpp>
-#include <vector>
 
+#include "support/condensation.hpp"
 #include "test_mpc_exercise.hpp"
 
 namespace ctrl_test {
@@ -29,36 +29,6 @@ Target to_dynamic(const Problem& p) {
   d.F = p.F, d.G = p.G, d.h = p.h;
   d.terminal_radius = p.terminal_radius;
   return d;
-}
-
-// Product of run-time sized matrices by Eigen's coefficient loop: one small instantiation serves
-// every product of the tests' independent condensations (each distinct expression of blocked
-// products would compile its own kernels).
-inline Eigen::MatrixXd times(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.lazyProduct(b);
-}
-
-// The prediction X = Φx_0 + ΓU of eq. 3.55 and Q̄ = diag(Q, …, Q, Qf), built here by powers of A,
-// independently of the library's condensing.
-struct Condensation {
-  Eigen::MatrixXd Phi, Gamma, Qbar;
-};
-
-inline Condensation condensation(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                 const Eigen::MatrixXd& Q, const Eigen::MatrixXd& Qf, int N) {
-  const Eigen::Index nx = A.rows(), nu = B.cols();
-  Condensation c{Eigen::MatrixXd(N * nx, nx), Eigen::MatrixXd::Zero(N * nx, N * nu),
-                 Eigen::MatrixXd::Zero(N * nx, N * nx)};
-  std::vector<Eigen::MatrixXd> power{Eigen::MatrixXd::Identity(nx, nx)};  // A^0 … A^N
-  for (int k = 0; k < N; ++k)
-    power.push_back(times(A, power.back()));
-  for (int k = 0; k < N; ++k) {
-    c.Phi.middleRows(k * nx, nx) = power[k + 1];
-    for (int j = 0; j <= k; ++j)
-      c.Gamma.block(k * nx, j * nu, nx, nu) = times(power[k - j], B);
-    c.Qbar.block(k * nx, k * nx, nx, nx) = k + 1 < N ? Q : Qf;
-  }
-  return c;
 }
 
 template <int N>

@@ -11,9 +11,9 @@
 
 #include "support/allocation_counter.hpp"
 #include "support/mpc_float_reference.hpp"
+#include "support/qp_kkt.hpp"
 #include "test_mpc_systems.hpp"
 #include "test_mpc_time_varying_plant.hpp"
-#include "test_qp_kkt.hpp"
 
 using ctrl::Status;
 using Eigen::Matrix2d;

@@ -21,7 +21,7 @@
 #include <random>
 
 #include "support/allocation_counter.hpp"
-#include "test_qp_kkt.hpp"
+#include "support/qp_kkt.hpp"
 
 namespace {
 

@@ -10,8 +10,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "support/qp_kkt.hpp"
 #include "test_qp_data.hpp"
-#include "test_qp_kkt.hpp"
 
 using ctrl::DenseQpSolver;
 using ctrl::QpStart;

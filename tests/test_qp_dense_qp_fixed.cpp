@@ -8,8 +8,8 @@
 #include <type_traits>
 
 #include "support/allocation_counter.hpp"
+#include "support/qp_kkt.hpp"
 #include "test_qp_data.hpp"
-#include "test_qp_kkt.hpp"
 
 using ctrl::QpStart;
 using ctrl::Status;

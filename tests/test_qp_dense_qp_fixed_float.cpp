@@ -19,8 +19,8 @@
 #include <limits>
 
 #include "support/allocation_counter.hpp"
+#include "support/qp_kkt.hpp"
 #include "test_qp_data.hpp"
-#include "test_qp_kkt.hpp"
 
 namespace {
 

@@ -28,8 +28,8 @@
 #include <limits>
 #include <vector>
 
+#include "support/qp_kkt.hpp"
 #include "test_qp_data.hpp"
-#include "test_qp_kkt.hpp"
 
 namespace {
 

@@ -4,7 +4,8 @@
 // A scalar is one tag byte t: t < 128 gives the dyadic (t − 64)/16, exact in binary, so seeds
 // written by hand stay readable; 128 ≤ t < 160 picks a special value (zero, ±1, NaN, ±∞, the
 // smallest normal and denormal, ±DBL_MAX, 1e±300, 6.25e-17, ...); t ≥ 160 reads the next
-// eight bytes as a raw double. Missing bytes read as zero, so every input decodes.
+// eight bytes as a raw double. Missing bytes read as zero, so every input decodes. The matrix
+// decoders are compiled once, in fuzz_input.cpp.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -38,32 +39,12 @@ class FuzzInput {
     return v;
   }
 
-  Eigen::MatrixXd matrix(Eigen::Index rows, Eigen::Index cols) {
-    Eigen::MatrixXd m(rows, cols);
-    for (Eigen::Index j = 0; j < cols; ++j)
-      for (Eigen::Index i = 0; i < rows; ++i)
-        m(i, j) = scalar();
-    return m;
-  }
+  /// A rows × cols matrix of scalars, column by column.
+  Eigen::MatrixXd matrix(Eigen::Index rows, Eigen::Index cols);
 
-  /// A symmetric weight: raw (possibly indefinite or asymmetric when `allow_raw`), MᵀM
+  /// A symmetric weight: raw (possibly indefinite or asymmetric), MᵀM
   /// (semidefinite, often singular), MᵀM + cI or a diagonal, chosen by one byte.
-  Eigen::MatrixXd weight(Eigen::Index n, double shift) {
-    switch (byte() % 4) {
-      case 0:
-        return matrix(n, n);
-      case 1: {
-        const Eigen::MatrixXd m = matrix(n, n);
-        return m.transpose() * m;
-      }
-      case 2: {
-        const Eigen::MatrixXd m = matrix(n, n);
-        return m.transpose() * m + shift * Eigen::MatrixXd::Identity(n, n);
-      }
-      default:
-        return matrix(n, 1).asDiagonal();
-    }
-  }
+  Eigen::MatrixXd weight(Eigen::Index n, double shift);
 
  private:
   static double special(int k) {

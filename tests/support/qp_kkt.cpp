@@ -1,26 +1,14 @@
-#pragma once
-// KKT residuals of min ½ zᵀHz + gᵀz s.t. l ≤ Cz ≤ u, zl ≤ z ≤ zu at (z, y, w), with the
-// multiplier convention of ctrl/qp/dense_qp.hpp (Hz + g + Cᵀy + w = 0, y ≥ 0 at an upper bound,
-// y ≤ 0 at a lower bound). Every residual is relative to the scale of the data.
+#include "support/qp_kkt.hpp"
 
-#include <Eigen/Core>
-#include <algorithm>
 #include <cmath>
-#include <utility>
 
 namespace ctrl_test {
 
-struct KktResiduals {
-  double stationarity = 0;  // ‖Hz + g + Cᵀy + w‖∞ / (1 + ‖Hz‖∞ + ‖g‖∞ + ‖Cᵀy‖∞ + ‖w‖∞)
-  double primal = 0;           // largest bound violation / (1 + |bound|)
-  double dual_sign = 0;        // largest multiplier of the wrong sign, relative
-  double complementarity = 0;  // largest |multiplier| · distance to its bound, relative
-  double worst() const { return std::max({stationarity, primal, dual_sign, complementarity}); }
-};
+namespace {
 
 // Adds the residuals of one block of constraints lo ≤ v ≤ hi with multipliers mult.
-inline void add_block(KktResiduals& r, const Eigen::VectorXd& v, const Eigen::VectorXd& lo,
-                      const Eigen::VectorXd& hi, const Eigen::VectorXd& mult, double mult_scale) {
+void add_block(KktResiduals& r, const Eigen::VectorXd& v, const Eigen::VectorXd& lo,
+               const Eigen::VectorXd& hi, const Eigen::VectorXd& mult, double mult_scale) {
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     const double low_miss = std::isfinite(lo(i)) ? (lo(i) - v(i)) / (1 + std::abs(lo(i))) : 0.0;
     const double high_miss = std::isfinite(hi(i)) ? (v(i) - hi(i)) / (1 + std::abs(hi(i))) : 0.0;
@@ -40,11 +28,13 @@ inline void add_block(KktResiduals& r, const Eigen::VectorXd& v, const Eigen::Ve
   }
 }
 
-inline KktResiduals kkt_residuals(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
-                                  const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
-                                  const Eigen::VectorXd& u, const Eigen::VectorXd& zl,
-                                  const Eigen::VectorXd& zu, const Eigen::VectorXd& z,
-                                  const Eigen::VectorXd& y, const Eigen::VectorXd& w) {
+}  // namespace
+
+KktResiduals kkt_residuals(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
+                           const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
+                           const Eigen::VectorXd& u, const Eigen::VectorXd& zl,
+                           const Eigen::VectorXd& zu, const Eigen::VectorXd& z,
+                           const Eigen::VectorXd& y, const Eigen::VectorXd& w) {
   KktResiduals r;
   const Eigen::VectorXd hz = H * z, cty = C.transpose() * y;
   const double scale = 1 + hz.lpNorm<Eigen::Infinity>() + g.lpNorm<Eigen::Infinity>() +
@@ -58,13 +48,10 @@ inline KktResiduals kkt_residuals(const Eigen::MatrixXd& H, const Eigen::VectorX
   return r;
 }
 
-// Farkas check of an infeasibility certificate (y, w): returns ‖Cᵀy + w‖∞ relative to the
-// certificate's size and σ = Σ max(u_i y_i, l_i y_i) + Σ max(zu_j w_j, zl_j w_j) relative to it
-// (σ < 0 proves that no z is feasible).
-inline std::pair<double, double> farkas(const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
-                                        const Eigen::VectorXd& u, const Eigen::VectorXd& zl,
-                                        const Eigen::VectorXd& zu, const Eigen::VectorXd& y,
-                                        const Eigen::VectorXd& w) {
+std::pair<double, double> farkas(const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
+                                 const Eigen::VectorXd& u, const Eigen::VectorXd& zl,
+                                 const Eigen::VectorXd& zu, const Eigen::VectorXd& y,
+                                 const Eigen::VectorXd& w) {
   const double size =
       std::max(y.size() ? y.lpNorm<Eigen::Infinity>() : 0.0, w.lpNorm<Eigen::Infinity>());
   const Eigen::VectorXd combo = C.transpose() * y + w;
