@@ -25,35 +25,55 @@ Matrix<Scalar, size_sum(Nx, Nu), size_sum(Nx, Nu)> dynamics_curvature_of(
   using InputVector = Vector<Scalar, Nu>;
   using Stacked = Vector<Scalar, Nz>;
   const Index nx = x.size(), nu = u.size(), nz = nx + nu;
-  Stacked z(nz);
-  z << x, u;
+  // z = (x, u) is stacked, split and differenced by plain loops over coefficients (Eigen's
+  // comma initializers and block copies at these sizes would be instantiations of their own in
+  // every iLQR program, which compiles this term even when DDP is off); the products stay
+  // Eigen's, which run faster than loops here.
   if (method == Differentiation::CentralDifference &&
       !is_detected_v<jacobians_call, F, StateVector, InputVector, Matrix<Scalar, Nx, Nx>,
                      Matrix<Scalar, Nx, Nu>>) {
-    const auto contracted = [&](const Stacked& zs) {
-      return p.dot(
-          f(StateVector(zs.template head<Nx>(nx)), InputVector(zs.template segment<Nu>(nx, nu))));
+    Stacked z(nz);
+    for (Index i = 0; i < nz; ++i)
+      z(i) = i < nx ? x(i) : u(i - nx);
+    StateVector xs(nx);
+    InputVector us(nu);
+    const auto contracted = [&](const Stacked& zs) {  // pᵀf at zs
+      for (Index i = 0; i < nz; ++i)
+        (i < nx ? xs(i) : us(i - nx)) = zs(i);
+      const StateVector next = f(xs, us);
+      Scalar sum = Scalar(0);
+      for (Index i = 0; i < nx; ++i)
+        sum += p(i) * next(i);
+      return sum;
     };
     return hessian_by_differences(contracted, z);
   }
   Matrix<Scalar, Nx, Nx> A(nx, nx);
   Matrix<Scalar, Nx, Nu> B(nx, nu);
-  const auto gradient_at = [&](const Stacked& zs) {
-    jacobians(f, StateVector(zs.template head<Nx>(nx)),
-              InputVector(zs.template segment<Nu>(nx, nu)), method, A, B);
-    Stacked g(nz);
-    g << A.transpose() * p, B.transpose() * p;
-    return g;
+  const auto gradient_at = [&](const Stacked& zs, Stacked& g) {  // ∇(pᵀf) = [Aᵀp; Bᵀp] at zs
+    StateVector xs(nx);
+    InputVector us(nu);
+    for (Index i = 0; i < nz; ++i)
+      (i < nx ? xs(i) : us(i - nx)) = zs(i);
+    jacobians(f, xs, us, method, A, B);
+    g.template head<Nx>(nx).noalias() = A.transpose() * p;
+    g.template segment<Nu>(nx, nu).noalias() = B.transpose() * p;
   };
   const Scalar base = first_difference_base<Scalar>();
   Matrix<Scalar, Nz, Nz> H(nz, nz);
-  Stacked plus = z, minus = z;
+  Stacked plus(nz), g_plus(nz), g_minus(nz);
+  for (Index i = 0; i < nz; ++i)
+    plus(i) = i < nx ? x(i) : u(i - nx);
+  Stacked minus = plus;
   for (Index j = 0; j < nz; ++j) {
-    const Scalar h = difference_step(z(j), base);
-    plus(j) = z(j) + h;
-    minus(j) = z(j) - h;
-    H.col(j) = (gradient_at(plus) - gradient_at(minus)) / (plus(j) - minus(j));
-    plus(j) = minus(j) = z(j);
+    const Scalar zj = plus(j), h = difference_step(zj, base);
+    plus(j) = zj + h;
+    minus(j) = zj - h;
+    gradient_at(plus, g_plus);
+    gradient_at(minus, g_minus);
+    for (Index i = 0; i < nz; ++i)
+      H(i, j) = (g_plus(i) - g_minus(i)) / (plus(j) - minus(j));
+    plus(j) = minus(j) = zj;
   }
   symmetrize(H);
   return H;
