@@ -1,5 +1,6 @@
 # Fuzz targets: tests/fuzz/fuzz_<name>.cpp, each a libFuzzer entry point that decodes bytes into a
-# problem and checks every reported success independently.
+# problem and checks every reported success independently (fuzz_input.cpp and fuzz_stats.cpp are
+# their shared decoder and statistics, not targets).
 #
 # With CTRL_FUZZ=ON (the `fuzz` preset, clang++) each target links libFuzzer, AddressSanitizer
 # and UndefinedBehaviorSanitizer: run build/fuzz/tests/fuzz/fuzz_<name> corpus_dir. Otherwise
