@@ -15,6 +15,7 @@ option(CTRL_WARNINGS_AS_ERRORS "Build ctrl's own targets with -Werror" ${CTRL_IS
 option(CTRL_INSTALL "Generate ctrl's install rules" ${CTRL_IS_TOP_LEVEL})
 option(CTRL_FUZZ "Build the fuzz targets of tests/fuzz with libFuzzer (clang++ only)" OFF)
 option(CTRL_FUZZ_REPLAY "Replay the fuzz targets' corpora as tests in the test suite" ON)
+option(CTRL_TEST_PCH "Precompile Catch2 and Eigen once for all tests (the sanitizer build's)" OFF)
 option(CTRL_COMPILE_REPORT
   "Log the user time and peak memory of every compile to compile_report.txt (needs /usr/bin/time)"
   OFF)

@@ -19,6 +19,20 @@ target_compile_definitions(ctrl_test_support PUBLIC
   CTRL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 ctrl_set_warnings(ctrl_test_support)
 
+# The two slowest tests of an unoptimized build (the sanitizers' -O0: 83 s and 51 s, about 1 s at
+# -O2) build at -O1 there, which the sanitizers support in full: 9 s and 3 s, for 11 s and 5 s
+# more of compiling. They still start first, so that ctest -j2 runs the others beside them.
+set(CTRL_SLOW_UNOPTIMIZED_TESTS test_mpc_linear_mpc_sizes test_ilqr_constrained_ilqr_unconstrained)
+
+# With CTRL_TEST_PCH, Catch2 and Eigen (after the force-included test configuration) are parsed
+# once into a precompiled header that every test at the common flags reuses. Only the sanitizer
+# build uses it: under g++ a precompiled header raises each file's peak memory, which the default
+# build measures.
+if(CTRL_TEST_PCH)
+  target_precompile_headers(ctrl_test_support PRIVATE <catch2/catch.hpp> <Eigen/Dense>)
+  set_source_files_properties(support/catch_main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+endif()
+
 file(GLOB CTRL_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
 foreach(source IN LISTS CTRL_TEST_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
@@ -26,12 +40,12 @@ foreach(source IN LISTS CTRL_TEST_SOURCES)
   target_link_libraries(${name} PRIVATE ctrl_test_support)
   ctrl_set_warnings(${name})
   add_test(NAME ${name} COMMAND ${name})
+  if(CTRL_TEST_PCH AND NOT name IN_LIST CTRL_SLOW_UNOPTIMIZED_TESTS)
+    target_precompile_headers(${name} REUSE_FROM ctrl_test_support)
+  endif()
 endforeach()
 
-# The two slowest tests of an unoptimized build (the sanitizers' -O0: 83 s and 51 s, about 1 s at
-# -O2) build at -O1 there, which the sanitizers support in full: 9 s and 3 s, for 11 s and 5 s
-# more of compiling. They still start first, so that ctest -j2 runs the others beside them.
-foreach(slow test_mpc_linear_mpc_sizes test_ilqr_constrained_ilqr_unconstrained)
+foreach(slow IN LISTS CTRL_SLOW_UNOPTIMIZED_TESTS)
   target_compile_options(${slow} PRIVATE $<$<CONFIG:Debug>:-O1>)
   set_tests_properties(${slow} PROPERTIES COST 100)
 endforeach()
