@@ -18,6 +18,10 @@ target_compile_options(ctrl_test_support PUBLIC
 target_compile_definitions(ctrl_test_support PUBLIC
   CTRL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 ctrl_set_warnings(ctrl_test_support)
+# Catch2's own runner (its session and reporters, no ctrl code) is the third heaviest file of an
+# optimized build: 13.5 user-s and 505 MB at -O2, 7.6 s and 447 MB at -O0; every test program
+# together runs in about a second either way.
+set_source_files_properties(support/catch_main.cpp PROPERTIES COMPILE_OPTIONS -O0)
 
 # The two slowest tests of an unoptimized build (the sanitizers' -O0: 83 s and 51 s, about 1 s at
 # -O2) build at -O1 there, which the sanitizers support in full: 9 s and 3 s, for 11 s and 5 s
