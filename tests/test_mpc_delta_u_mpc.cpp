@@ -228,6 +228,37 @@ TEST_CASE("a delta-u plan that breaks a box beyond the QP's rounding is not Ok (
   }
 }
 
+TEST_CASE(
+    "a delta-u plan that misses a state bound by more than the QP's tolerance is not Ok "
+    "(fuzz finding)") {
+  // B = (−4, 1.1e5), an unstable A₂₂ = −3.94 and u₋₁ = −4 give the rows of x₁ ≥ 0.4375 terms of
+  // about 1e8 over 5 stages. The QP met them to its primal tolerance (1e-10 of their terms) with
+  // x₁ = 0.43743 at the last stage, a miss of 7e-5 (reported Ok).
+  using DynamicMpc =
+      ctrl::DeltaUMpc<double, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic, ctrl::Dynamic>;
+  DynamicMpc::Problem p(2, 1, 1, 5);
+  p.A << 1, 0.125, 0, -3.9375;
+  p.B << -4, 111648.14477444066;
+  p.C << 0.125, 1;
+  p.Qy << 0;
+  p.x_min(0) = 0.4375;
+  DynamicMpc mpc;
+  REQUIRE(mpc.setup(p).ok());
+  mpc.set_start(ctrl::MpcStart::Cold);
+  Eigen::VectorXd x(2), u_prev = Eigen::VectorXd::Constant(1, -4.0);
+  x << 1, -4;
+  const Eigen::VectorXd r = Eigen::VectorXd::Constant(1, -4.0);
+  const ctrl::Outcome out = mpc.solve(x, u_prev, r);
+  if (out.ok()) {
+    CHECK(mpc.plan().states.row(0).tail(5).minCoeff() >= 0.4375 - 1e-6);
+  } else {
+    CHECK(out.status() == Status::NumericalFailure);
+    CHECK(std::string(out.message()) == "the plan breaks a box beyond the QP's rounding");
+    CHECK(mpc.plan().fallback);
+    CHECK(mpc.plan().u0()(0) == -4.0);  // u₋₁ held
+  }
+}
+
 TEST_CASE("a delta-u step allocates nothing") {
   Mpc::Problem p = plant();
   p.du_min << -0.2;

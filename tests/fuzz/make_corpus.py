@@ -610,6 +610,12 @@ CORPUS = {
             [[1, 0.25], [0, 1]], [[0.5625], [2.875]], [[-4, -4]], [[4]], [[3.7758188115060056e19]],
             u_box=(-2, 2), x_box=((None, None), (-0.25, 0.25)),
             steps=((0, (-4, -4), 3.7758188115060056e19, -2),) * 4),
+        # Finding: B = (−4, 1.1e5), A₂₂ = −3.94 and u₋₁ = −4 give the rows of x₁ ≥ 0.4375
+        # terms of about 1e8; the QP met them to its primal tolerance with x₁ = 0.43743 at the
+        # last stage (Ok), a miss of 7e-5. Now NumericalFailure, u₋₁ held.
+        'state_bound_missed_by_the_qp_tolerance': delta_u_mpc(
+            [[1, 0.125], [0, -3.9375]], [[-4], [111648.14477444066]], [[0.125, 1]], [[0]], [[1]],
+            x_box=((0.4375, None), (None, None)), steps=((0, (1, -4), -4, -4),) * 4),
         # Infeasible: the input box [1, 2] against an increment box that cannot reach it from 0.
         'increments_cannot_reach_the_input_box': delta_u_mpc(
             [[0.5, 0], [0, 0.5]], [[1], [0]], [[1, 0]], [[1]], [[1]], u_box=(1, 2),

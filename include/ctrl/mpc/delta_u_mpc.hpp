@@ -153,11 +153,11 @@ class DeltaUMpc {
   /// the references r_1 … r_N (an Ny × N matrix, one column per stage) or the constant
   /// reference r_k = r (an Ny-vector); any Eigen expressions. Updates `plan()`. Statuses: `Ok`;
   /// `Infeasible`, `MaxIterations`, `TimeLimit`, `NumericalFailure` from the QP, or when the
-  /// predicted states or the cost overflow, or when the plan breaks a box beyond the QP's
-  /// rounding (offsets O_x x + O_u u_prev far larger than the bounds); `InvalidInput` when setup
-  /// has not succeeded, a size is wrong or x, u_prev or the reference is not finite. On failure
-  /// `plan()` is the fall-back (`plan().fallback`): the previous plan shifted by one stage, or
-  /// before any plan (and after an overflow or a broken box) u_prev held at every stage,
+  /// predicted states or the cost overflow, or when the plan breaks a box by more than √ε of its
+  /// scale (the QP's tolerance and rounding of terms far larger than the bounds); `InvalidInput`
+  /// when setup has not succeeded, a size is wrong or x, u_prev or the reference is not finite. On
+  /// failure `plan()` is the fall-back (`plan().fallback`): the previous plan shifted by one stage,
+  /// or before any plan (and after an overflow or a broken box) u_prev held at every stage,
   /// re-predicted from x.
   template <class DX, class DU, class DR>
   Outcome solve(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u_prev,
@@ -304,12 +304,17 @@ class DeltaUMpc {
       return fall_back(&x, &u_prev, &reference, Status::NumericalFailure,
                        "the predicted states or the cost overflow", qp_.iterations());
     }
-    // The QP's rows carry rounding of ε (‖C‖ ‖δU‖ + ‖O_x‖ ‖x‖ + ‖O_u‖ ‖u₋₁‖); only where that
-    // can exceed √ε of the measured state is the plan checked against its boxes.
+    // The QP meets its rows to its primal tolerance (and rounding of ε) of their terms,
+    // ‖C‖ ‖δU‖ + ‖O_x‖ ‖x‖ + ‖O_u‖ ‖u₋₁‖; only where that can exceed √ε of the measured state
+    // is the plan checked against its boxes. With B = (−4, 1.1e5), an unstable A and u₋₁ = −4
+    // the terms reach 1e8 and a plan met its rows while x_1 missed its bound of 0.4375 by 7e-5.
     const Scalar x_size = max_abs<Scalar>(const_view(x));
-    if (row_scale_ * max_abs<Scalar>(const_view(qp_.z())) + state_offset_scale_ * x_size +
-                input_offset_scale_ * max_abs<Scalar>(const_view(u_prev)) >
-            (Scalar(1) + x_size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
+    const Scalar row_error =
+        qp_.options().primal_tolerance + std::numeric_limits<Scalar>::epsilon();
+    if (row_error *
+                (row_scale_ * max_abs<Scalar>(const_view(qp_.z())) + state_offset_scale_ * x_size +
+                 input_offset_scale_ * max_abs<Scalar>(const_view(u_prev))) >
+            std::sqrt(std::numeric_limits<Scalar>::epsilon()) * (Scalar(1) + x_size) &&
         !detail::delta_u_plan_meets_boxes<Scalar>(data_of(problem_), const_view(plan_.states),
                                                   const_view(plan_.inputs))) {
       has_plan_ = false;

@@ -136,12 +136,12 @@ class LinearMpc {
   /// QP (warm-started as `start()` says) and updates `plan()`. Statuses: `Ok`; `Infeasible`,
   /// `MaxIterations`, `TimeLimit`, `NumericalFailure` from the QP; `NumericalFailure` also when
   /// the predicted states or the cost overflow (x near the largest double) or break a hard
-  /// state constraint beyond √ε of its scale (the condensed QP's rounding, which an unstable A
-  /// with huge inputs makes larger than the states); `InvalidInput` when setup has not
-  /// succeeded or x is not finite. On failure `plan()` is the fall-back (`plan().fallback`):
-  /// the previous plan shifted by one stage, re-predicted from x, or before any plan (and after
-  /// the last two failures) the reference input u_ref,k clamped to the input box, so
-  /// `plan().u0()` is still usable.
+  /// state constraint beyond √ε of its scale (the condensed QP's tolerance and rounding of its
+  /// rows' terms, which an unstable A with huge inputs makes larger than the states);
+  /// `InvalidInput` when setup has not succeeded or x is not finite. On failure `plan()` is the
+  /// fall-back (`plan().fallback`): the previous plan shifted by one stage, re-predicted from x, or
+  /// before any plan (and after the last two failures) the reference input u_ref,k clamped to the
+  /// input box, so `plan().u0()` is still usable.
   template <class DX>
   Outcome solve(const Eigen::MatrixBase<DX>& x) {
     static_assert(DX::SizeAtCompileTime == Dynamic || Nx == Dynamic || DX::SizeAtCompileTime == Nx,
@@ -269,11 +269,14 @@ class LinearMpc {
       return fall_back(&x, Status::NumericalFailure, "the predicted states or the cost overflow",
                        qp_.iterations());
     }
-    // The QP's rows carry rounding of ε (‖C‖ ‖z‖ + ‖O‖ ‖x‖); only where that can exceed √ε of
-    // the states is the prediction checked against the hard constraints.
+    // The QP meets its rows to its primal tolerance (and rounding of ε) of their terms,
+    // ‖C‖ ‖z‖ + ‖O‖ ‖x‖; only where that can exceed √ε of the states is the prediction checked
+    // against the hard constraints.
     const Scalar x_size = max_abs<Scalar>(const_view(x));
-    if (row_scale_ * max_abs<Scalar>(const_view(qp_.z())) + offset_scale_ * x_size >
-            (Scalar(1) + x_size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
+    const Scalar row_error =
+        qp_.options().primal_tolerance + std::numeric_limits<Scalar>::epsilon();
+    if (row_error * (row_scale_ * max_abs<Scalar>(const_view(qp_.z())) + offset_scale_ * x_size) >
+            std::sqrt(std::numeric_limits<Scalar>::epsilon()) * (Scalar(1) + x_size) &&
         !detail::plan_meets_state_constraints<Scalar>(
             shape_of(problem_), data_of(problem_), const_view(plan_.states),
             const_view(plan_.inputs), const_view(x_ref_))) {

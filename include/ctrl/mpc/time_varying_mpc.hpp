@@ -197,8 +197,9 @@ class TimeVaryingMpc {
   /// `plan()`. Statuses: `Ok`; `NotConvex` when the condensed Hessian is not positive definite
   /// (an R_k not positive definite, a Q_k indefinite); `Infeasible`, `MaxIterations`,
   /// `TimeLimit`, `NumericalFailure` from the QP, or when the predicted states or the cost
-  /// overflow or break a hard constraint beyond the QP's rounding; `InvalidInput` when setup is
-  /// missing or x is not finite or of another size. On failure `plan()` is the fall-back
+  /// overflow or break a hard constraint beyond √ε of its scale (the QP's tolerance and rounding);
+  /// `InvalidInput` when setup is missing or x is not finite or of another size. On failure
+  /// `plan()` is the fall-back
   /// (`plan().fallback`): the previous plan shifted by one stage, or before any plan the reference
   /// inputs clamped to the input box, re-predicted from x with the current stages.
   template <class DX>
@@ -289,13 +290,15 @@ class TimeVaryingMpc {
       return fall_back(true, Status::NumericalFailure, "the predicted states or the cost overflow",
                        qp_.iterations());
     }
-    // The QP's rows carry rounding of ε (‖C‖ ‖U‖ + ‖F‖), F the free response; only where that
-    // can exceed √ε of the measured state is the prediction checked against the hard
-    // constraints.
+    // The QP meets its rows to its primal tolerance (and rounding of ε) of their terms,
+    // ‖C‖ ‖U‖ + ‖F‖, F the free response; only where that can exceed √ε of the measured state
+    // is the prediction checked against the hard constraints.
     const Scalar x_size = max_abs<Scalar>(const_view(x_));
-    if (norm_inf<Scalar>(const_view(C_)) * max_abs<Scalar>(const_view(qp_.z())) +
-                max_abs<Scalar>(const_view(free_)) >
-            (Scalar(1) + x_size) / std::sqrt(std::numeric_limits<Scalar>::epsilon()) &&
+    const Scalar row_error =
+        qp_.options().primal_tolerance + std::numeric_limits<Scalar>::epsilon();
+    if (row_error * (norm_inf<Scalar>(const_view(C_)) * max_abs<Scalar>(const_view(qp_.z())) +
+                     max_abs<Scalar>(const_view(free_))) >
+            std::sqrt(std::numeric_limits<Scalar>::epsilon()) * (Scalar(1) + x_size) &&
         !detail::time_varying_plan_meets_state_constraints<Scalar>(
             bounds(), const_view(plan_.states), const_view(x_ref_))) {
       has_plan_ = false;
