@@ -199,9 +199,9 @@ class TimeVaryingMpc {
   /// `TimeLimit`, `NumericalFailure` from the QP, or when the predicted states or the cost
   /// overflow or break a hard constraint beyond √ε of its scale (the QP's tolerance and rounding);
   /// `InvalidInput` when setup is missing or x is not finite or of another size. On failure
-  /// `plan()` is the fall-back
-  /// (`plan().fallback`): the previous plan shifted by one stage, or before any plan the reference
-  /// inputs clamped to the input box, re-predicted from x with the current stages.
+  /// `plan()` is the fall-back (`plan().fallback`): the previous plan shifted by one stage, or
+  /// before any plan the reference inputs clamped to the input box, re-predicted from x with the
+  /// current stages.
   template <class DX>
   Outcome solve(const Eigen::MatrixBase<DX>& x) {
     static_assert(DX::SizeAtCompileTime == Dynamic || Nx == Dynamic || DX::SizeAtCompileTime == Nx,
