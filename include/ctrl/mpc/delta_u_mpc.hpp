@@ -304,17 +304,14 @@ class DeltaUMpc {
       return fall_back(&x, &u_prev, &reference, Status::NumericalFailure,
                        "the predicted states or the cost overflow", qp_.iterations());
     }
-    // The QP meets its rows to its primal tolerance (and rounding of ε) of their terms,
-    // ‖C‖ ‖δU‖ + ‖O_x‖ ‖x‖ + ‖O_u‖ ‖u₋₁‖; only where that can exceed √ε of the measured state
-    // is the plan checked against its boxes. With B = (−4, 1.1e5), an unstable A and u₋₁ = −4
-    // the terms reach 1e8 and a plan met its rows while x_1 missed its bound of 0.4375 by 7e-5.
+    // The rows' terms are ‖C‖ ‖δU‖ + ‖O_x‖ ‖x‖ + ‖O_u‖ ‖u₋₁‖. With B = (−4, 1.1e5), an unstable
+    // A and u₋₁ = −4 they reach 1e8, and a plan met its rows while x_1 missed its bound of
+    // 0.4375 by 7e-5.
     const Scalar x_size = max_abs<Scalar>(const_view(x));
-    const Scalar row_error =
-        qp_.options().primal_tolerance + std::numeric_limits<Scalar>::epsilon();
-    if (row_error *
-                (row_scale_ * max_abs<Scalar>(const_view(qp_.z())) + state_offset_scale_ * x_size +
-                 input_offset_scale_ * max_abs<Scalar>(const_view(u_prev))) >
-            std::sqrt(std::numeric_limits<Scalar>::epsilon()) * (Scalar(1) + x_size) &&
+    if (detail::rows_may_miss_states(row_scale_ * max_abs<Scalar>(const_view(qp_.z())) +
+                                         state_offset_scale_ * x_size +
+                                         input_offset_scale_ * max_abs<Scalar>(const_view(u_prev)),
+                                     x_size, qp_.options().primal_tolerance) &&
         !detail::delta_u_plan_meets_boxes<Scalar>(data_of(problem_), const_view(plan_.states),
                                                   const_view(plan_.inputs))) {
       has_plan_ = false;

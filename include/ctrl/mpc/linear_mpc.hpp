@@ -269,14 +269,11 @@ class LinearMpc {
       return fall_back(&x, Status::NumericalFailure, "the predicted states or the cost overflow",
                        qp_.iterations());
     }
-    // The QP meets its rows to its primal tolerance (and rounding of ε) of their terms,
-    // ‖C‖ ‖z‖ + ‖O‖ ‖x‖; only where that can exceed √ε of the states is the prediction checked
-    // against the hard constraints.
+    // The rows' terms are ‖C‖ ‖z‖ + ‖O‖ ‖x‖.
     const Scalar x_size = max_abs<Scalar>(const_view(x));
-    const Scalar row_error =
-        qp_.options().primal_tolerance + std::numeric_limits<Scalar>::epsilon();
-    if (row_error * (row_scale_ * max_abs<Scalar>(const_view(qp_.z())) + offset_scale_ * x_size) >
-            std::sqrt(std::numeric_limits<Scalar>::epsilon()) * (Scalar(1) + x_size) &&
+    if (detail::rows_may_miss_states(
+            row_scale_ * max_abs<Scalar>(const_view(qp_.z())) + offset_scale_ * x_size, x_size,
+            qp_.options().primal_tolerance) &&
         !detail::plan_meets_state_constraints<Scalar>(
             shape_of(problem_), data_of(problem_), const_view(plan_.states),
             const_view(plan_.inputs), const_view(x_ref_))) {

@@ -5,6 +5,8 @@
 /// its `solve` returns.
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include <ctrl/core/status.hpp>
 #include <ctrl/core/storage.hpp>
@@ -102,6 +104,17 @@ void assign_stages(Stages& stages, const Eigen::MatrixBase<D>& r) {
   } else {
     stages = r;
   }
+}
+
+/// Whether a plan's states may miss their hard constraints by more than √ε of the measured
+/// state x (largest entry x_size), so that the MPC checks the plan before reporting `Ok`: the QP
+/// meets each condensed row to its primal tolerance (and rounding of ε) of the row's terms, of
+/// size `row_terms` (‖C‖ ‖z‖ plus the offsets' terms), which an unstable A with huge inputs makes
+/// far larger than the states.
+template <typename Scalar>
+bool rows_may_miss_states(Scalar row_terms, Scalar x_size, Scalar primal_tolerance) {
+  const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+  return (primal_tolerance + eps) * row_terms > std::sqrt(eps) * (Scalar(1) + x_size);
 }
 
 }  // namespace detail

@@ -290,15 +290,12 @@ class TimeVaryingMpc {
       return fall_back(true, Status::NumericalFailure, "the predicted states or the cost overflow",
                        qp_.iterations());
     }
-    // The QP meets its rows to its primal tolerance (and rounding of ε) of their terms,
-    // ‖C‖ ‖U‖ + ‖F‖, F the free response; only where that can exceed √ε of the measured state
-    // is the prediction checked against the hard constraints.
+    // The rows' terms are ‖C‖ ‖U‖ + ‖F‖, F the free response.
     const Scalar x_size = max_abs<Scalar>(const_view(x_));
-    const Scalar row_error =
-        qp_.options().primal_tolerance + std::numeric_limits<Scalar>::epsilon();
-    if (row_error * (norm_inf<Scalar>(const_view(C_)) * max_abs<Scalar>(const_view(qp_.z())) +
-                     max_abs<Scalar>(const_view(free_))) >
-            std::sqrt(std::numeric_limits<Scalar>::epsilon()) * (Scalar(1) + x_size) &&
+    if (detail::rows_may_miss_states(
+            norm_inf<Scalar>(const_view(C_)) * max_abs<Scalar>(const_view(qp_.z())) +
+                max_abs<Scalar>(const_view(free_)),
+            x_size, qp_.options().primal_tolerance) &&
         !detail::time_varying_plan_meets_state_constraints<Scalar>(
             bounds(), const_view(plan_.states), const_view(x_ref_))) {
       has_plan_ = false;
