@@ -30,8 +30,8 @@ set(CTRL_SLOW_UNOPTIMIZED_TESTS test_mpc_linear_mpc_sizes test_ilqr_constrained_
 
 # With CTRL_TEST_PCH, Catch2 and Eigen (after the force-included test configuration) are parsed
 # once into a precompiled header that every test at the common flags reuses. Only the sanitizer
-# build uses it: under g++ a precompiled header raises each file's peak memory, which the default
-# build measures.
+# build (clang++) uses it: under g++ it makes each file slower and heavier (test_lqr_are 10.2 ->
+# 10.5 user-s and 593 -> 611 MB), and the default build measures both.
 if(CTRL_TEST_PCH)
   target_precompile_headers(ctrl_test_support PRIVATE <catch2/catch.hpp> <Eigen/Dense>)
   set_source_files_properties(support/catch_main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
